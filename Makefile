@@ -1,0 +1,61 @@
+# Course workbook for HMA HW2. The two commands of the README:
+#   make book   execute every notebook and render the HTML book into build/html/
+#   make test   unit tests + strict nbval over every notebook
+# Both create the environment (.venv, pinned) first when it is missing.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+PIP    := $(BIN)/python -m pip --disable-pip-version-check
+NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
+
+.PHONY: help env test unit nbval book lab bench notebooks lock clean
+
+help:
+	@echo "make book       execute the notebooks and render build/html/ (main job)"
+	@echo "make test       unit tests + strict nbval over every notebook"
+	@echo "make lab        open the workbook in JupyterLab"
+	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
+	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy"
+	@echo "make lock       regenerate constraints.txt from requirements.txt"
+
+env: $(STAMP)
+
+$(STAMP): requirements.txt constraints.txt pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet -r requirements.txt -c constraints.txt
+	$(PIP) install --quiet --no-deps -e .
+	@touch $@
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -p no:cacheprovider tests notebooks $(NBVAL)
+
+unit: $(STAMP)
+	$(BIN)/python -m pytest -p no:cacheprovider tests
+
+nbval: $(STAMP)
+	$(BIN)/python -m pytest -p no:cacheprovider notebooks $(NBVAL)
+
+book: $(STAMP)
+	$(BIN)/python tools/render_book.py --out build/html notebooks/*.ipynb
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab notebooks
+
+notebooks: $(STAMP)
+	$(BIN)/python tools/execute_notebooks.py notebooks/*.py
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_rotations.py
+
+lock:
+	rm -rf build/lockvenv && $(PYTHON) -m venv build/lockvenv
+	build/lockvenv/bin/python -m pip install --quiet -r requirements.txt
+	{ echo "# Full pinned set (transitive dependencies) of requirements.txt, from 'pip freeze'"; \
+	  echo "# in a fresh Python 3.11 venv; regenerate with 'make lock'."; \
+	  build/lockvenv/bin/python -m pip freeze --exclude-editable; } > constraints.txt
+	rm -rf build/lockvenv
+
+clean:
+	rm -rf build

@@ -1,0 +1,25 @@
+# conda users: conda env create -f environment.yml && conda activate hma-hw2
+# Same packages and versions as requirements.txt (checked by tests/test_environment.py).
+name: hma-hw2
+channels:
+  - conda-forge
+dependencies:
+  - python=3.11
+  - numpy==2.4.6
+  - sympy==1.14.0
+  - ezc3d==1.7.2
+  - matplotlib-base==3.11.2
+  - ipywidgets==8.1.9
+  - ipykernel==7.4.0
+  - jupyterlab==4.6.7
+  - jupytext==1.19.8
+  - nbclient==0.11.0
+  - nbconvert==7.18.0
+  - nbformat==5.11.1
+  - nbval==0.11.0
+  - pytest==9.2.0
+  - pyyaml==6.0.4
+  - scipy==1.17.1
+  - pip
+  - pip:
+      - -e .

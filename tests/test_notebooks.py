@@ -1,0 +1,45 @@
+"""Each notebook is paired with a py:percent file holding the same cells; outputs are clean."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jupytext
+import pytest
+
+NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
+
+
+def cells(path: Path) -> list[tuple[str, str]]:
+    return [(c.cell_type, c.source.strip()) for c in jupytext.read(path).cells]
+
+
+def test_there_are_notebooks():
+    assert NOTEBOOKS, "no notebooks found"
+
+
+@pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
+def test_pair_has_same_cells(ipynb):
+    py = ipynb.with_suffix(".py")
+    assert py.exists(), f"{ipynb.name} has no paired {py.name}"
+    a, b = cells(ipynb), cells(py)
+    assert len(a) == len(b), f"{ipynb.name}: {len(a)} cells, {py.name}: {len(b)} cells"
+    for k, (x, y) in enumerate(zip(a, b)):
+        assert x == y, f"cell {k} differs between {ipynb.name} and {py.name}"
+
+
+@pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
+def test_outputs_stored_without_noise(ipynb):
+    nb = json.loads(ipynb.read_text(encoding="utf-8"))
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+    assert all(c.get("execution_count") for c in code), "every code cell has been executed and stored"
+    assert "widgets" not in nb["metadata"]
+    for c in code:
+        assert "execution" not in c.get("metadata", {}), "timestamps stored"
+
+
+@pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
+def test_no_path_hacks_or_star_imports(ipynb):
+    src = "\n".join(s for t, s in cells(ipynb) if t == "code")
+    assert "sys.path" not in src and "import *" not in src
