@@ -61,6 +61,7 @@ from lib.checks import (
     matrix_stack,
     raise_for_defects,
 )
+from lib.trig import atan2
 
 __all__ = [
     "RotFormula",
@@ -277,8 +278,8 @@ def gimbal_lock_mask(Rot, sequence: str, tol: float = LOCK_TOL) -> np.ndarray:
     return mask[0] if single else mask
 
 
-def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, out: np.ndarray) -> int:
-    """Angles (radians) of one block into ``out``; returns the number of locked frames.
+def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, scale: float, out: np.ndarray) -> int:
+    """Angles of one block into ``out`` (radians times ``scale``); returns the number of locked frames.
 
     ``X``: shape (9, nblock), element (a, b) in row ``3 a + b`` (see
     :func:`lib.checks.iter_blocks`); ``out``: shape (nblock, 3); ``sigma``: the
@@ -293,7 +294,7 @@ def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, out: np.n
         return X[3 * a + b]
 
     w_i, w_j, w_n = R(i, c), R(j, c), R(n, c)
-    locked = np.sqrt(w_j * w_j + w_n * w_n) <= lock_tol
+    locked = w_j * w_j + w_n * w_n <= lock_tol * lock_tol
     nlock = int(np.count_nonzero(locked))
 
     # Step 1: (sin t1, cos t1) up to a positive factor.
@@ -303,19 +304,21 @@ def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, out: np.n
         # t3 = 0: column j of R is R_i(t1) e_j = cos t1 e_j + eps sin t1 e_n.
         s1 = np.where(locked, eps * R(n, j), s1)
         c1 = np.where(locked, R(j, j), c1)
-    out[:, 0] = np.arctan2(s1, c1)
+    out[:, 0] = atan2(s1, c1)
 
     # Step 2: row j of M = R_i(t1)ᵀ R is row j of R_c(t3) ...
     es1 = eps * s1
     m_jp = c1 * R(j, p) + es1 * R(n, p)
     m_jj = c1 * R(j, j) + es1 * R(n, j)
-    out[:, 2] = np.arctan2(_levi_civita(c, p, j) * m_jp, m_jj)
+    out[:, 2] = atan2(_levi_civita(c, p, j) * m_jp, m_jj)
     # ... and column c of M is R_j(t2) e_c; its component along n is q.
     q = (c1 * w_n - es1 * w_j) / np.sqrt(s1 * s1 + c1 * c1)
     comp = {i: w_i, n: q}
-    out[:, 1] = np.arctan2(_levi_civita(j, c, p) * comp[p], comp[c])
+    out[:, 1] = atan2(_levi_civita(j, c, p) * comp[p], comp[c])
     if nlock:
         out[locked, 2] = 0.0
+    out[out == -np.pi] = np.pi  # the range is (-pi, pi]
+    out *= scale
     return nlock
 
 
@@ -365,6 +368,8 @@ def Rot2Ang(
     axes = _parse_axes(sequence, three=True)
     if solution not in (1, 2):
         raise ValueError(f"solution: expected 1 or 2, got {solution!r}")
+    if not 0 <= lock_tol < 1:
+        raise ValueError(f"lock_tol: expected a value in [0, 1), got {lock_tol!r}")
     R, single = matrix_stack(Rot, "Rot")
 
     proper = axes[0] == axes[2]
@@ -373,6 +378,7 @@ def Rot2Ang(
     if solution == 2:
         sigma = -sigma
 
+    scale = 180.0 / np.pi if degrees else 1.0  # exactly what np.rad2deg multiplies by
     nframes = R.shape[0]
     theta = np.empty((nframes, 3))
     err, det = np.empty(nframes), np.empty(nframes)
@@ -380,9 +386,8 @@ def Rot2Ang(
     for start, X in iter_blocks(R, _BLOCK):
         frames = slice(start, start + X.shape[1])
         err[frames], det[frames] = block_defects(X)
-        nlock += _rot2ang_block(X, axes, sigma, lock_tol, theta[frames])
-    raise_for_defects(err, det, "Rot", ortho_tol)
-    theta[theta == -np.pi] = np.pi  # atan2 may return -pi; the range is (-pi, pi]
+        nlock += _rot2ang_block(X, axes, sigma, lock_tol, scale, theta[frames])
+    raise_for_defects(err, det, "Rot", ortho_tol)  # atan2 may return -pi; the range is (-pi, pi]
 
     if nlock:
         kind = "|sin t2|" if proper else "|cos t2|"
@@ -393,8 +398,6 @@ def Rot2Ang(
             GimbalLockWarning,
             stacklevel=2,
         )
-    if degrees:
-        theta = np.rad2deg(theta)
     return theta[0] if single else theta
 
 

@@ -1,0 +1,394 @@
+# ---
+# jupyter:
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 習題一:12 種旋轉順序的旋轉矩陣公式
+#
+# 以 sympy 推導尤拉角 (Euler angles) 12 種旋轉順序所對應的旋轉矩陣代數式,並由公式反推出旋轉角。
+#
+# **你將學到**
+#
+# 1. 三個基本旋轉矩陣 (elemental rotation matrices) $R_x, R_y, R_z$ 與它們的性質;
+# 2. 為什麼「繞著移動後的軸旋轉」(尤拉角,rotating axes) 是把矩陣**由右邊**乘上去,而「繞固定軸旋轉」(fixed angles) 是**由左邊**乘上去;
+# 3. 用 `RotFormula` 產生 12 種旋轉順序(以及任意長度的 xyz 字串)的公式,並與講義核對;
+# 4. 如何由矩陣元素反推三個角度(`zxy` 與 `yxy` 兩個講義範例,以及 12 種順序共通的規律);
+# 5. 為什麼會有兩組解、什麼是萬向鎖 (gimbal lock)——問答題一的預告。
+#
+# **本書的約定**(整個工作簿都一樣,寫在 `lib/rotations.py` 的開頭):主動旋轉 (active rotation)、右手定則、
+# 矩陣乘在向量左邊 ($\mathbf{v}' = R\,\mathbf{v}$);角度預設為「度」;多幀資料的第一個維度是時間
+# (`[nframes, 3, 3]`、`[nframes, 3]`)。
+
+# %%
+import warnings
+
+import matplotlib.pyplot as plt
+import numpy as np
+import sympy as sp
+from IPython.display import Math, display
+
+from lib.rotations import (
+    CARDAN_SEQUENCES,
+    PROPER_EULER_SEQUENCES,
+    SEQUENCES,
+    Ang2Rot,
+    LOCK_TOL,
+    GimbalLockWarning,
+    Rot2Ang,
+    RotFormula,
+)
+
+rng = np.random.default_rng(2026)
+t1, t2, t3 = sp.symbols("t1 t2 t3")
+
+
+def is_zero(M):
+    """True when every entry of the sympy matrix M simplifies to 0."""
+    return M.applyfunc(sp.simplify) == sp.zeros(*M.shape)
+
+
+# %% [markdown]
+# ## 1. 基本旋轉矩陣
+#
+# 講義式 (一)–(三):把一個向量繞 $x$、$y$、$z$ 軸旋轉 $\theta$ 角(逆時針為正,右手定則)的矩陣為
+#
+# $$
+# R_x(\theta)=\begin{bmatrix}1&0&0\\0&\cos\theta&-\sin\theta\\0&\sin\theta&\cos\theta\end{bmatrix},\quad
+# R_y(\theta)=\begin{bmatrix}\cos\theta&0&\sin\theta\\0&1&0\\-\sin\theta&0&\cos\theta\end{bmatrix},\quad
+# R_z(\theta)=\begin{bmatrix}\cos\theta&-\sin\theta&0\\\sin\theta&\cos\theta&0\\0&0&1\end{bmatrix}.
+# $$
+#
+# 三者其實是同一個規則:繞軸 $a$ 旋轉時,$a$ 軸不動,另外兩軸 $(u, v)$(依 $x\to y\to z\to x$ 的循環順序)
+# 在它們的平面內轉 $\theta$:$\mathbf{e}_u \mapsto \cos\theta\,\mathbf{e}_u + \sin\theta\,\mathbf{e}_v$。
+# 注意 $R_y$ 的 $\sin$ 正負號看起來「相反」,正是因為 $y$ 的循環順序是 $(z, x)$ 而不是 $(x, z)$。
+#
+# `RotFormula` 接受只有一個字母的字串,正好拿來看基本矩陣(符號是 `t1`):
+
+# %%
+for axis in "xyz":
+    R = RotFormula(axis)
+    display(Math(rf"R_{axis}(t_1) = " + sp.latex(R)))
+    # rotation matrices are orthogonal with determinant +1
+    assert is_zero(R.T * R - sp.eye(3)) and sp.simplify(R.det()) == 1
+
+# %% [markdown]
+# ## 2. 組合旋轉:繞移動軸(尤拉角)與繞固定軸(fixed angles)
+#
+# **尤拉角**(旋轉順序 `'abc'`):先繞 $a$ 轉 $t_1$,再繞「轉過之後的」新 $b$ 軸轉 $t_2$,再繞「兩次之後的」新 $c$ 軸轉 $t_3$。
+# 第一次旋轉後,新的 $b$ 軸在全局座標中是 $\mathbf{n} = R_a(t_1)\,\mathbf{e}_b$。繞任意單位軸 $\mathbf{n}$ 旋轉的矩陣
+# (Rodrigues 公式)是
+#
+# $$ R_{\mathbf n}(\theta) = \cos\theta\, I + \sin\theta\,[\mathbf n]_\times + (1-\cos\theta)\,\mathbf n\mathbf n^{T}, $$
+#
+# 而且 $R_{\mathbf n}(t_2) = R_a(t_1)\,R_b(t_2)\,R_a(t_1)^{T}$(先把 $\mathbf n$ 轉回 $\mathbf e_b$、繞 $\mathbf e_b$ 轉、再轉回去)。所以
+#
+# $$ R_{\mathbf n}(t_2)\,R_a(t_1) = R_a(t_1)\,R_b(t_2), $$
+#
+# 繞移動軸的下一次旋轉,等於把基本矩陣**乘在右邊**。三次之後:
+#
+# $$ R_{abc} = R_a(t_1)\,R_b(t_2)\,R_c(t_3) \qquad\text{(尤拉角,rotating axes)} $$
+#
+# **固定角**(fixed angles,旋轉順序 `'abc'`):三次都繞全局的固定軸,每次新的旋轉都作用在前一次的結果上,
+# 所以**乘在左邊**:
+#
+# $$ R^{\text{fix}}_{abc} = R_c(t_3)\,R_b(t_2)\,R_a(t_1) \qquad\text{(固定角,fixed axes)} $$
+#
+# 比較兩式可知:**尤拉角 `'abc'` 的 $(t_1, t_2, t_3)$ 與固定角 `'cba'` 的 $(t_3, t_2, t_1)$ 描述同一個矩陣**——這就是習題二第三個比較
+# (`zxy` 尤拉角 vs. `yxz` 固定角)背後的道理。下面用 sympy 驗證這兩件事。
+
+# %%
+def rodrigues(n, theta):
+    """Symbolic rotation by theta about the unit axis n (a 3x1 sympy matrix)."""
+    cross = sp.Matrix([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
+    return sp.cos(theta) * sp.eye(3) + sp.sin(theta) * cross + (1 - sp.cos(theta)) * n * n.T
+
+
+Rz1 = RotFormula("z")                       # R_z(t1)
+Rx2 = RotFormula("x").subs(t1, t2)          # R_x(t2)
+new_x_axis = Rz1 * sp.Matrix([1, 0, 0])     # the x axis after the first rotation
+assert is_zero(rodrigues(new_x_axis, t2) * Rz1 - Rz1 * Rx2)
+print("rotating about the moved axis = multiplying on the right: checked")
+
+# fixed 'yxz' with angles (u1, u2, u3) is Rz(u3) Rx(u2) Ry(u1): the same as Euler 'zxy' with (u3, u2, u1)
+u1, u2, u3 = sp.symbols("u1 u2 u3")
+fixed_yxz = RotFormula("z").subs(t1, u3) * RotFormula("x").subs(t1, u2) * RotFormula("y").subs(t1, u1)
+assert is_zero(fixed_yxz - RotFormula("zxy").subs({t1: u3, t2: u2, t3: u1}, simultaneous=True))
+print("fixed 'yxz' (u1, u2, u3) = Euler 'zxy' (u3, u2, u1): checked")
+
+# %% [markdown]
+# ## 3. 12 種旋轉順序的公式
+#
+# 三個角、相鄰兩軸不可相同(相同時兩次旋轉會合併成一次),共有 $3\times2\times2 = 12$ 種順序:
+#
+# * **Cardan 角**(Tait–Bryan,三軸皆不同):`xyz xzy yxz yzx zxy zyx`;
+# * **真尤拉角**(proper Euler,第一與第三軸相同):`xyx xzx yxy yzy zxz zyz`。
+#
+# `RotFormula(sequence)` 只是依序把基本矩陣相乘(一個通用的迴圈,不是 12 個分支),符號依序命名為 `t1, t2, t3`:
+
+# %%
+formulas = {seq: RotFormula(seq) for seq in SEQUENCES}
+for seq, R in formulas.items():
+    display(Math(rf"R_{{{seq}}} = " + sp.latex(R)))
+
+# %% [markdown]
+# ## 4. 與講義核對
+#
+# 講義式 (五) 與式 (十五) 印出了 $R_{zxy}$ 與 $R_{yxy}$。把它們逐項打進來,要求與 sympy 的結果**相減化簡後為零**:
+
+# %%
+c, s = sp.cos, sp.sin
+handout_zxy = sp.Matrix([
+    [c(t1) * c(t3) - s(t1) * s(t2) * s(t3), -c(t2) * s(t1), c(t1) * s(t3) + c(t3) * s(t1) * s(t2)],
+    [c(t3) * s(t1) + c(t1) * s(t2) * s(t3), c(t1) * c(t2), s(t1) * s(t3) - c(t1) * c(t3) * s(t2)],
+    [-c(t2) * s(t3), s(t2), c(t2) * c(t3)],
+])
+handout_yxy = sp.Matrix([
+    [c(t1) * c(t3) - c(t2) * s(t1) * s(t3), s(t1) * s(t2), c(t1) * s(t3) + c(t2) * c(t3) * s(t1)],
+    [s(t2) * s(t3), c(t2), -c(t3) * s(t2)],
+    [-c(t3) * s(t1) - c(t1) * c(t2) * s(t3), c(t1) * s(t2), c(t1) * c(t2) * c(t3) - s(t1) * s(t3)],
+])
+assert is_zero(formulas["zxy"] - handout_zxy)
+assert is_zero(formulas["yxy"] - handout_yxy)
+print("R_zxy and R_yxy equal the handout's matrices")
+
+# %% [markdown]
+# 符號公式也要與數值計算一致:對每一種順序,把隨機角度代入 sympy 公式,與函式庫的 `Ang2Rot`(數值、向量化)比較。
+
+# %%
+angles_deg = rng.uniform(-180, 180, size=(100, 3))
+worst = 0.0
+for seq, R in formulas.items():
+    numeric_formula = sp.lambdify((t1, t2, t3), R, "numpy")
+    from_formula = np.stack([numeric_formula(*np.deg2rad(a)) for a in angles_deg]).astype(float)
+    diff = np.abs(from_formula - Ang2Rot(angles_deg, seq)).max()
+    assert np.allclose(from_formula, Ang2Rot(angles_deg, seq), atol=1e-14, rtol=0)
+    worst = max(worst, diff)
+print(f"sympy formulas vs Ang2Rot, 12 sequences x 100 random angle triples: max |difference| = {worst:.1e}")
+
+# %% [markdown]
+# ## 5. 反推公式:由旋轉矩陣求尤拉角
+#
+# ### `zxy`(Cardan)
+#
+# 由 $R_{zxy}$ 的元素(講義的 1 起算索引 $R(\text{列},\text{行})$):
+#
+# * $R(3,2) = \sin t_2$;
+# * $-R(1,2) / R(2,2) = \dfrac{\cos t_2 \sin t_1}{\cos t_1 \cos t_2} = \tan t_1$;
+# * $-R(3,1) / R(3,3) = \tan t_3$。
+#
+# 比值裡的 $\cos t_2$ 約掉了,但它的**正負號**決定 $\tan^{-1}$ 該落在哪個象限——所以有兩組解:
+#
+# | | $\cos t_2 > 0$(解 1,講義式 (七)–(九)) | $\cos t_2 < 0$(解 2,講義式 (十)–(十二)) |
+# |---|---|---|
+# | $t_2$ | $\sin^{-1} R(3,2)$ | $\pm\pi - \sin^{-1} R(3,2)$ |
+# | $t_1$ | $\operatorname{atan2}(-R(1,2),\ R(2,2))$ | $\operatorname{atan2}(R(1,2),\ -R(2,2))$ |
+# | $t_3$ | $\operatorname{atan2}(-R(3,1),\ R(3,3))$ | $\operatorname{atan2}(R(3,1),\ -R(3,3))$ |
+#
+# 這裡用 $\operatorname{atan2}(y, x)$(兩個引數、結果在 $(-\pi, \pi]$),而不是 $\tan^{-1}(y/x)$:它保留了分子、分母各自的正負號。
+
+# %%
+R = formulas["zxy"]
+assert R[2, 1] == sp.sin(t2)
+assert sp.simplify(-R[0, 1] / R[1, 1] - sp.tan(t1)) == 0
+assert sp.simplify(-R[2, 0] / R[2, 2] - sp.tan(t3)) == 0
+print("zxy: R(3,2) = sin t2,  -R(1,2)/R(2,2) = tan t1,  -R(3,1)/R(3,3) = tan t3")
+
+# %% [markdown]
+# ### `yxy`(真尤拉角)
+#
+# * $R(2,2) = \cos t_2$;
+# * $R(1,2) / R(3,2) = \tan t_1$;
+# * $R(2,1) / (-R(2,3)) = \tan t_3$。
+#
+# 這次被約掉的是 $\sin t_2$:解 1 取 $\sin t_2 > 0$($t_2 = \cos^{-1} R(2,2)$,講義式 (十六)–(十八)),
+# 解 2 取 $\sin t_2 < 0$($t_2 = -\cos^{-1} R(2,2)$,分子分母同時變號,講義式 (十九)–(二十一))。
+
+# %%
+R = formulas["yxy"]
+assert R[1, 1] == sp.cos(t2)
+assert sp.simplify(R[0, 1] / R[2, 1] - sp.tan(t1)) == 0
+assert sp.simplify(R[1, 0] / -R[1, 2] - sp.tan(t3)) == 0
+print("yxy: R(2,2) = cos t2,  R(1,2)/R(3,2) = tan t1,  R(2,1)/(-R(2,3)) = tan t3")
+
+# %% [markdown]
+# ### 12 種順序共通的規律
+#
+# 把軸寫成索引 $x=1, y=2, z=3$。設順序為 $(i, j, k)$,$\varepsilon = \varepsilon_{ijk}$ 是 Levi-Civita 符號
+# ($ijk$ 為 $xyz$ 的循環排列時 $+1$,否則 $-1$)。
+#
+# * **Cardan** $(i, j, k)$ 三軸皆不同:
+#   $\sin t_2 = \varepsilon R(i,k)$,$\tan t_1 = -\varepsilon R(j,k)/R(k,k)$,$\tan t_3 = -\varepsilon R(i,j)/R(i,i)$。
+# * **真尤拉** $(i, j, i)$,令 $k$ 為第三個軸、$\varepsilon = \varepsilon_{ijk}$:
+#   $\cos t_2 = R(i,i)$,$\tan t_1 = R(j,i)/(-\varepsilon R(k,i))$,$\tan t_3 = R(i,j)/(\varepsilon R(i,k))$。
+#
+# 代入 `zxy`:$(i,j,k) = (3,1,2)$、$\varepsilon = +1$,正是上面的三式;代入 `yxy`:$(i,j,k)=(2,1,3)$、$\varepsilon=-1$。
+# 下面讓 sympy 對 12 種順序逐一檢查這個規律(程式裡的索引從 0 起算):
+
+# %%
+def levi_civita(a, b, c):
+    return (a - b) * (b - c) * (c - a) // 2
+
+
+def element(sign, row, col):
+    """An element of R in the handout's 1-based notation, e.g. '-R(1,2)'."""
+    return f"{'+' if sign > 0 else '-'}R({row + 1},{col + 1})"
+
+
+rows = []
+for seq, R in formulas.items():
+    i, j, last = ("xyz".index(ch) for ch in seq)
+    if seq in CARDAN_SEQUENCES:
+        k = last
+        eps = levi_civita(i, j, k)
+        checks = [
+            (eps * R[i, k], sp.sin(t2), f"sin t2 = {element(eps, i, k)}"),
+            (-eps * R[j, k] / R[k, k], sp.tan(t1), f"tan t1 = {element(-eps, j, k)} / R({k + 1},{k + 1})"),
+            (-eps * R[i, j] / R[i, i], sp.tan(t3), f"tan t3 = {element(-eps, i, j)} / R({i + 1},{i + 1})"),
+        ]
+    else:
+        k = 3 - i - j
+        eps = levi_civita(i, j, k)
+        checks = [
+            (R[i, i], sp.cos(t2), f"cos t2 = R({i + 1},{i + 1})"),
+            (R[j, i] / (-eps * R[k, i]), sp.tan(t1), f"tan t1 = R({j + 1},{i + 1}) / {element(-eps, k, i)}"),
+            (R[i, j] / (eps * R[i, k]), sp.tan(t3), f"tan t3 = R({i + 1},{j + 1}) / {element(eps, i, k)}"),
+        ]
+    assert all(sp.simplify(expr - target) == 0 for expr, target, _ in checks)
+    rows.append(f"{seq}  eps={eps:+d}   " + "   ".join(label for _, _, label in checks))
+print("\n".join(rows))
+
+# %% [markdown]
+# ### 函式庫的做法:一個演算法、三個互相一致的角度
+#
+# `Rot2Ang` 用上述的 $t_1$ 公式(以正負號因子 $\sigma=\pm1$ 選解 1 或解 2),但 $t_2$ 與 $t_3$ **不**各自再取一次 atan2,而是先「退掉」第一次旋轉:
+# $M = R_i(t_1)^{T} R = R_j(t_2)\,R_c(t_3)$,再由 $M$ 的第 $j$ 列讀 $t_3$、由第 $c$ 行讀 $t_2$。
+# 這些都是大小約為 1 的量,所以三個角度永遠能把矩陣重建到捨入誤差,即使在萬向鎖附近——那裡 $t_1$、$t_3$ 的分子分母都趨近 0,
+# 各自取 atan2 會彼此不一致;講義的 $\sin^{-1}$ 在 $\pm 1$ 附近也會失去精度。
+#
+# 量一量:讓 $t_2$ 從 $90^\circ$ 偏離 $\delta$,比較「講義公式直接套用」與 `Rot2Ang` 重建矩陣的最大誤差。
+
+# %%
+def naive_zxy(R):
+    """The handout's solution-1 formulas applied literally (asin + two independent atan2)."""
+    return np.rad2deg(np.column_stack([
+        np.arctan2(-R[:, 0, 1], R[:, 1, 1]),
+        np.arcsin(np.clip(R[:, 2, 1], -1.0, 1.0)),
+        np.arctan2(-R[:, 2, 0], R[:, 2, 2]),
+    ]))
+
+
+deltas = 10.0 ** np.arange(-12, 2)
+naive_err, library_err = [], []
+for delta in deltas:
+    angles = np.column_stack([rng.uniform(-180, 180, 500), np.full(500, 90.0 - delta), rng.uniform(-180, 180, 500)])
+    R = Ang2Rot(angles, "zxy")
+    with warnings.catch_warnings():
+        # the closest frames are within LOCK_TOL of the lock; here we only measure
+        warnings.simplefilter("ignore", GimbalLockWarning)
+        theta = Rot2Ang(R, "zxy")
+    naive_err.append(np.abs(Ang2Rot(naive_zxy(R), "zxy") - R).max())
+    library_err.append(np.abs(Ang2Rot(theta, "zxy") - R).max())
+    print(f"delta = {delta:7.0e} deg   naive: {naive_err[-1]:8.1e}   Rot2Ang: {library_err[-1]:8.1e}")
+assert max(library_err) <= 1e-12
+
+fig, ax = plt.subplots(figsize=(6, 3.5))
+ax.loglog(deltas, naive_err, "o-", label="handout formulas (asin + atan2)")
+ax.loglog(deltas, np.maximum(library_err, 1e-17), "s-", label="Rot2Ang")
+ax.axhline(1e-12, color="gray", ls=":", label="1e-12")
+ax.axvspan(deltas[0] / 2, np.rad2deg(LOCK_TOL), color="0.9", label="|cos t2| <= LOCK_TOL (t3 = 0)")
+ax.set_xlabel("distance of t2 from 90 deg (deg)")
+ax.set_ylabel("max |rebuilt R - R|")
+ax.set_title("zxy: rebuilding the matrix from its angles")
+ax.set_ylim(1e-16, 1e-4)
+ax.legend(loc="upper right", fontsize="small")
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# 講義公式在 $t_2$ 離 $90^\circ$ 很遠時沒有問題;越靠近,$\sin^{-1}$ 在 1 附近的斜率趨於無窮,誤差隨之長大,
+# 在 $\delta \approx 10^{-6}$ 度時達到約 $10^{-9}$,遠超過本書要求的 $10^{-12}$。`Rot2Ang` 在每個距離都維持在捨入誤差;
+# 只有在 $|\cos t_2| \le 10^{-12}$(`LOCK_TOL`,$\delta \lesssim 6\times10^{-11}$ 度)的幀才改用萬向鎖的約定,
+# 誤差至多約 $|\cos t_2|$ 本身。
+
+# %% [markdown]
+# ## 6. 任意長度的旋轉順序
+#
+# 講義提到:計算法則不變,`RotFormula` 不必限定 12 種順序,任意長度的 xyz 字串都可以。例如 `'xyzx'` 有四個角 `t1 … t4`:
+
+# %%
+R4 = RotFormula("xyzx")
+display(Math(r"R_{xyzx} = " + sp.latex(R4)))
+symbols4 = sp.symbols("t1:5")
+print("symbols:", sorted(R4.free_symbols, key=str))
+assert R4.free_symbols == set(symbols4)
+
+# the same product built numerically from four elemental matrices
+deg4 = rng.uniform(-180, 180, 4)
+numeric = np.array(R4.subs(dict(zip(symbols4, np.deg2rad(deg4))))).astype(float)
+by_hand = Ang2Rot([deg4[0], deg4[1], deg4[2]], "xyz") @ Ang2Rot([deg4[3], 0, 0], "xyz")
+assert np.allclose(numeric, by_hand, atol=1e-14)
+
+# two rotations about the same axis merge into one: Rz(t1) Rz(t2) = Rz(t1 + t2)
+assert is_zero(RotFormula("zz") - RotFormula("z").subs(t1, t1 + t2))
+print("R_xyzx matches the numeric product; R_zz = R_z(t1 + t2)")
+
+# %% [markdown]
+# 最後一個檢查也說明了為什麼 12 種三角順序不允許相鄰兩軸相同:`'zzy'` 其實只有兩個自由度。
+
+# %% [markdown]
+# ## 7. 預告:兩組解與萬向鎖(問答題一)
+#
+# **兩組解。** 對 Cardan 順序,$(t_1+\pi,\ \pi-t_2,\ t_3+\pi)$ 與 $(t_1, t_2, t_3)$ 給出同一個矩陣;
+# 對真尤拉順序則是 $(t_1+\pi,\ -t_2,\ t_3+\pi)$。所以「由矩陣求尤拉角」不是唯一解,講義用 $\cos t_2$(或 $\sin t_2$)的正負號選出其中一組。
+
+# %%
+assert is_zero(formulas["zxy"].subs({t1: t1 + sp.pi, t2: sp.pi - t2, t3: t3 + sp.pi}, simultaneous=True) - formulas["zxy"])
+assert is_zero(formulas["yxy"].subs({t1: t1 + sp.pi, t2: -t2, t3: t3 + sp.pi}, simultaneous=True) - formulas["yxy"])
+
+R = Ang2Rot(np.array([[30.0, 120.0, -45.0]]), "zxy")   # t2 in the second quadrant: cos t2 < 0
+solution_1 = Rot2Ang(R, "zxy", solution=1)
+solution_2 = Rot2Ang(R, "zxy", solution=2)
+print("solution 1:", np.round(solution_1[0], 6), "  solution 2:", np.round(solution_2[0], 6))
+assert np.allclose(Ang2Rot(solution_1, "zxy"), R) and np.allclose(Ang2Rot(solution_2, "zxy"), R)
+
+# %% [markdown]
+# 原本的角度 $(30^\circ, 120^\circ, -45^\circ)$ 是解 2;解 1 是 $(-150^\circ, 60^\circ, 135^\circ)$。兩者都正確——比較角度時,要先確定用的是同一個解;
+# 真正唯一的是矩陣。
+#
+# **萬向鎖。** 當 Cardan 順序的 $t_2 = \pm 90^\circ$(真尤拉順序的 $t_2 = 0^\circ$ 或 $180^\circ$)時,第一與第三次旋轉的軸重合,
+# 矩陣只依賴 $t_1 \pm t_3$。以 `zxy`、$t_2 = 90^\circ$ 為例:
+
+# %%
+locked = sp.trigsimp(formulas["zxy"].subs(t2, sp.pi / 2))
+display(Math(r"R_{zxy}\big|_{t_2 = \pi/2} = " + sp.latex(locked)))
+assert is_zero(locked - RotFormula("zx").subs({t1: t1 + t3, t2: sp.pi / 2}, simultaneous=True))
+print("at t2 = 90 deg: R_zxy = Rz(t1 + t3) Rx(90 deg), only t1 + t3 is determined")
+
+# %% [markdown]
+# 有無限多組 $(t_1, t_3)$ 給出同一個矩陣。`Rot2Ang` 在這種幀採用固定的約定:**$t_3 = 0$,整個繞鎖定軸的旋轉放進 $t_1$**,
+# 並發出一次 `GimbalLockWarning`,說明有幾幀。
+
+# %%
+R = Ang2Rot(np.array([[30.0, 90.0, 20.0], [10.0, 40.0, 5.0]]), "zxy")
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    theta = Rot2Ang(R, "zxy")
+print("warning:", caught[0].category.__name__, "-", caught[0].message)
+print("angles:\n", np.round(theta, 6))
+assert len(caught) == 1 and theta[0, 2] == 0 and np.isclose(theta[0, 0], 30 + 20)
+assert np.allclose(Ang2Rot(theta, "zxy"), R, atol=1e-12, rtol=0)
+
+# %% [markdown]
+# ## 小結
+#
+# * 尤拉角(繞移動軸)= 基本矩陣依序**右乘**:$R_{abc} = R_a R_b R_c$;固定角(繞固定軸)= 依序**左乘**。
+#   因此尤拉角 `'abc'` 與固定角 `'cba'`(角度順序反過來)是同一件事。
+# * `RotFormula` 以一個迴圈產生任意 xyz 字串的公式;12 種順序都與數值計算一致,`zxy`、`yxy` 與講義逐項相同。
+# * 反推公式有共通規律(Levi-Civita 符號決定正負號);$\cos t_2$ 或 $\sin t_2$ 的正負號選出兩組解之一。
+# * 在萬向鎖只剩 $t_1 \pm t_3$ 有意義;函式庫的演算法在鎖定點及其附近都能精確重建矩陣。
+#
+# 下一步:習題二把這些函式用在動作捕捉資料的六個關節上。
