@@ -71,6 +71,7 @@ __all__ = [
     "RotAngConvFix",
     "JointAngOffset",
     "gimbal_lock_mask",
+    "mean_rotation",
     "GimbalLockWarning",
     "SEQUENCES",
     "CARDAN_SEQUENCES",
@@ -387,7 +388,10 @@ def Rot2Ang(
         frames = slice(start, start + X.shape[1])
         err[frames], det[frames] = block_defects(X)
         nlock += _rot2ang_block(X, axes, sigma, lock_tol, scale, theta[frames])
-    raise_for_defects(err, det, "Rot", ortho_tol)  # atan2 may return -pi; the range is (-pi, pi]
+    raise_for_defects(err, det, "Rot", ortho_tol)
+    gaps = np.isnan(err)  # any NaN element makes the whole frame a gap
+    if gaps.any():
+        theta[gaps] = np.nan
 
     if nlock:
         kind = "|sin t2|" if proper else "|cos t2|"
@@ -482,6 +486,38 @@ def RotAngConvFix(Input, sequence: str, *, kind: str | None = None, degrees: boo
 
 
 # --------------------------------------------------------------------------- exercise 3
+
+
+def mean_rotation(Rot, *, name: str = "Rot") -> np.ndarray:
+    """The rotation closest to the mean of a stack (chordal L2 mean).
+
+    The element-wise mean of the frames without NaN is projected back onto the
+    rotations with an SVD, ``U diag(1, 1, det(U Vᵀ)) Vᵀ``.
+
+    Parameters
+    ----------
+    Rot : array_like, shape (nframes, 3, 3) or (3, 3)
+    name : str
+        Used in error messages.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        No frame without NaN; a frame that is not a rotation.
+    """
+    R, _ = matrix_stack(Rot, name)
+    valid = ~np.isnan(R).any(axis=(1, 2))
+    if not valid.any():
+        raise ValueError(f"{name}: no valid frame to average ({R.shape[0]} frame(s), all holding NaN)")
+    check_rotations(R[valid], name)
+    U, _, Vt = np.linalg.svd(R[valid].mean(axis=0))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    return U @ D @ Vt
+
 
 
 def JointAngOffset(Rs, Rd, method: int = 1) -> np.ndarray:

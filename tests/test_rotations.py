@@ -237,7 +237,7 @@ def test_no_warning_away_from_lock(rng):
 def test_rot2ang_nan_frames_give_nan_angles(rng):
     R = random_rotations(rng, 6)
     R[2] = np.nan
-    R[4, 1, 1] = np.nan
+    R[4, 0, 0] = np.nan  # an element the zxy angles do not read: the frame is still a gap
     theta = Rot2Ang(R, "zxy")
     assert np.isnan(theta[[2, 4]]).all()
     good = [0, 1, 3, 5]
@@ -396,3 +396,22 @@ def test_joint_ang_offset_nan_and_errors(rng):
         JointAngOffset(np.full((3, 3), np.nan), Rd)
     with pytest.raises(ValueError, match=r"Rd: expected rotation matrices of shape"):
         JointAngOffset(Rs, np.zeros((3, 4)))
+
+
+# ----------------------------------------------------------------- mean_rotation
+
+
+def test_mean_rotation(rng):
+    from lib.rotations import mean_rotation
+
+    R0 = random_rotations(rng, 1)[0]
+    small = Ang2Rot(rng.normal(0, 2, (30, 3)), "zxy")
+    stack = R0 @ small
+    stack[4] = np.nan
+    M = mean_rotation(stack)
+    np.testing.assert_allclose(M @ M.T, np.eye(3), atol=1e-14)
+    assert np.linalg.det(M) == pytest.approx(1)
+    assert np.abs(Rot2Ang(R0.T @ M, "zxy")).max() < 2
+    np.testing.assert_allclose(mean_rotation(R0), R0, atol=1e-14)
+    with pytest.raises(ValueError, match="no valid frame"):
+        mean_rotation(np.full((3, 3, 3), np.nan))

@@ -1,0 +1,246 @@
+"""Lower-limb segment coordinate systems of the course (the "HW1" definitions).
+
+Every segment frame is right-handed with **x anterior, y superior (proximal),
+z to the subject's right**, on the left side too.  ``Rg2x`` (global to segment
+x) has the segment's unit axes as its **columns**, in global coordinates, so
+``P_global = Rg2x @ P_local + Vg2x``.  Stacks are ``[nframes, 3, 3]`` and
+``[nframes, 3]``.  Markers are given as a mapping name -> ``[nframes, 3]`` (mm);
+``S`` below is the side's prefix (``R`` or ``L``).
+
+================  ===========  ===================================================
+segment           origin       axes
+================  ===========  ===================================================
+pelvis            SASI         z = unit(RASI - LASI); y = unit(z x (SASI - SPSI)); x = y x z
+thigh             STRO         z = ±unit(SLFC - SMFC); x = unit((STRO - SLFC) x z); y = z x x
+shank             STT          x = ±unit((SSHA - SMMA) x (SLMA - SMMA)); z = unit(x x (STT - (SLMA + SMMA)/2)); y = z x x
+foot              SHEE         x = unit((SFOO + STOE)/2 - SHEE); y = ±unit(x x (SFOO - STOE)); z = x x y
+================  ===========  ===================================================
+
+``±`` is ``+`` for the right side and ``-`` for the left: z points to the
+subject's right, which is lateral on the right side and medial on the left.
+(This is the course's "right: RLFC - RMFC, left: LMFC - LLFC" written once.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+SEGMENTS = ("pelvis", "thigh", "shank", "foot")
+
+#: +1 where the subject's right (+z) is lateral, -1 where it is medial.
+_LATERAL = {"R": 1.0, "L": -1.0}
+
+
+def side_prefix(side) -> str:
+    """``'R'`` or ``'L'`` from ``'R'``, ``'r'``, ``'right'``, ``'L'``, ``'l'``, ``'left'``."""
+    key = str(side).strip().lower()
+    if key in ("r", "right"):
+        return "R"
+    if key in ("l", "left"):
+        return "L"
+    raise ValueError(f"side: expected 'R' or 'L' (or 'right'/'left'), got {side!r}")
+
+
+def get_markers(Pcoord: Mapping, names, segment: str) -> list[np.ndarray]:
+    """The named markers as float arrays ``[nframes, 3]``, or a ValueError listing what is missing.
+
+    Parameters
+    ----------
+    Pcoord : mapping of str to array_like, shape (nframes, 3)
+    names : sequence of str
+    segment : str
+        What the markers are for (used in the message).
+    """
+    missing = [n for n in names if n not in Pcoord]
+    if missing:
+        raise ValueError(
+            f"{segment}: missing marker(s) {', '.join(missing)}; available: {', '.join(sorted(Pcoord)) or 'none'}"
+        )
+    arrays = []
+    for name in names:
+        a = np.asarray(Pcoord[name], dtype=float)
+        if a.ndim == 1:
+            a = a[np.newaxis]
+        if a.ndim != 2 or a.shape[1] != 3:
+            raise ValueError(f"{segment}: marker {name} must have shape [nframes, 3], got {list(np.shape(Pcoord[name]))}")
+        arrays.append(a)
+    frames = {a.shape[0] for a in arrays}
+    if len(frames) > 1:
+        raise ValueError(f"{segment}: markers {', '.join(names)} have different numbers of frames {sorted(frames)}")
+    return arrays
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """Rows of ``v`` scaled to unit length; zero-length rows become NaN (no direction)."""
+    norm = np.linalg.norm(v, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(norm > 0, v / norm, np.nan)
+
+
+def _segment(axes, origin, Pcoord, names):
+    """(Rg2x, Vg2x, markers in local coordinates) from the three axes and the origin.
+
+    A frame where any of the segment's markers is missing is missing as a whole
+    (all of R, the origin and the local coordinates are NaN there).
+    """
+    R = np.stack(axes, axis=-1)  # columns x, y, z
+    gaps = np.zeros(R.shape[0], dtype=bool)
+    for name in names:
+        gaps |= np.isnan(np.asarray(Pcoord[name], dtype=float).reshape(-1, 3)).any(axis=1)
+    origin = origin.copy()
+    R[gaps] = np.nan
+    origin[gaps] = np.nan
+    local = {name: CoordG2L(R, origin, np.asarray(Pcoord[name], dtype=float)) for name in dict.fromkeys(names)}
+    return R, origin, local
+
+
+def CoordPelvis(Pcoord: Mapping, side):
+    """Pelvis frame of one side (origin at that side's ASIS).
+
+    Parameters
+    ----------
+    Pcoord : mapping of str to ndarray, shape (nframes, 3)
+        Needs RASI, LASI and the side's PSI.
+    side : {'R', 'L'}
+
+    Returns
+    -------
+    Rg2p : ndarray, shape (nframes, 3, 3)
+    Vg2p : ndarray, shape (nframes, 3)
+    local : dict of str to ndarray, shape (nframes, 3)
+        The markers used, in pelvis coordinates.
+    """
+    S = side_prefix(side)
+    names = ["RASI", "LASI", f"{S}ASI", f"{S}PSI"]
+    rasi, lasi, asi, psi = get_markers(Pcoord, names, "pelvis")
+    z = _unit(rasi - lasi)
+    y = _unit(np.cross(z, asi - psi))
+    x = np.cross(y, z)
+    return _segment((x, y, z), asi, Pcoord, names)
+
+
+def CoordThigh(Pcoord: Mapping, side):
+    """Thigh frame (origin at the greater trochanter).
+
+    Parameters
+    ----------
+    Pcoord : mapping of str to ndarray, shape (nframes, 3)
+        Needs STRO, SLFC, SMFC.
+    side : {'R', 'L'}
+
+    Returns
+    -------
+    Rg2t : ndarray, shape (nframes, 3, 3)
+    Vg2t : ndarray, shape (nframes, 3)
+    local : dict of str to ndarray, shape (nframes, 3)
+    """
+    S = side_prefix(side)
+    names = [f"{S}TRO", f"{S}LFC", f"{S}MFC"]
+    tro, lfc, mfc = get_markers(Pcoord, names, "thigh")
+    z = _LATERAL[S] * _unit(lfc - mfc)
+    x = _unit(np.cross(tro - lfc, z))
+    y = np.cross(z, x)
+    return _segment((x, y, z), tro, Pcoord, names)
+
+
+def CoordShank(Pcoord: Mapping, side):
+    """Shank frame (origin at the tibial tuberosity).
+
+    Parameters
+    ----------
+    Pcoord : mapping of str to ndarray, shape (nframes, 3)
+        Needs STT, SSHA, SLMA, SMMA.
+    side : {'R', 'L'}
+
+    Returns
+    -------
+    Rg2s : ndarray, shape (nframes, 3, 3)
+    Vg2s : ndarray, shape (nframes, 3)
+    local : dict of str to ndarray, shape (nframes, 3)
+    """
+    S = side_prefix(side)
+    names = [f"{S}TT", f"{S}SHA", f"{S}LMA", f"{S}MMA"]
+    tt, sha, lma, mma = get_markers(Pcoord, names, "shank")
+    x = _LATERAL[S] * _unit(np.cross(sha - mma, lma - mma))
+    z = _unit(np.cross(x, tt - (lma + mma) / 2))
+    y = np.cross(z, x)
+    return _segment((x, y, z), tt, Pcoord, names)
+
+
+def CoordFoot(Pcoord: Mapping, side):
+    """Foot frame (origin at the heel).
+
+    Parameters
+    ----------
+    Pcoord : mapping of str to ndarray, shape (nframes, 3)
+        Needs SHEE, SFOO, STOE.
+    side : {'R', 'L'}
+
+    Returns
+    -------
+    Rg2f : ndarray, shape (nframes, 3, 3)
+    Vg2f : ndarray, shape (nframes, 3)
+    local : dict of str to ndarray, shape (nframes, 3)
+    """
+    S = side_prefix(side)
+    names = [f"{S}HEE", f"{S}FOO", f"{S}TOE"]
+    hee, foo, toe = get_markers(Pcoord, names, "foot")
+    x = _unit((foo + toe) / 2 - hee)
+    y = _LATERAL[S] * _unit(np.cross(x, foo - toe))
+    z = np.cross(x, y)
+    return _segment((x, y, z), hee, Pcoord, names)
+
+
+def CoordG2L(Rg2l, Vg2l, P_global) -> np.ndarray:
+    """Global to local coordinates: ``P_local = Rg2lᵀ (P_global - Vg2l)``.
+
+    Parameters
+    ----------
+    Rg2l : array_like, shape (nframes, 3, 3) or (3, 3)
+    Vg2l : array_like, shape (nframes, 3) or (3,)
+    P_global : array_like, shape (nframes, 3) or (3,)
+
+    Returns
+    -------
+    P_local : ndarray, shape (nframes, 3) or (3,)
+    """
+    R, V, P = (np.asarray(a, dtype=float) for a in (Rg2l, Vg2l, P_global))
+    return np.einsum("...ji,...j->...i", R, P - V)
+
+
+def CoordL2G(Rg2l, Vg2l, P_local) -> np.ndarray:
+    """Local to global coordinates: ``P_global = Rg2l P_local + Vg2l``.
+
+    Parameters
+    ----------
+    Rg2l : array_like, shape (nframes, 3, 3) or (3, 3)
+    Vg2l : array_like, shape (nframes, 3) or (3,)
+    P_local : array_like, shape (nframes, 3) or (3,)
+
+    Returns
+    -------
+    P_global : ndarray, shape (nframes, 3) or (3,)
+    """
+    R, V, P = (np.asarray(a, dtype=float) for a in (Rg2l, Vg2l, P_local))
+    return np.einsum("...ij,...j->...i", R, P) + V
+
+
+_BUILDERS = {"pelvis": CoordPelvis, "thigh": CoordThigh, "shank": CoordShank, "foot": CoordFoot}
+
+
+def segment_frames(markers: Mapping, side) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """All four segment frames of one side.
+
+    Parameters
+    ----------
+    markers : mapping of str to ndarray, shape (nframes, 3)
+    side : {'R', 'L'}
+
+    Returns
+    -------
+    frames : dict
+        ``'pelvis'``, ``'thigh'``, ``'shank'``, ``'foot'`` -> ``(R [nframes, 3, 3], origin [nframes, 3])``.
+    """
+    return {name: build(markers, side)[:2] for name, build in _BUILDERS.items()}

@@ -1,0 +1,235 @@
+# ---
+# jupyter:
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 習題二:下肢六個關節的旋轉矩陣與 ZXY 尤拉角
+#
+# 由動作捕捉資料 `walking.c3d` 計算髖、膝、踝關節(左右各一)的旋轉矩陣 `lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f`
+# 與其 ZXY 尤拉角,並完成講義的三個比較。
+#
+# **你將學到**
+#
+# 1. 讀取 C3D 檔:反光標記點 (markers) 的座標、力板訊號、取樣頻率;
+# 2. 作業一的肢段座標系統 (segment coordinate systems) 與關節旋轉矩陣 $R_{p2d} = R_{g2p}^{T} R_{g2d}$;
+# 3. 講義的三個比較:轉換兩次回到原矩陣、轉置矩陣的角度、尤拉角與固定角 (fixed angles) 的關係;
+# 4. 把 ZXY 角度讀成臨床的屈曲/伸展、內收/外展、內旋/外旋,並對步態週期作圖。
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+
+from lib.events import cycle_percent, foot_strikes
+from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations
+from lib.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
+from lib.plots import plot_gait_angles
+from lib.rotations import RotAngConvert, RotAngConvFix
+from lib.segments import SEGMENTS, segment_frames
+
+
+def wrap180(angle):
+    """Angle differences folded into (-180, 180] degrees."""
+    return 180.0 - (180.0 - np.asarray(angle)) % 360.0
+
+
+# %% [markdown]
+# ## 1. 讀取資料
+#
+# `walking.c3d`:一位健康兒童(受試者 A,73.5 kg)平地行走,已裁成一個步態週期;28 顆下肢標記點與兩塊力板,
+# 標記點與力板皆以 120 Hz 取樣。座標單位 mm,力 N。`load_trial` 把每顆標記點讀成 `[nframes, 3]` 的陣列(缺漏為 NaN)。
+
+# %%
+walk = load_trial(course_file("walking.c3d"))
+print(f"{walk.name}: {walk.n_frames} frames at {walk.point_rate:g} Hz, body mass {walk.body_mass} kg")
+print(f"{len(walk.markers)} markers:", " ".join(walk.markers))
+print(f"{len(walk.analogs)} analog channels at {walk.analog_rate:g} Hz:", " ".join(walk.analogs))
+assert all(np.isfinite(m).all() for m in walk.markers.values())  # this trial has no gaps
+
+# %% [markdown]
+# ## 2. 肢段座標系統(作業一)
+#
+# 每個肢段的座標系統都是右手系,**x 朝前 (anterior)、y 朝上 (superior/proximal)、z 朝受試者的右方**,左側也一樣,
+# 所以兩側共用同一套軸的方向。$R_{g2s}$ 的三個**行** (columns) 就是肢段 x、y、z 軸在全局座標中的單位向量,
+# $\mathbf P_{\text{global}} = R_{g2s}\mathbf P_{\text{local}} + \mathbf V_{g2s}$。以下 `S` 代表該側的字首 `R` 或 `L`:
+#
+# | 肢段 | 原點 | 軸 |
+# |---|---|---|
+# | 骨盆 pelvis | SASI | $z=\mathrm{unit}(RASI-LASI)$,$y=\mathrm{unit}(z\times(SASI-SPSI))$,$x=y\times z$ |
+# | 大腿 thigh | STRO | $z=\pm\mathrm{unit}(SLFC-SMFC)$,$x=\mathrm{unit}((STRO-SLFC)\times z)$,$y=z\times x$ |
+# | 小腿 shank | STT | $x=\pm\mathrm{unit}((SSHA-SMMA)\times(SLMA-SMMA))$,$z=\mathrm{unit}(x\times(STT-\tfrac{SLMA+SMMA}{2}))$,$y=z\times x$ |
+# | 足部 foot | SHEE | $x=\mathrm{unit}(\tfrac{SFOO+STOE}{2}-SHEE)$,$y=\pm\mathrm{unit}(x\times(SFOO-STOE))$,$z=x\times y$ |
+#
+# $\pm$:右側取 $+$、左側取 $-$。因為 $z$ 永遠指向受試者右方,它在右腿是外側 (lateral)、在左腿是內側 (medial);
+# 一個正負號就涵蓋了作業一「右:RLFC − RMFC,左:LMFC − LLFC」這類左右差異,不必把函式抄成左右兩份。
+
+# %%
+frames = {side: segment_frames(walk.markers, side) for side in "LR"}
+for side in "LR":
+    for segment in SEGMENTS:
+        R, origin = frames[side][segment]
+        orthonormal = np.abs(R @ np.transpose(R, (0, 2, 1)) - np.eye(3)).max()
+        assert orthonormal < 1e-12 and np.allclose(np.linalg.det(R), 1.0)
+print("all 8 segment frames: orthonormal and right-handed in every frame")
+
+# the subject walks toward -y in the lab: each segment's x (anterior) points roughly along -y
+mean_x = {seg: frames["R"][seg][0][:, :, 0].mean(axis=0) for seg in SEGMENTS}
+print("mean anterior axis (lab x, y, z):", {seg: np.round(v, 2).tolist() for seg, v in mean_x.items()})
+
+# %% [markdown]
+# ## 3. 六個關節的旋轉矩陣與 ZXY 尤拉角
+#
+# 關節旋轉矩陣是遠端肢段相對近端肢段:$R_{p2d} = R_{g2p}^{T} R_{g2d}$,例如右髖 $rR_{p2t} = rR_{g2p}^{T}\, rR_{g2t}$。
+# 以 ZXY 順序分解:第一個角繞近端的 $z$(屈曲/伸展),第二個繞「浮動」的 $x$(內收/外展),第三個繞遠端的 $y$(內旋/外旋)。
+
+# %%
+joint_R = {side: joint_rotations(walk.markers, side) for side in "LR"}
+course = {COURSE_NAMES[side, joint]: joint_R[side][joint] for side in "LR" for joint in JOINTS}
+lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f = (course[k] for k in ("lRp2t", "rRp2t", "lRt2s", "rRt2s", "lRs2f", "rRs2f"))
+zxy = {name: RotAngConvert(R, "zxy") for name, R in course.items()}
+for name, theta in zxy.items():
+    print(f"{name}: {course[name].shape} -> ZXY angles {theta.shape}, range z [{theta[:, 0].min():6.1f}, "
+          f"{theta[:, 0].max():6.1f}]  x [{theta[:, 1].min():6.1f}, {theta[:, 1].max():6.1f}]  "
+          f"y [{theta[:, 2].min():6.1f}, {theta[:, 2].max():6.1f}] deg")
+
+# %% [markdown]
+# ## 4. 講義的三個比較
+#
+# ### (i) `RotAngConvert(RotAngConvert(rRp2t, 'zxy'), 'zxy')` 與 `rRp2t`
+#
+# 矩陣 → 角度 → 矩陣,應該回到原矩陣(比較的是矩陣,不是角度)。
+
+# %%
+back = RotAngConvert(RotAngConvert(rRp2t, "zxy"), "zxy")
+diff_i = np.abs(back - rRp2t).max()
+print(f"(i) max |rebuilt - rRp2t| over {rRp2t.shape[0]} frames: {diff_i:.1e}")
+assert diff_i < 1e-12
+
+# %% [markdown]
+# ### (ii) `rRp2t` 的 `zxy` 角度與 `rRt2p` 的 `yxz` 角度
+#
+# $rR_{t2p} = rR_{p2t}^{T}$。若 $rR_{p2t} = R_z(a) R_x(b) R_y(c)$,則
+#
+# $$ rR_{t2p} = \big(R_z(a) R_x(b) R_y(c)\big)^{T} = R_y(-c)\, R_x(-b)\, R_z(-a), $$
+#
+# 正是 `yxz` 順序、角度 $(-c, -b, -a)$。所以把 `yxz` 的三個角**依旋轉軸排好**(倒過來變成 z, x, y)之後,應該恰好是 `zxy` 角度的**負值**:
+# 反過來看同一個關節(大腿看骨盆),每個軸的旋轉方向相反,順序也相反。
+
+# %%
+rRt2p = np.transpose(rRp2t, (0, 2, 1))
+angles_p2t = RotAngConvert(rRp2t, "zxy")  # columns: z, x, y
+angles_t2p = RotAngConvert(rRt2p, "yxz")  # columns: y, x, z
+by_axis = angles_t2p[:, ::-1]  # reorder to z, x, y
+diff_ii = np.abs(wrap180(by_axis + angles_p2t)).max()
+print(f"(ii) max |yxz angles of rRt2p (by axis) + zxy angles of rRp2t|: {diff_ii:.1e} deg")
+assert diff_ii < 1e-9
+
+# %% [markdown]
+# ### (iii) `RotAngConvert(rRg2t, 'zxy')` 與 `RotAngConvFix(rRg2t, 'yxz')`
+#
+# 尤拉角 `zxy`:$R = R_z(t_1) R_x(t_2) R_y(t_3)$;固定角 `yxz`(先繞固定的 y,再 x,再 z):$R = R_z(u_3) R_x(u_2) R_y(u_1)$。
+# 兩者是同一個乘積,所以**依旋轉軸排好**後完全相同:$u_3 = t_1$(z)、$u_2 = t_2$(x)、$u_1 = t_3$(y)。這裡用右大腿在全局座標的方向 $rR_{g2t}$。
+
+# %%
+rRg2t = frames["R"]["thigh"][0]
+euler_zxy = RotAngConvert(rRg2t, "zxy")  # columns: z, x, y
+fixed_yxz = RotAngConvFix(rRg2t, "yxz")  # columns: y, x, z
+diff_iii = np.abs(wrap180(fixed_yxz[:, ::-1] - euler_zxy)).max()
+print(f"(iii) max |fixed yxz (by axis) - Euler zxy| of rRg2t: {diff_iii:.1e} deg")
+assert diff_iii < 1e-9
+
+# %% [markdown]
+# 注意比較角度時用了 `wrap180`:$179.9^\circ$ 與 $-180^\circ$ 只差 $0.1^\circ$,直接相減會得到 $360^\circ$。
+#
+# ## 5. 步態事件與步態週期
+#
+# 力板的垂直分力 $F_z$ 在受力時為負。依課程範本的規則,某塊力板上第一個 $-F_z > 5\%$ 體重的樣本就是著地 (foot strike)。
+# 先看是哪一隻腳踩在哪一塊力板上:在力板受力的幀中,哪一個腳跟標記點位於力板上方、而且貼近地面(高度 < 100 mm)?
+
+# %%
+contact = {plate: plate_contact(walk.analogs, plate, walk.body_mass, walk.point_rate, walk.analog_rate)
+           for plate in walk.plate_corners}
+foot_on_plate = {}
+for plate, (first, last) in contact.items():
+    share = {}
+    for side in "LR":
+        heel = walk.markers[f"{side}HEE"][first:last + 1]
+        share[side] = np.mean(over_plate(heel, walk.plate_corners[plate]) & (heel[:, 2] < 100))
+    foot_on_plate[plate] = max(share, key=share.get)
+    print(f"plate {plate}: loaded in frames {first}-{last}; heel on the plate and on the ground in "
+          + ", ".join(f"{share[s]:.0%} of them ({s}HEE)" for s in "LR"))
+assert foot_on_plate == {1: "R", 2: "L"}
+plate_of = {side: plate for plate, side in foot_on_plate.items()}
+
+# %% [markdown]
+# **左腳踩第 2 塊、右腳踩第 1 塊力板**(資料說明檔 `data/README.md` 記錄了這一點;課程共享資料的說明寫反了)。受試者朝 $-y$ 方向行走,先經過第 2 塊。
+#
+# 這個檔案的 159 幀也**不只**一個步態週期(約 1.25 個)。第二次左腳著地已不在力板上,所以用不需要力板的座標法
+# (Zeni et al., 2008):腳跟在骨盆正前方最遠的那一幀就是著地。它在力板上的著地也找得到,可以互相驗證:
+
+# %%
+strikes = {side: foot_strikes(walk.markers, side) for side in "LR"}
+plate_strike = {side: contact[plate_of[side]][0] for side in "LR"}
+for side in "LR":
+    print(f"{side} foot strikes (heel farthest ahead of the pelvis): frames {strikes[side].tolist()}; "
+          f"force plate: frame {plate_strike[side]}")
+lead = {side: plate_strike[side] - strikes[side][0] for side in "LR"}
+assert all(0 <= d <= 5 for d in lead.values())  # the coordinate rule leads the plate by a few frames
+start, end = strikes["L"][:2]
+percent = cycle_percent(walk.n_frames, start, end)
+print(f"left gait cycle: frames {start} -> {end} ({(end - start) / walk.point_rate:.2f} s); "
+      f"right strike at {percent[strikes['R'][0]]:.1f}% of it")
+
+# %% [markdown]
+# 座標法比力板早 3–4 幀(約 30 ms),與文獻一致;兩端都用同一個方法,週期長度才不會有偏差。
+# 完整的步態週期只有左腳的一個(第 1 幀到第 125 幀,約 1.03 秒),所以兩側都畫在**左腳步態週期**的百分比上;
+# 右腳著地落在約 48%,接近正常的 50%。
+#
+# 課程範本的 `readc3d` 與 `gait_cycle` 也在函式庫中(輸出格式依講義定義)。以另一位受試者(B,三塊力板,
+# 依範本使用 58 kg)的 `walking_3fp.c3d` 示範:它依序踩第 3、2、1 塊力板,第 3 與第 1 塊是同一隻腳。
+
+# %%
+vicon_data, vicon_data_name, frame_rate, analog_rate = readc3d(course_file("walking_3fp.c3d"))
+start_frame, end_frame = gait_cycle(58, vicon_data, frame_rate, analog_rate)
+print(f"{len(vicon_data_name)} keys; marker RASI {vicon_data['RASI'].shape}, Fz1 {vicon_data['Fz1'].shape}; "
+      f"frame_rate {frame_rate}, analog_rate {analog_rate}")
+print(f"gait cycle (plates 3 -> 1): start_frame = {start_frame}, end_frame = {end_frame}")
+assert (start_frame, end_frame) == (1, 110)
+
+# %% [markdown]
+# ## 6. 臨床角度圖
+#
+# ZXY 角度的正負號由右手定則決定。因為兩側的 x(朝前)與 y(朝上)方向相同,左側繞 x 的正角其實是**外展**、繞 y 的正角是**外旋**;
+# 膝關節屈曲則是繞 z 的**負**角。`clinical_angles` 把它們換成臨床慣例(兩側相同):屈曲、內收、內旋為正(踝:背屈、內翻、內旋為正)。
+# 左側紅色、右側綠色;垂直實線為著地,虛線為離開力板。
+
+# %%
+clinical = {(side, joint): clinical_angles(RotAngConvert(joint_R[side][joint], "zxy"), joint, side)
+            for side in "LR" for joint in JOINTS}
+off_plate = {side: contact[plate_of[side]][1] for side in "LR"}
+events = {f"{side} strike": (percent[strikes[side][0]], "-") for side in "LR"}
+events |= {f"{side} off plate": (percent[off_plate[side]], "--") for side in "LR"}
+fig = plot_gait_angles(percent, clinical, events, title="walking.c3d: joint angles over the left gait cycle")
+plt.show()
+
+in_cycle = (percent >= 0) & (percent <= 100)
+for side in "LR":
+    knee = np.where(in_cycle, clinical[side, "knee"][:, 0], np.nan)
+    k = int(np.nanargmax(knee))
+    print(f"{side} peak knee flexion {knee[k]:.1f} deg at {percent[k]:.0f}% of the left cycle")
+
+# %% [markdown]
+# 曲線形狀符合典型的平地步態:每一側在著地後約 10% 有一個小的承重屈膝 (loading response),擺盪期 (swing) 膝屈曲到約 60–70°
+# (左腳在約 58%,右腳比左腳晚約半個週期);髖關節在對側著地前伸展到最大;踝關節在推蹬 (push-off) 時蹠屈。
+# 但是曲線整體有**偏移**:例如站立時的髖屈曲、踝蹠屈並不是 0°——標記點黏貼位置與個人的骨骼形狀讓「解剖中立姿勢」不等於「座標系統對齊」。
+# 習題三用靜態校正資料把這個初始角度扣掉。
+#
+# ## 小結
+#
+# * 肢段座標系統以一個正負號處理左右差異;所有幀皆為正交、右手系。
+# * 先確認資料:左腳踩力板 2、右腳踩力板 1;檔案約 1.25 個週期,以座標法找到完整的左腳週期(第 1–125 幀)。
+# * 三個比較都成立(最大差異在捨入誤差等級):轉換兩次回到原矩陣;轉置矩陣的 `yxz` 角度是 `zxy` 角度反序取負;尤拉角 `zxy` 等於固定角 `yxz` 反序。
+# * 臨床解讀需要注意左右兩側的正負號,以及膝屈曲在此座標系下為負角。

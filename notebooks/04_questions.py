@@ -1,0 +1,202 @@
+# ---
+# jupyter:
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 問答題
+#
+# 講義的三個問答題,每一題都附上可以重跑的計算:答案不只是文字,而是讀者可以檢查的數據。
+#
+# 1. 由旋轉矩陣求尤拉角,是否為唯一解?若否,原因為何?如何算出另一組解?
+# 2. 扣除初始角度後的旋轉矩陣,以相同的旋轉順序拆解時,旋轉軸的方向是否與扣除前相同?
+# 3. 習題三的兩個公式所算出的旋轉矩陣與尤拉角是否相同?若否,原因為何?
+
+# %%
+import warnings
+
+import numpy as np
+import sympy as sp
+
+from lib.events import cycle_percent, foot_strikes
+from lib.joints import COURSE_NAMES, JOINTS, joint_rotations, static_joint_rotations
+from lib.mocap import course_file, load_trial
+from lib.rotations import (
+    Ang2Rot,
+    GimbalLockWarning,
+    JointAngOffset,
+    Rot2Ang,
+    RotFormula,
+    gimbal_lock_mask,
+)
+from lib.segments import segment_frames
+
+walk = load_trial(course_file("walking.c3d"))
+static = load_trial(course_file("subcali.c3d"))
+start, end = foot_strikes(walk.markers, "L")[:2]
+percent = cycle_percent(walk.n_frames, start, end)
+in_cycle = (percent >= 0) & (percent <= 100)
+Rd = {side: joint_rotations(walk.markers, side) for side in "LR"}
+Rs = {side: static_joint_rotations(static.markers, side) for side in "LR"}
+
+
+def wrap180(angle):
+    """Angles folded into (-180, 180] degrees."""
+    return 180.0 - (180.0 - np.asarray(angle)) % 360.0
+
+
+# %% [markdown]
+# ## 問題一:尤拉角不是唯一解
+#
+# **不是。** 反推公式只用到矩陣元素的比值,例如 `zxy` 的 $\tan t_1 = -R(1,2)/R(2,2)$:分子分母裡的 $\cos t_2$ 被約掉了,
+# 而 $\sin t_2 = R(3,2)$ 在 $(-180^\circ, 180^\circ]$ 內有兩個解 $t_2$ 與 $180^\circ - t_2$。兩者分別對應 $\cos t_2 > 0$ 與 $\cos t_2 < 0$,
+# 所以一般的旋轉矩陣有**兩組**尤拉角:
+#
+# * Cardan 順序:$(t_1, t_2, t_3)$ 與 $(t_1 + 180^\circ,\ 180^\circ - t_2,\ t_3 + 180^\circ)$;
+# * 真尤拉順序:$(t_1, t_2, t_3)$ 與 $(t_1 + 180^\circ,\ -t_2,\ t_3 + 180^\circ)$。
+#
+# 另一組解就是在反推公式中,把被約掉的 $\cos t_2$(或 $\sin t_2$)取負號:`Rot2Ang(R, seq, solution=2)`。
+# 用右髖 `rRp2t` 驗證:兩組角度不同,卻給出同一個矩陣。
+
+# %%
+rRp2t = Rd["R"]["hip"]
+sol1 = Rot2Ang(rRp2t, "zxy", solution=1)
+sol2 = Rot2Ang(rRp2t, "zxy", solution=2)
+print("frame 0, solution 1:", np.round(sol1[0], 2), "  solution 2:", np.round(sol2[0], 2))
+assert np.abs(Ang2Rot(sol1, "zxy") - rRp2t).max() < 1e-12
+assert np.abs(Ang2Rot(sol2, "zxy") - rRp2t).max() < 1e-12
+expected_2 = np.column_stack([sol1[:, 0] + 180, 180 - sol1[:, 1], sol1[:, 2] + 180])
+assert np.abs(wrap180(sol2 - expected_2)).max() < 1e-9
+print(f"both solutions rebuild rRp2t in all {rRp2t.shape[0]} frames; solution 2 = (t1+180, 180-t2, t3+180)")
+
+# %% [markdown]
+# 臨床上選解 1($|t_2| \le 90^\circ$):同一個髖關節姿勢,解 2 的三個角都接近 $\pm 180^\circ$,在解剖上沒有意義。
+#
+# **萬向鎖:無限多組解。** 當 $\cos t_2 = 0$($t_2 = \pm 90^\circ$),第一與第三次旋轉的軸重合(`zxy` 在 $t_2 = 90^\circ$ 時
+# $R = R_z(t_1 + t_3)\,R_x(90^\circ)$),只有 $t_1 + t_3$ 被決定——**一整條連續的解**。
+
+# %%
+R_lock = Ang2Rot(np.array([40.0, 90.0, 25.0]), "zxy")
+shifts = np.linspace(-60, 60, 7)
+family = np.column_stack([40 + shifts, np.full_like(shifts, 90.0), 25 - shifts])
+spread = np.abs(Ang2Rot(family, "zxy") - R_lock).max()
+print("(t1, t2, t3) along the family:", ", ".join(f"({t1:.0f}, {t2:.0f}, {t3:.0f})" for t1, t2, t3 in family))
+print(f"all give the same matrix: max difference {spread:.1e}")
+assert spread < 1e-12
+
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    chosen = Rot2Ang(R_lock[np.newaxis], "zxy")
+print("Rot2Ang picks", np.round(chosen[0], 6), "-", caught[0].message)
+assert gimbal_lock_mask(R_lock, "zxy") and chosen[0, 2] == 0
+
+# %% [markdown]
+# **步態資料離萬向鎖多遠?** ZXY 的第二個角是內收/外展,步行時只有十幾度,$|\cos t_2|$ 遠離 0;這正是臨床選 ZXY 的理由之一。
+# 反過來,若用真尤拉順序(例如 `yxy`),鎖定點在 $t_2 = 0$——也就是**接近中立姿勢**的時候,關節角度反而無法分開。
+
+# %%
+for name, seq in (("Cardan zxy", "zxy"), ("proper Euler yxy", "yxy")):
+    near = {COURSE_NAMES[s, j]: gimbal_lock_mask(Rd[s][j], seq, tol=np.sin(np.deg2rad(10))).mean()
+            for s in "LR" for j in JOINTS}
+    print(f"{name}: share of frames within 10 deg of gimbal lock:",
+          ", ".join(f"{k} {v:.0%}" for k, v in near.items()))
+assert all(gimbal_lock_mask(Rd[s][j], "zxy", tol=np.sin(np.deg2rad(10))).sum() == 0 for s in "LR" for j in JOINTS)
+
+# %% [markdown]
+# ## 問題二:扣除初始角度後,旋轉軸的方向是否相同?
+#
+# **一般不相同。** 一個關節矩陣寫成 $R = A^{T} B$($A$:近端肢段方向,$B$:遠端肢段方向),ZXY 分解的三個旋轉軸是
+#
+# * 第一軸:近端的 $z$,即 $A\,\mathbf e_z$(屈曲/伸展);
+# * 第三軸:遠端的 $y$,即 $B\,\mathbf e_y$(內旋/外旋);
+# * 第二軸(浮動軸):同時垂直於前兩者,$\mathrm{unit}(B\mathbf e_y \times A\mathbf e_z)$(內收/外展)。
+#
+# 扣除初始角度後:
+#
+# * $R_{c1} = R_s^{T} R_d = (A R_s)^{T} B$:遠端不變,近端換成 $A R_s$(靜態時的遠端肢段放到現在的近端上)——**第一軸改變,第三軸不變**;
+# * $R_{c2} = R_d R_s^{T} = A^{T} (B R_s^{T})$:近端不變,遠端換成 $B R_s^{T}$——**第一軸不變,第三軸改變**。
+#
+# 浮動軸由前兩者決定,所以兩種扣除都會改變它。用資料量一量(左腳週期內的平均夾角):
+
+# %%
+def zxy_axes(A, B):
+    """Global directions of the three ZXY axes of R = A^T B: (proximal z, floating, distal y)."""
+    first, third = A[:, :, 2], B[:, :, 1]
+    floating = np.cross(third, first)
+    return first, floating / np.linalg.norm(floating, axis=1, keepdims=True), third
+
+
+def angle_between(u, v):
+    return np.degrees(np.arccos(np.clip(np.einsum("ni,ni->n", u, v), -1.0, 1.0)))
+
+
+print("mean angle between the axes after and before removing the offset (deg): first / floating / third")
+for side in "LR":
+    frames = segment_frames(walk.markers, side)
+    for joint, (proximal, distal) in JOINTS.items():
+        A, B = frames[proximal][0], frames[distal][0]
+        S = Rs[side][joint]
+        variants = {"Rc1": (A @ S, B), "Rc2": (A, B @ S.T)}
+        for label, (A2, B2) in variants.items():
+            expected = JointAngOffset(S, Rd[side][joint], method=1 if label == "Rc1" else 2)
+            assert np.allclose(np.transpose(A2, (0, 2, 1)) @ B2, expected)  # the frames really give Rc
+        before = zxy_axes(A, B)
+        row = []
+        for label, (A2, B2) in variants.items():
+            after = zxy_axes(A2, B2)
+            row.append(label + " " + " / ".join(f"{angle_between(a, b)[in_cycle].mean():5.1f}" for a, b in zip(after, before)))
+        print(f"  {COURSE_NAMES[side, joint]}:  " + "    ".join(row))
+
+# %% [markdown]
+# 表中 $R_{c1}$ 的第三軸、$R_{c2}$ 的第一軸夾角為 0(不變),另外兩軸偏了與靜態偏移同等級的角度(平均最多約 25°,左髖 $R_{c1}$ 的第一軸)。
+# 所以「扣除初始角度」不只是把曲線平移:角度是繞**另一組軸**量的。選哪一個公式,等於選擇保留哪一個解剖軸——
+# 保留近端屈曲軸的 $R_{c2}$ 在膝關節避免了屈曲漏到內收/外展的串擾(習題三)。
+#
+# ## 問題三:兩個公式的結果是否相同?
+#
+# **一般不相同。** 由定義,
+#
+# $$ R_{c2} = R_d R_s^{T} = R_d\,(R_s^{T} R_d)\,R_d^{T} = R_d\, R_{c1}\, R_d^{T}. $$
+#
+# $R_{c2}$ 與 $R_{c1}$ 是**相似矩陣** (similar matrices):旋轉的**大小**相同(跡 trace 相同,等效轉角 $\phi = \cos^{-1}\frac{\mathrm{tr}R - 1}{2}$ 相同),
+# 但旋轉**軸**被 $R_d$ 轉到別的方向——矩陣不同,尤拉角也就不同。只有當 $R_s$ 與 $R_d$ 可交換 ($R_s R_d = R_d R_s$,例如兩者繞同一軸)
+# 或 $R_s = I$(沒有靜態偏移)時兩式才相同。
+
+# %%
+def rotation_angle(R):
+    """Equivalent (axis-angle) rotation angle of each frame, in degrees."""
+    return np.degrees(np.arccos(np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)))
+
+
+for side in "LR":
+    for joint in JOINTS:
+        S, D = Rs[side][joint], Rd[side][joint]
+        Rc1, Rc2 = JointAngOffset(S, D, 1), JointAngOffset(S, D, 2)
+        assert np.allclose(Rc2, D @ Rc1 @ np.transpose(D, (0, 2, 1)))  # similar matrices
+        assert np.allclose(rotation_angle(Rc1), rotation_angle(Rc2))  # same amount of rotation
+        dtheta = np.abs(wrap180(Rot2Ang(Rc2, "zxy") - Rot2Ang(Rc1, "zxy")))[in_cycle].max(axis=0)
+        print(f"{COURSE_NAMES[side, joint]}: max |Rc1 - Rc2| = {np.abs(Rc1 - Rc2)[in_cycle].max():.3f}, "
+              f"same rotation angle; ZXY angles differ by up to {dtheta.round(1).tolist()} deg")
+
+# %% [markdown]
+# 用 sympy 看可交換的特例與一般情形:$R_s$、$R_d$ 都繞 $z$ 時兩式相同;$R_s$ 繞 $x$、$R_d$ 繞 $z$ 時就不同了。
+
+# %%
+a, b = sp.symbols("a b")
+Rz_a, Rz_b, Rx_a = (RotFormula(axis).subs("t1", angle) for axis, angle in (("z", a), ("z", b), ("x", a)))
+same_axis = sp.simplify(Rz_a.T * Rz_b - Rz_b * Rz_a.T)
+other_axis = sp.simplify(Rx_a.T * Rz_b - Rz_b * Rx_a.T)
+assert same_axis == sp.zeros(3, 3) and other_axis != sp.zeros(3, 3)
+print("Rs = Rz(a), Rd = Rz(b):  Rc1 - Rc2 =", same_axis.tolist())
+print("Rs = Rx(a), Rd = Rz(b):  Rc1 - Rc2, first row =", [sp.factor(e) for e in other_axis.row(0)])
+
+# %% [markdown]
+# ## 小結
+#
+# 1. 尤拉角一般有兩組解(被約掉的 $\cos t_2$ 或 $\sin t_2$ 的正負號),萬向鎖時有無限多組;比較時要比矩陣,或先統一選解。
+# 2. 扣除初始角度會改變 ZXY 分解的旋轉軸:$R_{c1}$ 換掉第一軸(近端),$R_{c2}$ 換掉第三軸(遠端),浮動軸兩者都會變。
+# 3. $R_{c2} = R_d R_{c1} R_d^{T}$:同樣的旋轉量、不同的軸,所以矩陣與尤拉角一般都不同(本資料中最多差 14°);
+#    只有在 $R_s$ 與 $R_d$ 可交換時才相同。
