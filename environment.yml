@@ -8,7 +8,7 @@ dependencies:
   - numpy==2.4.6
   - sympy==1.14.0
   - ezc3d==1.7.2
-  - matplotlib-base==3.11.2
+  - matplotlib-base==3.10.9
   - ipywidgets==8.1.9
   - ipykernel==7.4.0
   - jupyterlab==4.6.7
@@ -22,4 +22,5 @@ dependencies:
   - scipy==1.17.1
   - pip
   - pip:
+      - django-static-mathjax==3.2.2.1  # MathJax 3 for the offline book; not on conda-forge
       - -e .

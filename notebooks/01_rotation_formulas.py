@@ -23,7 +23,7 @@
 # 矩陣乘在向量左邊 ($\mathbf{v}' = R\,\mathbf{v}$);角度預設為「度」;多幀資料的第一個維度是時間
 # (`[nframes, 3, 3]`、`[nframes, 3]`)。
 
-# %%
+# %% tags=["hide-input"]
 import warnings
 
 import matplotlib.pyplot as plt
@@ -41,6 +41,8 @@ from lib.rotations import (
     Rot2Ang,
     RotFormula,
 )
+from lib.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player
+from lib.views3d import draw_euler_vs_fixed, draw_gimbal
 
 rng = np.random.default_rng(2026)
 t1, t2, t3 = sp.symbols("t1 t2 t3")
@@ -118,6 +120,25 @@ u1, u2, u3 = sp.symbols("u1 u2 u3")
 fixed_yxz = RotFormula("z").subs(t1, u3) * RotFormula("x").subs(t1, u2) * RotFormula("y").subs(t1, u1)
 assert is_zero(fixed_yxz - RotFormula("zxy").subs({t1: u3, t2: u2, t3: u1}, simultaneous=True))
 print("fixed 'yxz' (u1, u2, u3) = Euler 'zxy' (u3, u2, u1): checked")
+
+# %% [markdown]
+# 用圖看同一組角度 $(30^\circ, 40^\circ, 20^\circ)$ 的兩種讀法。左:尤拉角 `zxy`(每次繞**轉過之後**的軸);中:固定角 `zxy`(每次繞**全局**的軸);
+# 右:固定角 `yxz`、角度反序——與左圖完全相同。虛線是第一次、第二次旋轉之後的座標系。
+
+# %%
+draw_euler_vs_fixed("zxy", 30, 40, 20, show_equivalence=True)
+
+# %% [markdown]
+# **自己動手**(在 JupyterLab 執行):選旋轉順序、拖動三個角度,並切換右圖的對照。
+
+# %% tags=["nbval-ignore-output"]
+euler_fixed_explorer("zxy", 30, 40, 20)
+
+# %% [markdown]
+# 不需要 Python kernel 的版本(網頁上也能播放):三次旋轉一次一個地加上去,尤拉角與固定角並排。
+
+# %%
+euler_fixed_player("zxy", 30, 40, 20)
 
 # %% [markdown]
 # ## 3. 12 種旋轉順序的公式
@@ -381,6 +402,26 @@ print("warning:", caught[0].category.__name__, "-", caught[0].message)
 print("angles:\n", np.round(theta, 6))
 assert len(caught) == 1 and theta[0, 2] == 0 and np.isclose(theta[0, 0], 30 + 20)
 assert np.allclose(Ang2Rot(theta, "zxy"), R, atol=1e-12, rtol=0)
+
+# %% [markdown]
+# 看得見的萬向鎖:黑色虛線是第一個旋轉軸(固定的 $z$),紫色虛線是第三個(轉過兩次之後的 $y$)。$t_2 = 90^\circ$ 時兩者重合,
+# 轉 $t_1$ 與轉 $t_3$ 變成同一件事——少了一個自由度,lock mask 亮起。
+
+# %%
+draw_gimbal("zxy", 30, 90, 20)
+
+# %% [markdown]
+# **自己動手**(在 JupyterLab 執行):把 $t_2$ 慢慢拉向 $\pm 90^\circ$(真尤拉順序則是 $0^\circ$ 或 $180^\circ$),看兩條軸如何靠攏,
+# 以及 `Rot2Ang` 的兩組解如何只剩 $t_1 \pm t_3$ 有意義。
+
+# %% tags=["nbval-ignore-output"]
+gimbal_explorer("zxy", 30, 60, 20)
+
+# %% [markdown]
+# 不需要 kernel 的版本:$t_2$ 從 $0^\circ$ 掃到 $90^\circ$。
+
+# %%
+gimbal_player("zxy", t1=30, t3=20)
 
 # %% [markdown]
 # ## 小結

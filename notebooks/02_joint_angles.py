@@ -19,7 +19,7 @@
 # 3. 講義的三個比較:轉換兩次回到原矩陣、轉置矩陣的角度、尤拉角與固定角 (fixed angles) 的關係;
 # 4. 把 ZXY 角度讀成臨床的屈曲/伸展、內收/外展、內旋/外旋,並對步態週期作圖。
 
-# %%
+# %% tags=["hide-input"]
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -28,7 +28,9 @@ from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations
 from lib.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
 from lib.plots import plot_gait_angles
 from lib.rotations import RotAngConvert, RotAngConvFix
+from lib.interactive import subject_explorer, subject_player
 from lib.segments import SEGMENTS, segment_frames
+from lib.views3d import SubjectView
 
 
 def wrap180(angle):
@@ -198,6 +200,28 @@ print(f"{len(vicon_data_name)} keys; marker RASI {vicon_data['RASI'].shape}, Fz1
       f"frame_rate {frame_rate}, analog_rate {analog_rate}")
 print(f"gait cycle (plates 3 -> 1): start_frame = {start_frame}, end_frame = {end_frame}")
 assert (start_frame, end_frame) == (1, 110)
+
+# %% [markdown]
+# ### 看見作業一的座標系統
+#
+# 把受試者在某一幀畫出來:灰點是標記點,實線是左腿、虛線是右腿,每個肢段畫出它的 x(紅)、y(綠)、z(藍)軸。
+# 這一幀是右腳著地(左腳週期的約 48%),可以看到兩側的 z 軸都指向受試者的右方。
+
+# %%
+subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=walk.plate_corners)
+subject.update(int(strikes["R"][0])).fig
+
+# %% [markdown]
+# **自己動手**(在 JupyterLab 執行):拖動時間滑桿,或按播放鍵。
+
+# %% tags=["nbval-ignore-output"]
+subject_explorer(subject, frame=int(strikes["R"][0]))
+
+# %% [markdown]
+# 不需要 kernel 的版本:左腳週期內每 6 幀一張。
+
+# %%
+subject_player(subject, range(start, end + 1, 6))
 
 # %% [markdown]
 # ## 6. 臨床角度圖

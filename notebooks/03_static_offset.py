@@ -18,7 +18,7 @@
 # 2. 講義式 (二十二)、(二十三) 的意義:$R_{c1} = R_s^{T} R_d$ 與 $R_{c2} = R_d R_s^{T}$;
 # 3. 兩個公式在哪裡、差多少——問答題三的數據。
 
-# %%
+# %% tags=["hide-input"]
 import matplotlib.pyplot as plt
 import numpy as np
 

@@ -1,0 +1,310 @@
+"""3-D views of rotations and of the subject: the figures behind the sliders.
+
+Each view builds one matplotlib ``Figure`` (not managed by pyplot, so nothing is
+shown twice) and changes only the data of its artists in ``update``; that keeps
+a slider step (compute and redraw) well under 100 ms.  The plain functions
+``draw_gimbal``, ``draw_euler_vs_fixed`` and ``draw_subject`` return the figure
+for one set of values; :mod:`lib.interactive` wires the same views to sliders
+and to kernel-free players.  Frames are drawn as their axes: x red, y green,
+z blue.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from lib.events import cycle_percent
+from lib.joints import JOINTS, clinical_angles, joint_rotations
+from lib.rotations import (
+    LOCK_TOL,
+    GimbalLockWarning,
+    Ang2Rot,
+    Rot2Ang,
+    RotAngConvFix,
+    gimbal_lock_mask,
+)
+from lib.segments import SEGMENTS, segment_frames
+
+AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
+#: ``|cos t2|`` (or ``|sin t2|``) below which the explorer says the lock is near.
+NEAR_LOCK = float(np.sin(np.deg2rad(5.0)))
+
+
+def _segments_line(starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, ...]:
+    """x, y, z of line pieces start->end joined in one Line3D (NaN between pieces)."""
+    pts = np.stack([starts, ends, np.full_like(starts, np.nan)], axis=1).reshape(-1, 3)
+    return pts[:, 0], pts[:, 1], pts[:, 2]
+
+
+def _unit_cube(ax, half: float = 1.0) -> None:
+    """Equal axes around the origin, without matplotlib's panes and ticks (the views draw their own axes)."""
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    ax.set_zlim(-half, half)
+    ax.set_box_aspect((1, 1, 1), zoom=1.45)
+    ax.set_axis_off()  # panes, grid and ticks cost about 40 ms per redraw
+    ax.view_init(elev=22, azim=35)
+
+
+class _FramePlot:
+    """A coordinate frame in a 3-D axes: three coloured axes with labels, updated in place."""
+
+    def __init__(self, ax, names=("x", "y", "z"), lw=2.5, alpha=1.0, ls="-"):
+        self.lines = [ax.plot([0, 0], [0, 0], [0, 0], color=c, lw=lw, alpha=alpha, ls=ls)[0] for c in AXIS_COLORS]
+        self.labels = [ax.text(0, 0, 0, n, color=c, fontsize="small", alpha=alpha) for n, c in zip(names, AXIS_COLORS)]
+
+    def set(self, R: np.ndarray, origin=(0.0, 0.0, 0.0), length: float = 1.0) -> None:
+        o = np.asarray(origin, dtype=float)
+        for k, (line, label) in enumerate(zip(self.lines, self.labels)):
+            tip = o + length * R[:, k]
+            line.set_data_3d([o[0], tip[0]], [o[1], tip[1]], [o[2], tip[2]])
+            label.set_position_3d(o + 1.12 * length * R[:, k])
+
+    def set_visible(self, visible: bool) -> None:
+        for artist in self.lines + self.labels:
+            artist.set_visible(visible)
+
+
+# --------------------------------------------------------------------------- gimbal lock
+
+
+class GimbalView:
+    """The rotated frame, its three rotation axes, the matrix and the recovered angles.
+
+    The rotation axes of ``sequence = 'abc'`` are the fixed ``a`` axis, the ``b``
+    axis after the first rotation and the ``c`` axis after the first two.  At
+    gimbal lock the first and third coincide, and only ``t1 ± t3`` is defined.
+    """
+
+    def __init__(self, figsize=(9.0, 4.2), dpi=80):
+        self.fig = Figure(figsize=figsize, dpi=dpi)
+        grid = self.fig.add_gridspec(1, 2, width_ratios=(1.0, 1.05))
+        self.ax = self.fig.add_subplot(grid[0], projection="3d")
+        _unit_cube(self.ax, 1.2)
+        for k, name in enumerate("XYZ"):
+            end = np.eye(3)[k]
+            self.ax.plot([0, end[0]], [0, end[1]], [0, end[2]], color="0.7", lw=1)
+            self.ax.text(*(1.1 * end), name, color="0.5", fontsize="small")
+        self.frame = _FramePlot(self.ax, ("x'", "y'", "z'"))
+        styles = (("black", "1st axis"), ("tab:orange", "2nd axis"), ("tab:purple", "3rd axis"))
+        self.rot_axes = [self.ax.plot([0, 0], [0, 0], [0, 0], color=c, ls="--", lw=1.5, label=n)[0] for c, n in styles]
+        self.ax.legend(loc="upper left", fontsize="x-small")
+        self.panel = self.fig.add_subplot(grid[1])
+        self.panel.axis("off")
+        self.text = self.panel.text(0.0, 0.97, "", family="monospace", fontsize=9, va="top")
+        self.status = self.panel.text(0.0, 0.03, "", family="monospace", fontsize=9, va="bottom", weight="bold")
+        self.fig.subplots_adjust(left=0.0, right=0.99, top=0.93, bottom=0.02, wspace=0.0)
+
+    def update(self, sequence: str = "zxy", t1: float = 30.0, t2: float = 60.0, t3: float = 20.0) -> GimbalView:
+        """Draw the rotation ``R_a(t1) R_b(t2) R_c(t3)`` of ``sequence`` (angles in degrees)."""
+        angles = np.array([t1, t2, t3], dtype=float)
+        R = Ang2Rot(angles, sequence)
+        a, b, c = ("xyz".index(ch) for ch in sequence.lower())
+        axis1 = np.eye(3)[a]
+        axis2 = Ang2Rot(np.array([t1, 0.0, 0.0]), sequence) @ np.eye(3)[b]
+        axis3 = Ang2Rot(np.array([t1, t2, 0.0]), sequence) @ np.eye(3)[c]
+        self.frame.set(R)
+        for line, v in zip(self.rot_axes, (axis1, axis2, axis3)):
+            line.set_data_3d([-1.2 * v[0], 1.2 * v[0]], [-1.2 * v[1], 1.2 * v[1]], [-1.2 * v[2], 1.2 * v[2]])
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", GimbalLockWarning)
+            sol1 = Rot2Ang(R, sequence, solution=1)
+            sol2 = Rot2Ang(R, sequence, solution=2)
+        proper = a == c
+        key = abs(np.sin(np.deg2rad(t2))) if proper else abs(np.cos(np.deg2rad(t2)))
+        locked = bool(gimbal_lock_mask(R, sequence))
+        near = bool(gimbal_lock_mask(R, sequence, tol=NEAR_LOCK))
+        between = np.degrees(np.arccos(np.clip(abs(axis1 @ axis3), 0.0, 1.0)))
+        sign = "+" if axis1 @ axis3 > 0 else "-"
+        shown = np.round(R, 3) + 0.0  # + 0.0 turns -0.0 into 0.0
+        rows = "\n".join("  [" + "  ".join(f"{v:+.3f}" for v in row) + "]" for row in shown)
+        self.text.set_text(
+            f"sequence '{sequence}'   (t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg\n\n"
+            f"R = R_{sequence[0]}(t1) R_{sequence[1]}(t2) R_{sequence[2]}(t3) =\n{rows}\n\n"
+            f"Rot2Ang solution 1: ({sol1[0]:7.1f}, {sol1[1]:7.1f}, {sol1[2]:7.1f})\n"
+            f"        solution 2: ({sol2[0]:7.1f}, {sol2[1]:7.1f}, {sol2[2]:7.1f})\n\n"
+            f"{'|sin t2|' if proper else '|cos t2|'} = {key:.4f}\n"
+            f"angle between 1st and 3rd axis: {between:.1f} deg\n"
+            f"lock mask (tol {LOCK_TOL:g}): {'ON' if locked else 'off'}"
+        )
+        if locked or near:
+            what = "AT GIMBAL LOCK" if locked else "NEAR GIMBAL LOCK"
+            self.status.set_text(
+                f"{what}: 1st and 3rd axes {'coincide' if locked else 'almost coincide'};\n"
+                f"only t1 {sign} t3 = {t1 + (t3 if sign == '+' else -t3):.1f} deg is determined"
+                + ("\n(Rot2Ang: t3 = 0, rotation in t1)" if locked and caught else "")
+            )
+            self.status.set_color("tab:red" if locked else "tab:orange")
+        else:
+            self.status.set_text("")
+        self.ax.set_title(f"'{sequence}': rotated frame x'y'z' and the three rotation axes", fontsize="small")
+        return self
+
+
+def draw_gimbal(sequence: str = "zxy", t1: float = 30.0, t2: float = 60.0, t3: float = 20.0) -> Figure:
+    """Figure of :class:`GimbalView` for one rotation (angles in degrees)."""
+    return GimbalView().update(sequence, t1, t2, t3).fig
+
+
+# --------------------------------------------------------------------------- Euler vs fixed
+
+
+class EulerFixedView:
+    """The same three angles applied about rotating axes (Euler) and about fixed axes.
+
+    Panels: Euler ``sequence`` (``R_a R_b R_c``), fixed ``sequence``
+    (``R_c R_b R_a``) and, when ``show_equivalence`` is on, fixed
+    ``reversed(sequence)`` with the angles reversed, which equals the Euler panel.
+    Faint frames show the intermediate steps.
+    """
+
+    def __init__(self, figsize=(11.0, 4.0), dpi=80):
+        self.fig = Figure(figsize=figsize, dpi=dpi)
+        self.axes = [self.fig.add_subplot(1, 3, k + 1, projection="3d") for k in range(3)]
+        self.frames, self.steps = [], []
+        for ax in self.axes:
+            _unit_cube(ax, 1.1)
+            for k in range(3):
+                end = np.eye(3)[k]
+                ax.plot([0, end[0]], [0, end[1]], [0, end[2]], color="0.75", lw=1)
+            self.steps.append([_FramePlot(ax, ("", "", ""), lw=1.4, alpha=0.45, ls="--") for _ in range(2)])
+            self.frames.append(_FramePlot(ax))
+        self.note = self.fig.text(0.5, 0.03, "", ha="center", fontsize="small")
+        self.fig.text(0.5, 0.09, "dashed: the frame after the first and after the second rotation", ha="center",
+                      fontsize="x-small", color="0.4")
+        self.fig.subplots_adjust(left=0.0, right=1.0, top=0.86, bottom=0.1, wspace=0.0)
+
+    def update(self, sequence: str = "zxy", t1: float = 30.0, t2: float = 40.0, t3: float = 20.0,
+               show_equivalence: bool = True) -> EulerFixedView:
+        """Draw both readings of ``(t1, t2, t3)`` for ``sequence`` (degrees)."""
+        theta = np.array([t1, t2, t3], dtype=float)
+        reverse = sequence[::-1]
+        partial = [np.array([t1, 0.0, 0.0]), np.array([t1, t2, 0.0])]
+        panels = [
+            (Ang2Rot(theta, sequence), [Ang2Rot(p, sequence) for p in partial],
+             f"Euler '{sequence}' (rotating axes)\nR = R{sequence[0]}(t1) R{sequence[1]}(t2) R{sequence[2]}(t3)"),
+            (RotAngConvFix(theta, sequence), [RotAngConvFix(p, sequence) for p in partial],
+             f"fixed '{sequence}' (fixed axes)\nR = R{sequence[2]}(t3) R{sequence[1]}(t2) R{sequence[0]}(t1)"),
+            (RotAngConvFix(theta[::-1], reverse), [RotAngConvFix(np.r_[t3, 0.0, 0.0], reverse),
+                                                   RotAngConvFix(np.r_[t3, t2, 0.0], reverse)],
+             f"fixed '{reverse}', angles (t3, t2, t1)\nR = R{sequence[0]}(t1) R{sequence[1]}(t2) R{sequence[2]}(t3)"),
+        ]
+        for k, (R, steps, title) in enumerate(panels):
+            self.frames[k].set(R)
+            for plot, S in zip(self.steps[k], steps):
+                plot.set(S)
+            self.axes[k].set_title(title, fontsize="small")
+            self.axes[k].set_visible(k < 2 or show_equivalence)
+        same = np.abs(panels[0][0] - panels[2][0]).max()
+        differ = np.abs(panels[0][0] - panels[1][0]).max()
+        self.note.set_text(
+            f"(t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg;  max |Euler - fixed '{sequence}'| = {differ:.3f}"
+            + (f";  max |Euler '{sequence}' - fixed '{reverse}' reversed| = {same:.0e}" if show_equivalence else "")
+        )
+        return self
+
+
+def draw_euler_vs_fixed(sequence: str = "zxy", t1: float = 30.0, t2: float = 40.0, t3: float = 20.0,
+                        show_equivalence: bool = True) -> Figure:
+    """Figure of :class:`EulerFixedView` for one angle triple (degrees)."""
+    return EulerFixedView().update(sequence, t1, t2, t3, show_equivalence).fig
+
+
+# --------------------------------------------------------------------------- the subject
+
+
+def _stick(S: str) -> list[tuple[str, str]]:
+    """Stick-figure pieces of one leg as pairs of point names."""
+    return [(f"{S}ASI", f"{S}TRO"), (f"{S}TRO", f"{S}KNEE"), (f"{S}KNEE", f"{S}ANKLE"),
+            (f"{S}ANKLE", f"{S}HEE"), (f"{S}HEE", f"{S}MTH"), (f"{S}MTH", f"{S}ANKLE")]
+
+
+class SubjectView:
+    """Markers, a stick figure and the segment frames of both legs at one frame.
+
+    Everything is computed once for the whole trial in ``__init__``; ``update``
+    only moves the artists.  ``cycle`` = (start, end) frames of the gait cycle
+    for the % shown; ``plates`` = ``Trial.plate_corners``, outlined on the floor.
+    """
+
+    def __init__(self, markers: Mapping, rate: float, cycle: tuple[int, int] | None = None,
+                 plates: Mapping | None = None, figsize=(9.0, 5.0), dpi=80, axis_length: float = 120.0):
+        self.markers = {k: np.asarray(v, dtype=float) for k, v in markers.items()}
+        self.n_frames = next(iter(self.markers.values())).shape[0]
+        self.rate = rate
+        self.percent = cycle_percent(self.n_frames, *cycle) if cycle else None
+        self.frames = {side: segment_frames(self.markers, side) for side in "LR"}
+        self.angles = {(side, joint): clinical_angles(Rot2Ang(R, "zxy"), joint, side)
+                       for side in "LR" for joint, R in joint_rotations(self.markers, side).items()}
+        points = dict(self.markers)
+        for S in "LR":
+            points[f"{S}KNEE"] = (points[f"{S}LFC"] + points[f"{S}MFC"]) / 2
+            points[f"{S}ANKLE"] = (points[f"{S}LMA"] + points[f"{S}MMA"]) / 2
+            points[f"{S}MTH"] = (points[f"{S}FOO"] + points[f"{S}TOE"]) / 2
+        self.points = points
+        self.axis_length = axis_length
+        pelvis = ["RASI", "LASI", "LPSI", "RPSI", "RASI"]
+        self.pieces = {"pelvis": list(zip(pelvis[:-1], pelvis[1:]))} | {S: _stick(S) for S in "LR"}
+
+        self.fig = Figure(figsize=figsize, dpi=dpi)
+        grid = self.fig.add_gridspec(1, 2, width_ratios=(1.3, 1.0))
+        self.ax = self.fig.add_subplot(grid[0], projection="3d")
+        self.ax.set_box_aspect((1, 1, 1), zoom=1.15)
+        self.ax.set_axis_off()  # panes, grid and ticks cost about 40 ms per redraw
+        self.ax.view_init(elev=12, azim=20)  # mostly from the subject's left: the sagittal plane
+        for number, corners in (plates or {}).items():
+            ring = np.vstack([corners, corners[:1]])
+            self.ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], color="0.6", lw=1)
+            self.ax.text(*corners.mean(axis=0), f"plate {number}", color="0.5", fontsize="x-small")
+        self.dots = self.ax.plot([], [], [], ls="none", marker=".", ms=4, color="0.35")[0]
+        styles = {"pelvis": ("0.15", "-"), "L": ("0.15", "-"), "R": ("0.45", "--")}
+        self.sticks = {key: self.ax.plot([], [], [], color=styles[key][0], ls=styles[key][1], lw=2)[0]
+                       for key in self.pieces}
+        self.axes_lines = [self.ax.plot([], [], [], color=c, lw=1.5)[0] for c in AXIS_COLORS]
+        self.panel = self.fig.add_subplot(grid[1])
+        self.panel.axis("off")
+        self.text = self.panel.text(0.0, 0.95, "", family="monospace", fontsize=9, va="top")
+        self.fig.subplots_adjust(left=0.0, right=0.99, top=0.99, bottom=0.01, wspace=0.0)
+
+    def update(self, frame: int = 0) -> SubjectView:
+        """Draw frame ``frame`` (0-based)."""
+        if not 0 <= frame < self.n_frames:
+            raise ValueError(f"frame: expected 0 <= frame < {self.n_frames}, got {frame}")
+        xyz = np.array([m[frame] for m in self.markers.values()])
+        self.dots.set_data_3d(xyz[:, 0], xyz[:, 1], xyz[:, 2])
+        for key, pairs in self.pieces.items():
+            starts = np.array([self.points[a][frame] for a, _ in pairs])
+            ends = np.array([self.points[b][frame] for _, b in pairs])
+            self.sticks[key].set_data_3d(*_segments_line(starts, ends))
+        for k, line in enumerate(self.axes_lines):
+            origins = np.array([self.frames[s][seg][1][frame] for s in "LR" for seg in SEGMENTS])
+            dirs = np.array([self.frames[s][seg][0][frame][:, k] for s in "LR" for seg in SEGMENTS])
+            line.set_data_3d(*_segments_line(origins, origins + self.axis_length * dirs))
+        centre = np.nanmean(xyz, axis=0)
+        half = 0.5 * np.nanmax(np.ptp(xyz, axis=0)) + 150.0
+        for setter, c in zip((self.ax.set_xlim, self.ax.set_ylim, self.ax.set_zlim), centre):
+            setter(c - half, c + half)
+        when = f"frame {frame} ({frame / self.rate:.3f} s)"
+        if self.percent is not None:
+            when += f", {self.percent[frame]:.0f}% of the cycle"
+        lines = [when, "", "joint angles (deg)   L       R"]
+        names = {"hip": ("flexion", "adduction", "int. rot."), "knee": ("flexion", "adduction", "int. rot."),
+                 "ankle": ("dorsiflexion", "inversion", "int. rot.")}
+        for joint in JOINTS:
+            for k, label in enumerate(names[joint]):
+                left, right = self.angles["L", joint][frame, k], self.angles["R", joint][frame, k]
+                lines.append(f"{joint:5s} {label:13s}{left:7.1f} {right:7.1f}")
+        lines += ["", "segment axes: x red, y green, z blue", "left leg solid, right leg dashed"]
+        self.text.set_text("\n".join(lines))
+        return self
+
+
+def draw_subject(markers: Mapping, rate: float, frame: int = 0, cycle: tuple[int, int] | None = None,
+                 plates: Mapping | None = None) -> Figure:
+    """Figure of :class:`SubjectView` at one frame (``plates``: ``Trial.plate_corners``, drawn on the floor)."""
+    return SubjectView(markers, rate, cycle, plates).update(frame).fig
