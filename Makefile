@@ -17,7 +17,7 @@ help:
 	@echo "make test       unit tests + strict nbval over every notebook"
 	@echo "make lab        open the workbook in JupyterLab"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
-	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy"
+	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy and of the slider steps"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
 
 env: $(STAMP)
@@ -48,6 +48,7 @@ notebooks: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py
+	$(BIN)/python bench/bench_views.py
 
 lock:
 	rm -rf build/lockvenv && $(PYTHON) -m venv build/lockvenv

@@ -1,7 +1,9 @@
 """Sliders for JupyterLab and kernel-free players for the HTML book.
 
 The explorers wire ipywidgets to the views of :mod:`lib.views3d`: one figure is
-built, and every slider step updates its artists and shows it again.  The
+built, and every slider step updates its artists, renders it to PNG once and
+puts the bytes into an ``Image`` widget (no tight bounding box, which would cost
+a second draw: bench/bench_views.py measures exactly this step).  The
 players run the same views over precomputed values with matplotlib's
 ``to_jshtml``: a JavaScript player whose controls work in a static page with
 no kernel and no network.
@@ -9,11 +11,12 @@ no kernel and no network.
 
 from __future__ import annotations
 
+import io
 from collections.abc import Sequence
 
 import ipywidgets as widgets
 import numpy as np
-from IPython.display import HTML, display
+from IPython.display import HTML
 from matplotlib.animation import FuncAnimation
 
 from lib.rotations import SEQUENCES
@@ -28,19 +31,19 @@ def _angle_slider(name: str, value: float) -> widgets.IntSlider:
 
 
 def _explorer(view, controls: dict, draw, layout: list) -> widgets.VBox:
-    """``layout`` (rows of widgets) above an Output showing ``view.fig`` after ``draw(**values of controls)``."""
-    out = widgets.Output()
+    """``layout`` (rows of widgets) above the picture of ``view.fig`` after ``draw(**values of controls)``."""
+    image = widgets.Image(format="png")
 
     def redraw(_=None):
         draw(**{name: w.value for name, w in controls.items()})
-        with out:
-            out.clear_output(wait=True)
-            display(view.fig)
+        png = io.BytesIO()
+        view.fig.savefig(png, format="png")
+        image.value = png.getvalue()
 
     for w in controls.values():
         w.observe(redraw, names="value")
     redraw()
-    return widgets.VBox([widgets.HBox(row) for row in layout] + [out])
+    return widgets.VBox([widgets.HBox(row) for row in layout] + [image])
 
 
 def gimbal_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 60, t3: float = 20) -> widgets.VBox:

@@ -1,7 +1,7 @@
 """3-D views of rotations and of the subject: the figures behind the sliders.
 
-Each view builds one matplotlib ``Figure`` (not managed by pyplot, so nothing is
-shown twice) and changes only the data of its artists in ``update``; that keeps
+Each view builds one matplotlib figure (closed in pyplot at once, so pyplot never
+shows it by itself) and changes only the data of its artists in ``update``; that keeps
 a slider step (compute and redraw) well under 100 ms.  The plain functions
 ``draw_gimbal``, ``draw_euler_vs_fixed`` and ``draw_subject`` return the figure
 for one set of values; :mod:`lib.interactive` wires the same views to sliders
@@ -14,6 +14,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping
 
+import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -32,6 +33,19 @@ from lib.segments import SEGMENTS, segment_frames
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 #: ``|cos t2|`` (or ``|sin t2|``) below which the explorer says the lock is near.
 NEAR_LOCK = float(np.sin(np.deg2rad(5.0)))
+
+
+def _detached_figure(figsize, dpi) -> Figure:
+    """A figure made through pyplot, then closed there.
+
+    Going through pyplot loads the backend, which in a notebook registers the
+    inline PNG display (a bare ``Figure()`` shown before any pyplot figure would
+    display as text only); closing it keeps pyplot from showing it again at the
+    end of the cell.  ``display(fig)`` and the players still draw it.
+    """
+    fig = plt.figure(figsize=figsize, dpi=dpi)
+    plt.close(fig)
+    return fig
 
 
 def _segments_line(starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -81,7 +95,7 @@ class GimbalView:
     """
 
     def __init__(self, figsize=(9.0, 4.2), dpi=80):
-        self.fig = Figure(figsize=figsize, dpi=dpi)
+        self.fig = _detached_figure(figsize, dpi)
         grid = self.fig.add_gridspec(1, 2, width_ratios=(1.0, 1.05))
         self.ax = self.fig.add_subplot(grid[0], projection="3d")
         _unit_cube(self.ax, 1.2)
@@ -164,7 +178,7 @@ class EulerFixedView:
     """
 
     def __init__(self, figsize=(11.0, 4.0), dpi=80):
-        self.fig = Figure(figsize=figsize, dpi=dpi)
+        self.fig = _detached_figure(figsize, dpi)
         self.axes = [self.fig.add_subplot(1, 3, k + 1, projection="3d") for k in range(3)]
         self.frames, self.steps = [], []
         for ax in self.axes:
@@ -251,7 +265,7 @@ class SubjectView:
         pelvis = ["RASI", "LASI", "LPSI", "RPSI", "RASI"]
         self.pieces = {"pelvis": list(zip(pelvis[:-1], pelvis[1:]))} | {S: _stick(S) for S in "LR"}
 
-        self.fig = Figure(figsize=figsize, dpi=dpi)
+        self.fig = _detached_figure(figsize, dpi)
         grid = self.fig.add_gridspec(1, 2, width_ratios=(1.3, 1.0))
         self.ax = self.fig.add_subplot(grid[0], projection="3d")
         self.ax.set_box_aspect((1, 1, 1), zoom=1.15)

@@ -43,3 +43,15 @@ def test_outputs_stored_without_noise(ipynb):
 def test_no_path_hacks_or_star_imports(ipynb):
     src = "\n".join(s for t, s in cells(ipynb) if t == "code")
     assert "sys.path" not in src and "import *" not in src
+
+
+@pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_figure_output_has_an_image(ipynb):
+    """A figure shown as text only (e.g. before the inline backend is loaded) is a broken output."""
+    nb = json.loads(ipynb.read_text(encoding="utf-8"))
+    for k, cell in enumerate(nb["cells"]):
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            text = "".join(data.get("text/plain", []))
+            if text.startswith("<Figure"):
+                assert "image/png" in data, f"cell {k}: {text.strip()} has no image"
