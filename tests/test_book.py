@@ -18,6 +18,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = "01_rotation_formulas"  # math, widgets and two players
+SECOND = "03_static_offset"  # its index blurb holds Markdown code
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 needs_chromium = pytest.mark.skipif(
     CHROMIUM is None, reason="headless Chromium not found: install Debian's 'chromium' to check the book's pages"
@@ -27,7 +28,8 @@ needs_chromium = pytest.mark.skipif(
 @pytest.fixture(scope="module")
 def book(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("html")
-    subprocess.run([sys.executable, "tools/render_book.py", "--out", str(out), f"notebooks/{PAGE}.ipynb"],
+    pages = [f"notebooks/{name}.ipynb" for name in (PAGE, SECOND)]
+    subprocess.run([sys.executable, "tools/render_book.py", "--out", str(out), *pages],
                    cwd=ROOT, check=True, capture_output=True)
     return out
 
@@ -75,8 +77,8 @@ def test_page_refers_to_nothing_online(book):
     assert "from lib.rotations import" not in text  # the setup cell is tagged hide-input
     assert "def rodrigues(n, theta):" in text  # the teaching code stays visible
     index = (book / "index.html").read_text(encoding="utf-8")
-    assert f'href="{PAGE}.html"' in index
-    assert "`" not in index and "<code>" in index  # the blurbs' Markdown is rendered
+    assert index.index(f'href="{PAGE}.html"') < index.index(f'href="{SECOND}.html"')  # in order
+    assert "`" not in index and "<code>subcali.c3d</code>" in index  # the blurbs' Markdown is rendered
 
 
 @needs_chromium
