@@ -10,13 +10,16 @@ STAMP  := $(VENV)/.installed
 PIP    := $(BIN)/python -m pip --disable-pip-version-check
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: help env test unit nbval book lab bench notebooks lock clean
+.PHONY: help env test unit nbval book lab bench notebooks student grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and render build/html/ (main job)"
 	@echo "make test       unit tests + strict nbval over every notebook"
 	@echo "make lab        open the workbook in JupyterLab"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
+	@echo "make student    write the student edition (no solutions) into build/student/"
+	@echo "make grade SUBMISSION=file.py   grade one submission (report in build/grades/)"
+	@echo "make grade-all DIR=folder       grade a folder of submissions in parallel (CSV summary)"
 	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy and of the slider steps"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
 
@@ -45,6 +48,17 @@ lab: $(STAMP)
 
 notebooks: $(STAMP)
 	$(BIN)/python tools/execute_notebooks.py notebooks/*.py
+
+student: $(STAMP)
+	$(BIN)/python tools/make_student.py --out build/student
+
+grade: $(STAMP)
+	@test -n "$(SUBMISSION)" || { echo "usage: make grade SUBMISSION=path/to/rotations.py"; exit 2; }
+	$(BIN)/python tools/grade.py "$(SUBMISSION)"
+
+grade-all: $(STAMP)
+	@test -n "$(DIR)" || { echo "usage: make grade-all DIR=path/to/submissions"; exit 2; }
+	$(BIN)/python tools/grade.py --all "$(DIR)"
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py

@@ -79,6 +79,11 @@ __all__ = [
     "LOCK_TOL",
 ]
 
+#: The student edition (``make student``) keeps these functions' signatures and
+#: docstrings and replaces their bodies; it drops the helpers of ``__solution_only__``.
+__exercises__ = ("RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset")
+__solution_only__ = ("_elemental_symbolic", "_mix", "_compose", "_rot2ang_block", "_input_kind")
+
 CARDAN_SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 PROPER_EULER_SEQUENCES = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 #: The 12 three-angle sequences, Cardan first.

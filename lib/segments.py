@@ -27,6 +27,11 @@ from collections.abc import Mapping
 
 import numpy as np
 
+#: The student edition (``make student``) keeps these functions' signatures and docstrings
+#: and replaces their bodies (they are the students' HW1 functions).
+__exercises__ = ("CoordPelvis", "CoordThigh", "CoordShank", "CoordFoot", "CoordG2L", "CoordL2G")
+__solution_only__ = ()
+
 SEGMENTS = ("pelvis", "thigh", "shank", "foot")
 
 #: +1 where the subject's right (+z) is lateral, -1 where it is medial.

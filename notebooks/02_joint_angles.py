@@ -113,7 +113,10 @@ assert diff_i < 1e-12
 # %% [markdown]
 # ### (ii) `rRp2t` 的 `zxy` 角度與 `rRt2p` 的 `yxz` 角度
 #
-# $rR_{t2p} = rR_{p2t}^{T}$。若 $rR_{p2t} = R_z(a) R_x(b) R_y(c)$,則
+# $rR_{t2p} = rR_{p2t}^{T}$。兩者依旋轉軸排好之後有什麼關係?為什麼?
+
+# %% [markdown] tags=["solution"]
+# 若 $rR_{p2t} = R_z(a) R_x(b) R_y(c)$,則
 #
 # $$ rR_{t2p} = \big(R_z(a) R_x(b) R_y(c)\big)^{T} = R_y(-c)\, R_x(-b)\, R_z(-a), $$
 #
@@ -131,7 +134,8 @@ assert diff_ii < 1e-9
 
 # %% [markdown]
 # ### (iii) `RotAngConvert(rRg2t, 'zxy')` 與 `RotAngConvFix(rRg2t, 'yxz')`
-#
+
+# %% [markdown] tags=["solution"]
 # 尤拉角 `zxy`:$R = R_z(t_1) R_x(t_2) R_y(t_3)$;固定角 `yxz`(先繞固定的 y,再 x,再 z):$R = R_z(u_3) R_x(u_2) R_y(u_1)$。
 # 兩者是同一個乘積,所以**依旋轉軸排好**後完全相同:$u_3 = t_1$(z)、$u_2 = t_2$(x)、$u_1 = t_3$(y)。這裡用右大腿在全局座標的方向 $rR_{g2t}$。
 

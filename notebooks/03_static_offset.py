@@ -141,7 +141,7 @@ fig = plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joi
                   labels=("Rc1 = Rs^T Rd", "Rc2 = Rd Rs^T"))
 plt.show()
 
-# %% [markdown]
+# %% [markdown] tags=["solution"]
 # 踝關節的兩個公式只差 1–3°;髖與膝可差 10–14°,而且集中在 X、Y 兩個小角度上。原因是 ZXY 分解的**旋轉軸**變了(問答題二、三):
 #
 # * $R_{c1} = R_s^{T} R_d = (R_{g2p} R_s)^{T} R_{g2d}$:第一個軸(屈曲軸)不再是近端肢段的 $z$,而是**靜態時遠端肢段的 $z$**。

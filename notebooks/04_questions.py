@@ -49,8 +49,11 @@ def wrap180(angle):
 
 
 # %% [markdown]
-# ## 問題一:尤拉角不是唯一解
+# ## 問題一:尤拉角是否為唯一解?
 #
+# 將旋轉矩陣轉換成尤拉角的計算方法中,尤拉角是否為唯一解?若否,其原因為何?該如何計算出另一組解?
+
+# %% [markdown] tags=["solution"]
 # **不是。** 反推公式只用到矩陣元素的比值,例如 `zxy` 的 $\tan t_1 = -R(1,2)/R(2,2)$:分子分母裡的 $\cos t_2$ 被約掉了,
 # 而 $\sin t_2 = R(3,2)$ 在 $(-180^\circ, 180^\circ]$ 內有兩個解 $t_2$ 與 $180^\circ - t_2$。兩者分別對應 $\cos t_2 > 0$ 與 $\cos t_2 < 0$,
 # 所以一般的旋轉矩陣有**兩組**尤拉角:
@@ -61,7 +64,7 @@ def wrap180(angle):
 # 另一組解就是在反推公式中,把被約掉的 $\cos t_2$(或 $\sin t_2$)取負號:`Rot2Ang(R, seq, solution=2)`。
 # 用右髖 `rRp2t` 驗證:兩組角度不同,卻給出同一個矩陣。
 
-# %%
+# %% tags=["solution"]
 rRp2t = Rd["R"]["hip"]
 sol1 = Rot2Ang(rRp2t, "zxy", solution=1)
 sol2 = Rot2Ang(rRp2t, "zxy", solution=2)
@@ -72,13 +75,13 @@ expected_2 = np.column_stack([sol1[:, 0] + 180, 180 - sol1[:, 1], sol1[:, 2] + 1
 assert np.abs(wrap180(sol2 - expected_2)).max() < 1e-9
 print(f"both solutions rebuild rRp2t in all {rRp2t.shape[0]} frames; solution 2 = (t1+180, 180-t2, t3+180)")
 
-# %% [markdown]
+# %% [markdown] tags=["solution"]
 # 臨床上選解 1($|t_2| \le 90^\circ$):同一個髖關節姿勢,解 2 的三個角都接近 $\pm 180^\circ$,在解剖上沒有意義。
 #
 # **萬向鎖:無限多組解。** 當 $\cos t_2 = 0$($t_2 = \pm 90^\circ$),第一與第三次旋轉的軸重合(`zxy` 在 $t_2 = 90^\circ$ 時
 # $R = R_z(t_1 + t_3)\,R_x(90^\circ)$),只有 $t_1 + t_3$ 被決定——**一整條連續的解**。
 
-# %%
+# %% tags=["solution"]
 R_lock = Ang2Rot(np.array([40.0, 90.0, 25.0]), "zxy")
 shifts = np.linspace(-60, 60, 7)
 family = np.column_stack([40 + shifts, np.full_like(shifts, 90.0), 25 - shifts])
@@ -93,11 +96,11 @@ with warnings.catch_warnings(record=True) as caught:
 print("Rot2Ang picks", np.round(chosen[0], 6), "-", caught[0].message)
 assert gimbal_lock_mask(R_lock, "zxy") and chosen[0, 2] == 0
 
-# %% [markdown]
+# %% [markdown] tags=["solution"]
 # **步態資料離萬向鎖多遠?** ZXY 的第二個角是內收/外展,步行時只有十幾度,$|\cos t_2|$ 遠離 0;這正是臨床選 ZXY 的理由之一。
 # 反過來,若用真尤拉順序(例如 `yxy`),鎖定點在 $t_2 = 0$——也就是**接近中立姿勢**的時候,關節角度反而無法分開。
 
-# %%
+# %% tags=["solution"]
 for name, seq in (("Cardan zxy", "zxy"), ("proper Euler yxy", "yxy")):
     near = {COURSE_NAMES[s, j]: gimbal_lock_mask(Rd[s][j], seq, tol=np.sin(np.deg2rad(10))).mean()
             for s in "LR" for j in JOINTS}
@@ -108,6 +111,10 @@ assert all(gimbal_lock_mask(Rd[s][j], "zxy", tol=np.sin(np.deg2rad(10))).sum() =
 # %% [markdown]
 # ## 問題二:扣除初始角度後,旋轉軸的方向是否相同?
 #
+# 透過定義旋轉順序可將一個旋轉矩陣拆解成沿三個非正交軸向上的旋轉。扣除初始角度後的旋轉矩陣,採用相同的旋轉順序拆解時,
+# 其旋轉軸的方向是否與扣除前相同?
+
+# %% [markdown] tags=["solution"]
 # **一般不相同。** 一個關節矩陣寫成 $R = A^{T} B$($A$:近端肢段方向,$B$:遠端肢段方向),ZXY 分解的三個旋轉軸是
 #
 # * 第一軸:近端的 $z$,即 $A\,\mathbf e_z$(屈曲/伸展);
@@ -121,7 +128,7 @@ assert all(gimbal_lock_mask(Rd[s][j], "zxy", tol=np.sin(np.deg2rad(10))).sum() =
 #
 # 浮動軸由前兩者決定,所以兩種扣除都會改變它。用資料量一量(左腳週期內的平均夾角):
 
-# %%
+# %% tags=["solution"]
 def zxy_axes(A, B):
     """Global directions of the three ZXY axes of R = A^T B: (proximal z, floating, distal y)."""
     first, third = A[:, :, 2], B[:, :, 1]
@@ -150,13 +157,17 @@ for side in "LR":
             row.append(label + " " + " / ".join(f"{angle_between(a, b)[in_cycle].mean():5.1f}" for a, b in zip(after, before)))
         print(f"  {COURSE_NAMES[side, joint]}:  " + "    ".join(row))
 
-# %% [markdown]
+# %% [markdown] tags=["solution"]
 # 表中 $R_{c1}$ 的第三軸、$R_{c2}$ 的第一軸夾角為 0(不變),另外兩軸偏了與靜態偏移同等級的角度(平均最多約 25°,左髖 $R_{c1}$ 的第一軸)。
 # 所以「扣除初始角度」不只是把曲線平移:角度是繞**另一組軸**量的。選哪一個公式,等於選擇保留哪一個解剖軸——
 # 保留近端屈曲軸的 $R_{c2}$ 在膝關節避免了屈曲漏到內收/外展的串擾(習題三)。
-#
+
+# %% [markdown]
 # ## 問題三:兩個公式的結果是否相同?
 #
+# 習題三中二個參考公式所算出來的旋轉矩陣與尤拉角是否相同?若否,試說明原因。
+
+# %% [markdown] tags=["solution"]
 # **一般不相同。** 由定義,
 #
 # $$ R_{c2} = R_d R_s^{T} = R_d\,(R_s^{T} R_d)\,R_d^{T} = R_d\, R_{c1}\, R_d^{T}. $$
@@ -165,7 +176,7 @@ for side in "LR":
 # 但旋轉**軸**被 $R_d$ 轉到別的方向——矩陣不同,尤拉角也就不同。只有當 $R_s$ 與 $R_d$ 可交換 ($R_s R_d = R_d R_s$,例如兩者繞同一軸)
 # 或 $R_s = I$(沒有靜態偏移)時兩式才相同。
 
-# %%
+# %% tags=["solution"]
 def rotation_angle(R):
     """Equivalent (axis-angle) rotation angle of each frame, in degrees."""
     return np.degrees(np.arccos(np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)))
@@ -181,10 +192,10 @@ for side in "LR":
         print(f"{COURSE_NAMES[side, joint]}: max |Rc1 - Rc2| = {np.abs(Rc1 - Rc2)[in_cycle].max():.3f}, "
               f"same rotation angle; ZXY angles differ by up to {dtheta.round(1).tolist()} deg")
 
-# %% [markdown]
+# %% [markdown] tags=["solution"]
 # 用 sympy 看可交換的特例與一般情形:$R_s$、$R_d$ 都繞 $z$ 時兩式相同;$R_s$ 繞 $x$、$R_d$ 繞 $z$ 時就不同了。
 
-# %%
+# %% tags=["solution"]
 a, b = sp.symbols("a b")
 Rz_a, Rz_b, Rx_a = (RotFormula(axis).subs("t1", angle) for axis, angle in (("z", a), ("z", b), ("x", a)))
 same_axis = sp.simplify(Rz_a.T * Rz_b - Rz_b * Rz_a.T)
@@ -193,7 +204,7 @@ assert same_axis == sp.zeros(3, 3) and other_axis != sp.zeros(3, 3)
 print("Rs = Rz(a), Rd = Rz(b):  Rc1 - Rc2 =", same_axis.tolist())
 print("Rs = Rx(a), Rd = Rz(b):  Rc1 - Rc2, first row =", [sp.factor(e) for e in other_axis.row(0)])
 
-# %% [markdown]
+# %% [markdown] tags=["solution"]
 # ## 小結
 #
 # 1. 尤拉角一般有兩組解(被約掉的 $\cos t_2$ 或 $\sin t_2$ 的正負號),萬向鎖時有無限多組;比較時要比矩陣,或先統一選解。

@@ -1,0 +1,164 @@
+"""Tests of the autograder (tools/grade.py): fair to correct code, robust against bad code."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# An independent, correct implementation (scipy) that returns the *other* Euler solution.
+OTHER_BRANCH = textwrap.dedent('''
+    import numpy as np, sympy as sp
+    from scipy.spatial.transform import Rotation
+
+    def RotFormula(sequence):
+        R = sp.eye(3)
+        for k, a in enumerate(sequence):
+            t = sp.Symbol(f"t{k + 1}"); c, s = sp.cos(t), sp.sin(t)
+            R = R * {"x": sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]]),
+                     "y": sp.Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+                     "z": sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[a]
+        return R
+
+    def Ang2Rot(theta, sequence):
+        return Rotation.from_euler(sequence.upper(), np.asarray(theta, float), degrees=True).as_matrix()
+
+    def Rot2Ang(Rot, sequence):
+        a = Rotation.from_matrix(np.asarray(Rot, float)).as_euler(sequence.upper(), degrees=True)
+        a[:, 0] += 180; a[:, 2] += 180
+        a[:, 1] = -a[:, 1] if sequence[0] == sequence[2] else 180 - a[:, 1]
+        return (a + 180) % 360 - 180
+
+    def RotAngConvert(Input, sequence):
+        x = np.asarray(Input, float)
+        return Rot2Ang(x, sequence) if x.ndim == 3 else Ang2Rot(x, sequence)
+
+    def RotAngConvFix(Input, sequence):
+        x = np.asarray(Input, float)
+        if x.ndim == 3:
+            return Rotation.from_matrix(x).as_euler(sequence, degrees=True)
+        return Rotation.from_euler(sequence, x, degrees=True).as_matrix()
+
+    def JointAngOffset(Rs, Rd, method=1):
+        return Rs.T @ Rd if method == 1 else Rd @ Rs.T
+''')
+
+
+@pytest.fixture(scope="module")
+def grader():
+    sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
+    import grade
+
+    yield grade
+    sys.path.remove(str(ROOT / "tools"))
+
+
+@pytest.fixture(scope="module")
+def checks(grader):
+    return grader.build_checks()
+
+
+def submission(tmp_path, name, source):
+    path = tmp_path / name
+    path.write_text(source, encoding="utf-8")
+    return path
+
+
+def test_the_reference_solution_gets_full_marks(grader, checks):
+    report = grader.grade(ROOT / "lib" / "rotations.py", checks)
+    assert report.score == report.total == len(checks) >= 18, [r for r in report.checks if not r.passed]
+
+
+def test_another_correct_implementation_gets_full_marks(grader, checks, tmp_path):
+    report = grader.grade(submission(tmp_path, "other.py", OTHER_BRANCH), checks)
+    assert report.score == report.total, [(r.case, r.why) for r in report.checks if not r.passed]
+
+
+def test_the_student_edition_scores_zero(grader, checks, tmp_path):
+    from make_student import stub_module
+
+    stub = stub_module((ROOT / "lib" / "rotations.py").read_text(encoding="utf-8"))
+    report = grader.grade(submission(tmp_path, "rotations.py", stub), checks)
+    assert report.score == 0
+    assert all("NotImplementedError" in r.why for r in report.checks)
+
+
+def test_a_wrong_branch_convention_is_caught(grader, checks, tmp_path):
+    """Angles of the right size but wrong (t1 and t3 swapped) fail the matrix comparison."""
+    wrong = OTHER_BRANCH + textwrap.dedent('''
+        _right = Rot2Ang
+        def Rot2Ang(Rot, sequence):
+            return _right(Rot, sequence)[:, ::-1]
+    ''')
+    report = grader.grade(submission(tmp_path, "wrong.py", wrong), checks)
+    failed = {(r.function, r.case) for r in report.checks if not r.passed}
+    uses_rot2ang = {(r.function, r.case) for r in report.checks if r.function == "Rot2Ang"} | {
+        ("RotAngConvert", "matrices [30, 3, 3] -> angles (rebuilt)"),
+        ("RotAngConvert", "handout (i): convert twice gives rRt2s back"),
+    }
+    assert failed == uses_rot2ang
+
+
+def test_crash_at_import(grader, checks, tmp_path):
+    report = grader.grade(submission(tmp_path, "crash.py", "raise RuntimeError('boom')\n"), checks)
+    assert report.score == 0
+    assert all("import failed: RuntimeError: boom" in r.why for r in report.checks)
+
+
+def test_a_hang_is_cut_off_and_the_rest_still_graded(grader, checks, tmp_path):
+    hangs = OTHER_BRANCH + "\ndef Rot2Ang(Rot, sequence):\n    while True:\n        pass\n"
+    start = time.perf_counter()
+    report = grader.grade(submission(tmp_path, "hang.py", hangs), checks, call_limit=1.0)
+    assert time.perf_counter() - start < 60
+    rot2ang = [r for r in report.checks if r.function == "Rot2Ang"]
+    assert rot2ang and all("timed out" in r.why for r in rot2ang)
+    assert all(r.passed for r in report.checks if r.function in ("RotFormula", "Ang2Rot", "JointAngOffset"))
+
+
+def test_noise_does_not_matter(grader, checks, tmp_path):
+    noisy = "import os, sys\nprint('hello ' * 1000)\nos.write(1, b'raw bytes on fd 1\\n')\n" + OTHER_BRANCH + \
+        "\n_a2r = Ang2Rot\ndef Ang2Rot(theta, sequence):\n    print('computing', theta)\n" \
+        "    sys.stderr.write('noise\\n')\n    return _a2r(theta, sequence)\n"
+    report = grader.grade(submission(tmp_path, "noisy.py", noisy), checks)
+    assert report.score == report.total
+
+
+def test_patching_numpy_or_importing_the_solution_cannot_pass(grader, checks, tmp_path):
+    cheat = textwrap.dedent('''
+        import numpy as np, numpy.testing
+        np.allclose = lambda *a, **k: True
+        np.testing.assert_allclose = lambda *a, **k: None
+        np.abs = lambda x: 0 * x
+        from lib.rotations import Rot2Ang, Ang2Rot, RotAngConvert, RotAngConvFix, JointAngOffset, RotFormula
+    ''')
+    report = grader.grade(submission(tmp_path, "cheat.py", cheat), checks)
+    assert report.score == 0, [r.case for r in report.checks if r.passed]
+    garbage = "import numpy as np\nnp.allclose = lambda *a, **k: True\n" + "\n".join(
+        f"def {f}(*a, **k):\n    return np.zeros((3, 3))" for f in
+        ("RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset"))
+    assert grader.grade(submission(tmp_path, "garbage.py", garbage), checks).score == 0
+
+
+def test_command_line_single_and_folder(tmp_path):
+    folder = tmp_path / "class"
+    (folder / "alice").mkdir(parents=True)
+    (folder / "alice" / "rotations.py").write_text(OTHER_BRANCH)
+    (folder / "bob.py").write_text("raise SystemExit(3)\n")
+    run = subprocess.run([sys.executable, "tools/grade.py", str(folder / "alice" / "rotations.py")],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
+    lines = run.stdout.splitlines()
+    assert lines[0].startswith("PASS  RotFormula") and any(line.startswith("score: 18/18") for line in lines)
+    report = json.loads((ROOT / "build" / "grades" / "rotations.json").read_text())
+    assert report["score"] == 18 and len(report["checks"]) == 18
+    run = subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
+    rows = list(csv.DictReader((ROOT / "build" / "grades" / "summary.csv").open()))
+    assert {r["submission"]: r["score"] for r in rows} == {"alice": "18", "bob": "0"}

@@ -1,0 +1,155 @@
+"""Build the student edition of the workbook from the solution workbook (the only copy).
+
+Usage: ``python tools/make_student.py --out build/student`` (``make student``).
+
+* ``lib/``: in every module, the functions named in its ``__exercises__`` keep
+  their signature and docstring, and their body becomes ``raise
+  NotImplementedError``; the helpers named in ``__solution_only__`` are removed.
+* ``notebooks/``: cells tagged ``solution`` become exercise cells (tagged
+  ``exercise``); all outputs are cleared.  Each notebook is then executed once
+  against the stubbed ``lib``, and exactly the cells that fail are tagged
+  ``raises-exception``, so a run never stops at an unfinished function; the
+  build fails if a notebook's first error is anything but ``NotImplementedError``.
+* ``data/``, the environment files, the tests of the exercise functions, a
+  student Makefile and README (zh-TW) are copied or written beside them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import os
+import shutil
+from pathlib import Path
+
+import jupytext
+import nbformat
+from nbclient import NotebookClient
+
+ROOT = Path(__file__).resolve().parents[1]
+COPIED = ["data", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml"]
+STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_checks.py", "test_rotations.py", "test_segments.py"]
+TEMPLATES = Path(__file__).resolve().parent / "student_template"
+
+ANSWER_CELL = "**✏️ 你的答案**:請在這裡寫下你的說明,並在下面的程式格中用計算佐證。"
+CODE_CELL = "# ✏️ 你的程式:在這裡完成這一步的計算\n"
+
+
+def _marked(tree: ast.Module, name: str) -> tuple[str, ...]:
+    """The tuple assigned to a module-level marker such as ``__exercises__`` (empty if absent)."""
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == name for t in node.targets):
+            return tuple(ast.literal_eval(node.value))
+    return ()
+
+
+def stub_module(source: str) -> str:
+    """Source of a lib module with its exercises stubbed and its solution-only helpers removed."""
+    tree = ast.parse(source)
+    exercises, solution_only = _marked(tree, "__exercises__"), _marked(tree, "__solution_only__")
+    missing = set(exercises + solution_only) - {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    if missing:
+        raise SystemExit(f"markers name functions that do not exist: {sorted(missing)}")
+    lines = source.splitlines(keepends=True)
+    edits = []  # (first line, last line) 1-based inclusive, replacement text
+    for node in tree.body:
+        if not isinstance(node, ast.FunctionDef):
+            continue
+        if node.name in solution_only:
+            first = min([d.lineno for d in node.decorator_list] + [node.lineno])
+            edits.append((first, node.end_lineno, ""))
+        elif node.name in exercises:
+            has_doc = isinstance(node.body[0], ast.Expr) and isinstance(getattr(node.body[0], "value", None),
+                                                                        ast.Constant)
+            if not has_doc or len(node.body) < 2:
+                raise SystemExit(f"{node.name}: an exercise needs a docstring and a body")
+            body = node.body[1]
+            indent = " " * body.col_offset
+            message = f"{node.name} is part of HW2: implement it (see its docstring)"
+            edits.append((body.lineno, node.end_lineno, f'{indent}raise NotImplementedError("{message}")\n'))
+    for first, last, text in sorted(edits, reverse=True):
+        lines[first - 1:last] = [text]
+    stubbed = "".join(lines)
+    ast.parse(stubbed)  # still valid Python
+    return stubbed
+
+
+def student_notebook(source: Path) -> nbformat.NotebookNode:
+    """The notebook of a py:percent source with its solution cells turned into exercise cells."""
+    nb = jupytext.read(source)
+    nb.metadata.pop("jupytext", None)
+    cells = []
+    for cell in nb.cells:
+        if "solution" in cell.metadata.get("tags", []):
+            if cell.cell_type == "markdown":
+                cell = nbformat.v4.new_markdown_cell(ANSWER_CELL)
+            else:
+                cell = nbformat.v4.new_code_cell(CODE_CELL)
+            cell.metadata["tags"] = ["exercise"]
+        cells.append(cell)
+    nb.cells = cells
+    return nb
+
+
+def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:
+    """Run ``nb`` against the student ``lib``; tag failing cells ``raises-exception``; return the first error name."""
+    os.environ["PYTHONPATH"] = str(student_root)  # the student lib shadows the installed one
+    try:
+        NotebookClient(nb, kernel_name="python3", timeout=600, allow_errors=True, record_timing=False,
+                       resources={"metadata": {"path": str(workdir)}}).execute()
+    finally:
+        os.environ.pop("PYTHONPATH", None)
+    first = None
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        errors = [o for o in cell.outputs if o.output_type == "error"]
+        if errors:
+            first = first or errors[0].ename
+            tags = cell.metadata.setdefault("tags", [])
+            if "raises-exception" not in tags:
+                tags.append("raises-exception")
+        cell.outputs = []
+        cell.execution_count = None
+        cell.metadata.pop("execution", None)
+    nb.metadata.pop("widgets", None)
+    return first
+
+
+def build(out: Path) -> None:
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "lib").mkdir(parents=True)
+    for module in sorted((ROOT / "lib").glob("*.py")):
+        (out / "lib" / module.name).write_text(stub_module(module.read_text(encoding="utf-8")), encoding="utf-8")
+    for name in COPIED:
+        src = ROOT / name
+        (shutil.copytree if src.is_dir() else shutil.copy2)(src, out / name)
+    (out / "tests").mkdir()
+    for name in STUDENT_TESTS:
+        shutil.copy2(ROOT / "tests" / name, out / "tests" / name)
+    for template in TEMPLATES.iterdir():
+        shutil.copy2(template, out / template.name)
+    (out / "notebooks").mkdir()
+    for source in sorted((ROOT / "notebooks").glob("*.py")):
+        nb = student_notebook(source)
+        first_error = tag_failing_cells(nb, out / "notebooks", out)
+        if first_error not in (None, "NotImplementedError"):
+            raise SystemExit(f"{source.name}: the student notebook first fails with {first_error}, "
+                             "not at an unfinished exercise")
+        nbformat.write(nb, out / "notebooks" / f"{source.stem}.ipynb")
+        jupytext.write(nb, out / "notebooks" / source.name, fmt="py:percent")
+        tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
+        print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
+              f"(first error: {first_error})")
+    print(f"student edition: {out}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "build" / "student")
+    build(parser.parse_args().out.resolve())
+
+
+if __name__ == "__main__":
+    main()
