@@ -3,14 +3,12 @@
 #   make test   unit tests + strict nbval over every notebook
 # Both create the environment (.venv, pinned) first when it is missing.
 
-PYTHON ?= python3
-VENV   := .venv
-BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed
-PIP    := $(BIN)/python -m pip --disable-pip-version-check
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: help env test unit nbval book lab bench notebooks student grade grade-all lock clean
+include env.mk
+.DEFAULT_GOAL := help
+
+.PHONY: help test unit nbval book lab bench notebooks student grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and render build/html/ (main job)"
@@ -22,14 +20,6 @@ help:
 	@echo "make grade-all DIR=folder       grade a folder of submissions in parallel (CSV summary)"
 	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy and of the slider steps"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
-
-env: $(STAMP)
-
-$(STAMP): requirements.txt constraints.txt pyproject.toml
-	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(PIP) install --quiet -r requirements.txt -c constraints.txt
-	$(PIP) install --quiet --no-deps -e .
-	@touch $@
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests notebooks $(NBVAL)

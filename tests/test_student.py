@@ -39,7 +39,7 @@ def split_lines(source: str, names) -> tuple[set[str], set[str]]:
 
 
 def test_layout(edition):
-    for name in ("README.md", "Makefile", "requirements.txt", "environment.yml", "data/walking.c3d",
+    for name in ("README.md", "Makefile", "env.mk", "requirements.txt", "environment.yml", "data/walking.c3d",
                  "lib/rotations.py", "lib/segments.py", "tests/test_rotations.py", "notebooks/01_rotation_formulas.py"):
         assert (edition / name).exists(), name
 
