@@ -252,12 +252,12 @@ def Ang2Rot(theta, sequence: str, *, degrees: bool = True) -> np.ndarray:
     return R[0] if single else R
 
 
-def _lock_radius(R: np.ndarray, axes: tuple[int, int, int]) -> np.ndarray:
-    """``hypot(w_j, w_n)``: ``|cos t2|`` for Cardan, ``|sin t2|`` for proper Euler sequences."""
-    i, j, c = axes
-    n = 3 - i - j
-    w_j, w_n = R[:, j, c], R[:, n, c]
-    return np.sqrt(w_j * w_j + w_n * w_n)
+def _locked(w_j: np.ndarray, w_n: np.ndarray, tol: float) -> np.ndarray:
+    """The lock test on ``w = R e_c``: ``hypot(w_j, w_n) <= tol`` (``|cos t2|`` Cardan, ``|sin t2|`` proper).
+
+    Written without the square root; :func:`gimbal_lock_mask` and ``Rot2Ang`` both use it.
+    """
+    return w_j * w_j + w_n * w_n <= tol * tol
 
 
 def gimbal_lock_mask(Rot, sequence: str, tol: float = LOCK_TOL) -> np.ndarray:
@@ -278,9 +278,9 @@ def gimbal_lock_mask(Rot, sequence: str, tol: float = LOCK_TOL) -> np.ndarray:
     mask : ndarray of bool, shape (nframes,) or ()
         False for NaN frames.
     """
-    axes = _parse_axes(sequence, three=True)
+    i, j, c = _parse_axes(sequence, three=True)
     R, single = matrix_stack(Rot, "Rot")
-    mask = _lock_radius(R, axes) <= tol
+    mask = _locked(R[:, j, c], R[:, 3 - i - j, c], tol)
     return mask[0] if single else mask
 
 
@@ -300,7 +300,7 @@ def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, scale: fl
         return X[3 * a + b]
 
     w_i, w_j, w_n = R(i, c), R(j, c), R(n, c)
-    locked = w_j * w_j + w_n * w_n <= lock_tol * lock_tol
+    locked = _locked(w_j, w_n, lock_tol)
     nlock = int(np.count_nonzero(locked))
 
     # Step 1: (sin t1, cos t1) up to a positive factor.
@@ -363,7 +363,9 @@ def Rot2Ang(
     -------
     theta : ndarray, shape (nframes, 3) or (3,)
         Columns in rotation order; ``Ang2Rot(theta, sequence)`` rebuilds ``Rot``
-        to rounding error (about 1e-15) for every frame, at and near lock too.
+        to rounding error (about 1e-15) in every frame, next to gimbal lock too;
+        in the frames within ``lock_tol`` of it (where t3 is set to 0) the
+        rebuild error is at most about ``lock_tol``.
 
     Raises
     ------
