@@ -33,7 +33,6 @@ from IPython.display import Math, display
 
 from lib.rotations import (
     CARDAN_SEQUENCES,
-    PROPER_EULER_SEQUENCES,
     SEQUENCES,
     Ang2Rot,
     LOCK_TOL,

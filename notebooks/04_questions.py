@@ -26,7 +26,6 @@ from lib.joints import COURSE_NAMES, JOINTS, joint_rotations, static_joint_rotat
 from lib.mocap import course_file, load_trial
 from lib.rotations import (
     Ang2Rot,
-    GimbalLockWarning,
     JointAngOffset,
     Rot2Ang,
     RotFormula,

@@ -176,7 +176,6 @@ def build_checks() -> list[Check]:
     """All checks, with their data drawn from a fixed seed and the course's C3D files."""
     rng = np.random.default_rng(SEED)
     checks: list[Check] = []
-    arr = np.asarray
 
     # RotFormula
     points = rng.uniform(-np.pi, np.pi, (5, 4))
