@@ -152,13 +152,15 @@ def test_command_line_single_and_folder(tmp_path):
     (folder / "alice").mkdir(parents=True)
     (folder / "alice" / "rotations.py").write_text(OTHER_BRANCH)
     (folder / "bob.py").write_text("raise SystemExit(3)\n")
-    run = subprocess.run([sys.executable, "tools/grade.py", str(folder / "alice" / "rotations.py")],
+    out = tmp_path / "grades"
+    run = subprocess.run([sys.executable, "tools/grade.py", str(folder / "alice" / "rotations.py"), "--out", str(out)],
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
     lines = run.stdout.splitlines()
     assert lines[0].startswith("PASS  RotFormula") and any(line.startswith("score: 18/18") for line in lines)
-    report = json.loads((ROOT / "build" / "grades" / "rotations.json").read_text())
+    report = json.loads((out / "rotations.json").read_text())
     assert report["score"] == 18 and len(report["checks"]) == 18
-    run = subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2"],
+    run = subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2", "--out", str(out)],
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
-    rows = list(csv.DictReader((ROOT / "build" / "grades" / "summary.csv").open()))
+    rows = list(csv.DictReader((out / "summary.csv").open()))
+    assert (out / "alice.json").exists() and (out / "bob.json").exists()
     assert {r["submission"]: r["score"] for r in rows} == {"alice": "18", "bob": "0"}

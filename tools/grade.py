@@ -328,9 +328,10 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     return report
 
 
-def write_report(report: Report, name: str) -> Path:
-    OUT.mkdir(parents=True, exist_ok=True)
-    path = OUT / f"{name}.json"
+def write_report(report: Report, name: str, out: Path = OUT) -> Path:
+    """The JSON report ``<out>/<name>.json``."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{name}.json"
     path.write_text(json.dumps(asdict(report), indent=2, ensure_ascii=False), encoding="utf-8")
     return path
 
@@ -360,6 +361,7 @@ def main() -> None:
     parser.add_argument("submission", nargs="?", type=Path, help="a .py file defining the six functions")
     parser.add_argument("--all", type=Path, metavar="DIR", help="grade every submission in DIR in parallel")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--out", type=Path, default=OUT, help="folder of the reports (default build/grades)")
     args = parser.parse_args()
     if args.all is None and args.submission is None:
         parser.error("give a submission file, or --all DIR")
@@ -369,20 +371,20 @@ def main() -> None:
             parser.error(f"{args.submission}: no such file")
         report = grade(args.submission, checks)
         print_report(report)
-        print(f"report: {write_report(report, args.submission.stem)}")
+        print(f"report: {write_report(report, args.submission.stem, args.out)}")
         return
     found = submissions_in(args.all)
     if not found:
         parser.error(f"{args.all}: no .py submissions found")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         reports = dict(zip(found, pool.map(lambda p: grade(p, checks), found.values())))
-    OUT.mkdir(parents=True, exist_ok=True)
-    summary = OUT / "summary.csv"
+    args.out.mkdir(parents=True, exist_ok=True)
+    summary = args.out / "summary.csv"
     with summary.open("w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
         writer.writerow(["submission", "file", "score", "total", "failed checks"])
         for name, report in reports.items():
-            write_report(report, name)
+            write_report(report, name, args.out)
             failed = "; ".join(f"{r.function}: {r.case}" for r in report.checks if not r.passed)
             writer.writerow([name, report.submission, report.score, report.total, failed])
             print(f"{name}: score {report.score}/{report.total}")
