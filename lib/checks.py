@@ -12,8 +12,8 @@ import numpy as np
 #: Largest accepted ``max |R Rᵀ − I|`` of a frame for it to count as a rotation matrix.
 ORTHO_TOL = 1e-6
 
-#: Frames per block when a check runs over a long stack (keeps temporaries in cache).
-_BLOCK = 8192
+#: Frames per block when a long stack is processed (keeps the temporaries in cache).
+BLOCK = 8192
 
 
 def as_float_array(value, name: str) -> np.ndarray:
@@ -86,7 +86,7 @@ def angle_stack(theta, name: str = "theta", width: int = 3) -> tuple[np.ndarray,
     return a, single
 
 
-def iter_blocks(R: np.ndarray, block: int = _BLOCK):
+def iter_blocks(R: np.ndarray, block: int = BLOCK):
     """Yield ``(start, X)`` over a matrix stack, block by block.
 
     Parameters

@@ -61,7 +61,22 @@ def joint_rotations(markers: Mapping, side) -> dict[str, np.ndarray]:
     R : dict
         ``'hip'``, ``'knee'``, ``'ankle'`` -> ``R_p2d`` of shape (nframes, 3, 3).
     """
-    frames = segment_frames(markers, side)
+    return joints_from_frames(segment_frames(markers, side))
+
+
+def joints_from_frames(frames: dict) -> dict[str, np.ndarray]:
+    """Hip, knee and ankle matrices from one side's segment frames.
+
+    Parameters
+    ----------
+    frames : dict
+        From :func:`lib.segments.segment_frames`: segment -> ``(R [nframes, 3, 3], origin)``.
+
+    Returns
+    -------
+    R : dict
+        ``'hip'``, ``'knee'``, ``'ankle'`` -> ``R_p2d`` of shape (nframes, 3, 3).
+    """
     return {joint: relative_rotation(frames[p][0], frames[d][0]) for joint, (p, d) in JOINTS.items()}
 
 

@@ -52,6 +52,7 @@ import numpy as np
 import sympy as sp
 
 from lib.checks import (
+    BLOCK,
     ORTHO_TOL,
     angle_stack,
     block_defects,
@@ -94,7 +95,6 @@ SEQUENCES = CARDAN_SEQUENCES + PROPER_EULER_SEQUENCES
 LOCK_TOL = 1e-12
 
 _AXES = "xyz"
-_BLOCK = 8192  # frames per block: keeps the temporaries in cache
 
 
 class GimbalLockWarning(UserWarning):
@@ -238,12 +238,12 @@ def Ang2Rot(theta, sequence: str, *, degrees: bool = True) -> np.ndarray:
     t, single = angle_stack(theta, "theta")
     R = np.empty((t.shape[0], 3, 3))
     flat = R.reshape(-1, 9)
-    for start in range(0, t.shape[0], _BLOCK):
-        block = t[start:start + _BLOCK].T
+    for start in range(0, t.shape[0], BLOCK):
+        block = t[start:start + BLOCK].T
         if degrees:
             block = np.deg2rad(block)
         entries = _compose(np.cos(block), np.sin(block), axes)
-        out = flat[start:start + _BLOCK]
+        out = flat[start:start + BLOCK]
         for k, value in enumerate(entries):
             out[:, k] = 0.0 if value is None else 1.0 if value is _ONE else value
     gaps = np.isnan(t).any(axis=1)
@@ -391,7 +391,7 @@ def Rot2Ang(
     theta = np.empty((nframes, 3))
     err, det = np.empty(nframes), np.empty(nframes)
     nlock = 0
-    for start, X in iter_blocks(R, _BLOCK):
+    for start, X in iter_blocks(R):
         frames = slice(start, start + X.shape[1])
         err[frames], det[frames] = block_defects(X)
         nlock += _rot2ang_block(X, axes, sigma, lock_tol, scale, theta[frames])

@@ -84,20 +84,21 @@ def _unit(v: np.ndarray) -> np.ndarray:
         return np.where(norm > 0, v / norm, np.nan)
 
 
-def _segment(axes, origin, Pcoord, names):
+def _segment(axes, origin, names, markers):
     """(Rg2x, Vg2x, markers in local coordinates) from the three axes and the origin.
 
-    A frame where any of the segment's markers is missing is missing as a whole
-    (all of R, the origin and the local coordinates are NaN there).
+    ``names``/``markers``: the segment's markers as :func:`get_markers` returned them.
+    A frame where any of them is missing is missing as a whole (all of R, the
+    origin and the local coordinates are NaN there).
     """
     R = np.stack(axes, axis=-1)  # columns x, y, z
     gaps = np.zeros(R.shape[0], dtype=bool)
-    for name in names:
-        gaps |= np.isnan(np.asarray(Pcoord[name], dtype=float).reshape(-1, 3)).any(axis=1)
+    for m in markers:
+        gaps |= np.isnan(m).any(axis=1)
     origin = origin.copy()
     R[gaps] = np.nan
     origin[gaps] = np.nan
-    local = {name: CoordG2L(R, origin, np.asarray(Pcoord[name], dtype=float)) for name in dict.fromkeys(names)}
+    local = {name: CoordG2L(R, origin, m) for name, m in zip(names, markers)}
     return R, origin, local
 
 
@@ -119,11 +120,12 @@ def CoordPelvis(Pcoord: Mapping, side):
     """
     S = side_prefix(side)
     names = ["RASI", "LASI", f"{S}ASI", f"{S}PSI"]
-    rasi, lasi, asi, psi = get_markers(Pcoord, names, "pelvis")
+    markers = get_markers(Pcoord, names, "pelvis")
+    rasi, lasi, asi, psi = markers
     z = _unit(rasi - lasi)
     y = _unit(np.cross(z, asi - psi))
     x = np.cross(y, z)
-    return _segment((x, y, z), asi, Pcoord, names)
+    return _segment((x, y, z), asi, names, markers)
 
 
 def CoordThigh(Pcoord: Mapping, side):
@@ -143,11 +145,12 @@ def CoordThigh(Pcoord: Mapping, side):
     """
     S = side_prefix(side)
     names = [f"{S}TRO", f"{S}LFC", f"{S}MFC"]
-    tro, lfc, mfc = get_markers(Pcoord, names, "thigh")
+    markers = get_markers(Pcoord, names, "thigh")
+    tro, lfc, mfc = markers
     z = _LATERAL[S] * _unit(lfc - mfc)
     x = _unit(np.cross(tro - lfc, z))
     y = np.cross(z, x)
-    return _segment((x, y, z), tro, Pcoord, names)
+    return _segment((x, y, z), tro, names, markers)
 
 
 def CoordShank(Pcoord: Mapping, side):
@@ -167,11 +170,12 @@ def CoordShank(Pcoord: Mapping, side):
     """
     S = side_prefix(side)
     names = [f"{S}TT", f"{S}SHA", f"{S}LMA", f"{S}MMA"]
-    tt, sha, lma, mma = get_markers(Pcoord, names, "shank")
+    markers = get_markers(Pcoord, names, "shank")
+    tt, sha, lma, mma = markers
     x = _LATERAL[S] * _unit(np.cross(sha - mma, lma - mma))
     z = _unit(np.cross(x, tt - (lma + mma) / 2))
     y = np.cross(z, x)
-    return _segment((x, y, z), tt, Pcoord, names)
+    return _segment((x, y, z), tt, names, markers)
 
 
 def CoordFoot(Pcoord: Mapping, side):
@@ -191,11 +195,12 @@ def CoordFoot(Pcoord: Mapping, side):
     """
     S = side_prefix(side)
     names = [f"{S}HEE", f"{S}FOO", f"{S}TOE"]
-    hee, foo, toe = get_markers(Pcoord, names, "foot")
+    markers = get_markers(Pcoord, names, "foot")
+    hee, foo, toe = markers
     x = _unit((foo + toe) / 2 - hee)
     y = _LATERAL[S] * _unit(np.cross(x, foo - toe))
     z = np.cross(x, y)
-    return _segment((x, y, z), hee, Pcoord, names)
+    return _segment((x, y, z), hee, names, markers)
 
 
 def CoordG2L(Rg2l, Vg2l, P_global) -> np.ndarray:

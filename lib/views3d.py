@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from lib.events import cycle_percent
-from lib.joints import JOINTS, clinical_angles, joint_rotations
+from lib.joints import JOINTS, clinical_angles, joints_from_frames
 from lib.rotations import (
     LOCK_TOL,
     GimbalLockWarning,
@@ -254,7 +254,7 @@ class SubjectView:
         self.percent = cycle_percent(self.n_frames, *cycle) if cycle else None
         self.frames = {side: segment_frames(self.markers, side) for side in "LR"}
         self.angles = {(side, joint): clinical_angles(Rot2Ang(R, "zxy"), joint, side)
-                       for side in "LR" for joint, R in joint_rotations(self.markers, side).items()}
+                       for side in "LR" for joint, R in joints_from_frames(self.frames[side]).items()}
         points = dict(self.markers)
         for S in "LR":
             points[f"{S}KNEE"] = (points[f"{S}LFC"] + points[f"{S}MFC"]) / 2

@@ -46,7 +46,7 @@ import numpy as np
 from lib.joints import joint_rotations, static_joint_rotations
 from lib.mocap import course_file, load_trial
 from lib.rotations import SEQUENCES, Ang2Rot, RotAngConvFix
-from make_student import stub_module
+from make_student import write_student_lib
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -262,13 +262,6 @@ def build_checks() -> list[Check]:
 # --------------------------------------------------------------------------- grading
 
 
-def _support_lib(workdir: Path) -> None:
-    """The student edition's lib (exercises stubbed) beside the submission, for its imports."""
-    (workdir / "lib").mkdir()
-    for module in (ROOT / "lib").glob("*.py"):
-        (workdir / "lib" / module.name).write_text(stub_module(module.read_text(encoding="utf-8")), encoding="utf-8")
-
-
 def _encode(value, workdir: Path, results: list, counter: list) -> object:
     if isinstance(value, dict) and "from" in value:
         return {"npy": results[value["from"]]["npy"]}
@@ -289,7 +282,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     report = Report(submission=str(submission), total=len(checks))
     with tempfile.TemporaryDirectory(prefix="grade-") as tmp:
         workdir = Path(tmp)
-        _support_lib(workdir)
+        write_student_lib(workdir / "lib")  # its imports of lib find stubs, not the solution
         local = workdir / "submission.py"
         shutil.copy2(submission, local)
         worker = Worker(local, workdir)

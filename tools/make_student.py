@@ -24,7 +24,8 @@ from pathlib import Path
 
 import jupytext
 import nbformat
-from nbclient import NotebookClient
+
+from nbtools import execute
 
 ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
@@ -95,8 +96,7 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
     """Run ``nb`` against the student ``lib``; tag failing cells ``raises-exception``; return the first error name."""
     os.environ["PYTHONPATH"] = str(student_root)  # the student lib shadows the installed one
     try:
-        NotebookClient(nb, kernel_name="python3", timeout=600, allow_errors=True, record_timing=False,
-                       resources={"metadata": {"path": str(workdir)}}).execute()
+        execute(nb, workdir, allow_errors=True)
     finally:
         os.environ.pop("PYTHONPATH", None)
     first = None
@@ -111,17 +111,20 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
                 tags.append("raises-exception")
         cell.outputs = []
         cell.execution_count = None
-        cell.metadata.pop("execution", None)
-    nb.metadata.pop("widgets", None)
     return first
+
+
+def write_student_lib(dest: Path) -> None:
+    """The student edition of ``lib/`` (every module through :func:`stub_module`) into ``dest``."""
+    dest.mkdir(parents=True)
+    for module in sorted((ROOT / "lib").glob("*.py")):
+        (dest / module.name).write_text(stub_module(module.read_text(encoding="utf-8")), encoding="utf-8")
 
 
 def build(out: Path) -> None:
     if out.exists():
         shutil.rmtree(out)
-    (out / "lib").mkdir(parents=True)
-    for module in sorted((ROOT / "lib").glob("*.py")):
-        (out / "lib" / module.name).write_text(stub_module(module.read_text(encoding="utf-8")), encoding="utf-8")
+    write_student_lib(out / "lib")
     for name in COPIED:
         src = ROOT / name
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, out / name)

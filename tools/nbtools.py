@@ -25,14 +25,18 @@ def clean(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nb
 
 
-def execute(nb: nbformat.NotebookNode, cwd: Path) -> nbformat.NotebookNode:
-    """Run every cell of ``nb`` with the working directory ``cwd``; return the cleaned notebook."""
+def execute(nb: nbformat.NotebookNode, cwd: Path, allow_errors: bool = False) -> nbformat.NotebookNode:
+    """Run every cell of ``nb`` with the working directory ``cwd``; return the cleaned notebook.
+
+    ``allow_errors``: keep going past failing cells (their error is stored as their output).
+    """
     clean(nb)
     client = NotebookClient(
         nb,
         kernel_name=KERNEL,
         timeout=TIMEOUT,
         record_timing=False,
+        allow_errors=allow_errors,
         resources={"metadata": {"path": str(cwd)}},
     )
     client.execute()
