@@ -6,19 +6,24 @@
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
 include env.mk
+# JupyterLab at this folder (lib/, data/ in the file browser) with notebook 01 open
+LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
-.PHONY: help test unit nbval book lab bench notebooks student grade grade-all lock clean
+.PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and render build/html/ (main job)"
 	@echo "make test       unit tests + strict nbval over every notebook"
-	@echo "make lab        open the workbook in JupyterLab"
+	@echo "make lab        open the workbook in JupyterLab (root: this folder, notebook 01 open)"
+	@echo "make check      run the public checks of the homework's functions (as students do)"
+	@echo "make check-data rewrite lib/checkdata/ (the public checks) from tools/check_cases.py"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
 	@echo "make student    write the student edition (no solutions) into build/student/"
 	@echo "make grade SUBMISSION=file.py   grade one submission (report in build/grades/)"
 	@echo "make grade-all DIR=folder       grade a folder of submissions in parallel (CSV summary)"
 	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy and of the slider steps"
+	@echo "make readme-twin run the README's commands without make (both editions) on a fresh clone"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
 
 test: $(STAMP)
@@ -34,7 +39,16 @@ book: $(STAMP)
 	$(BIN)/python tools/render_book.py --out build/html notebooks/*.ipynb
 
 lab: $(STAMP)
-	$(BIN)/jupyter lab notebooks
+	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
+
+check: $(STAMP)
+	@$(BIN)/python -m lib.selfcheck
+
+check-data: $(STAMP)
+	$(BIN)/python tools/check_cases.py
+
+readme-twin: $(STAMP)
+	$(BIN)/python -m tests.readme_twin
 
 notebooks: $(STAMP)
 	$(BIN)/python tools/execute_notebooks.py notebooks/*.py
@@ -53,6 +67,7 @@ grade-all: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py
 	$(BIN)/python bench/bench_views.py
+	$(BIN)/python bench/bench_checks.py
 
 lock:
 	rm -rf build/lockvenv && $(PYTHON) -m venv build/lockvenv

@@ -17,10 +17,16 @@ dependencies:
   - nbconvert==7.18.0
   - nbformat==5.11.1
   - nbval==0.11.0
+  - sphinx==8.2.3
+  - myst-nb==1.4.0
+  - sphinx-book-theme==1.4.0
+  - sphinx-copybutton==0.5.2
+  - jieba==0.42.1
   - pytest==9.2.0
   - pyyaml==6.0.4
   - scipy==1.17.1
   - pip
   - pip:
       - django-static-mathjax==3.2.2.1  # MathJax 3 for the offline book; not on conda-forge
+      - playwright==1.65.2  # the browser tests drive Debian's chromium; conda-forge's build differs
       - -e .

@@ -24,6 +24,8 @@
 # (`[nframes, 3, 3]`、`[nframes, 3]`)。
 
 # %% tags=["hide-input"]
+# %load_ext autoreload
+# %autoreload 2
 import warnings
 
 import matplotlib.pyplot as plt
@@ -41,6 +43,7 @@ from lib.rotations import (
     RotFormula,
 )
 from lib.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player
+from lib.selfcheck import check
 from lib.views3d import draw_euler_vs_fixed, draw_gimbal
 
 rng = np.random.default_rng(2026)
@@ -155,6 +158,13 @@ for seq, R in formulas.items():
     display(Math(rf"R_{{{seq}}} = " + sp.latex(R)))
 
 # %% [markdown]
+# **自我檢查**:`check("RotFormula")` 執行這個函式的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[transposed]`)。
+# 在 JupyterLab 改好 `lib/` 裡的函式、存檔之後,再執行一次這一格即可(筆記本已載入 `autoreload`,不必重新啟動 kernel)。
+
+# %%
+check("RotFormula")
+
+# %% [markdown]
 # ## 4. 與講義核對
 #
 # 講義式 (五) 與式 (十五) 印出了 $R_{zxy}$ 與 $R_{yxy}$。把它們逐項打進來,要求與 sympy 的結果**相減化簡後為零**:
@@ -188,6 +198,12 @@ for seq, R in formulas.items():
     assert np.allclose(from_formula, Ang2Rot(angles_deg, seq), atol=1e-14, rtol=0)
     worst = max(worst, diff)
 print(f"sympy formulas vs Ang2Rot, 12 sequences x 100 random angle triples: max |difference| = {worst:.1e}")
+
+# %% [markdown]
+# 數值的 `Ang2Rot` 也檢查一次:
+
+# %%
+check("Ang2Rot")
 
 # %% [markdown]
 # ## 5. 反推公式:由旋轉矩陣求尤拉角
@@ -333,6 +349,12 @@ plt.show()
 # 在 $\delta \approx 10^{-6}$ 度時達到約 $10^{-9}$,遠超過本書要求的 $10^{-12}$。`Rot2Ang` 在每個距離都維持在捨入誤差;
 # 只有在 $|\cos t_2| \le 10^{-12}$(`LOCK_TOL`,$\delta \lesssim 6\times10^{-11}$ 度)的幀才改用萬向鎖的約定,
 # 誤差至多約 $|\cos t_2|$ 本身。
+
+# %% [markdown]
+# `Rot2Ang` 的公開檢查包括萬向鎖上與它附近的矩陣:
+
+# %%
+check("Rot2Ang")
 
 # %% [markdown]
 # ## 6. 任意長度的旋轉順序

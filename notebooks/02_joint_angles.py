@@ -20,6 +20,8 @@
 # 4. 把 ZXY 角度讀成臨床的屈曲/伸展、內收/外展、內旋/外旋,並對步態週期作圖。
 
 # %% tags=["hide-input"]
+# %load_ext autoreload
+# %autoreload 2
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -29,6 +31,7 @@ from lib.mocap import course_file, gait_cycle, load_trial, over_plate, plate_con
 from lib.plots import plot_gait_angles
 from lib.rotations import RotAngConvert, RotAngConvFix
 from lib.interactive import subject_explorer, subject_player
+from lib.selfcheck import check
 from lib.segments import SEGMENTS, segment_frames
 from lib.views3d import SubjectView
 
@@ -41,7 +44,7 @@ def wrap180(angle):
 # %% [markdown]
 # ## 1. 讀取資料
 #
-# `walking.c3d`:一位健康兒童(受試者 A,73.5 kg)平地行走,已裁成一個步態週期;28 顆下肢標記點與兩塊力板,
+# `walking.c3d`:一位健康兒童(受試者 A,73.5 kg)平地行走,159 幀、約 1.25 個步態週期(第 5 節找出完整的一個);28 顆下肢標記點與兩塊力板,
 # 標記點與力板皆以 120 Hz 取樣。座標單位 mm,力 N。`load_trial` 把每顆標記點讀成 `[nframes, 3]` 的陣列(缺漏為 NaN)。
 
 # %%
@@ -82,6 +85,28 @@ mean_x = {seg: frames["R"][seg][0][:, :, 0].mean(axis=0) for seg in SEGMENTS}
 print("mean anterior axis (lab x, y, z):", {seg: np.round(v, 2).tolist() for seg, v in mean_x.items()})
 
 # %% [markdown]
+# **自我檢查**:`check("CoordPelvis")` 執行作業一的六個函式(一格一個)的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[transposed]`)。
+# 在 JupyterLab 改好 `lib/` 裡的函式、存檔之後,再執行一次這一格即可(筆記本已載入 `autoreload`,不必重新啟動 kernel)。
+
+# %%
+check("CoordPelvis")
+
+# %%
+check("CoordThigh")
+
+# %%
+check("CoordShank")
+
+# %%
+check("CoordFoot")
+
+# %%
+check("CoordG2L")
+
+# %%
+check("CoordL2G")
+
+# %% [markdown]
 # ## 3. 六個關節的旋轉矩陣與 ZXY 尤拉角
 #
 # 關節旋轉矩陣是遠端肢段相對近端肢段:$R_{p2d} = R_{g2p}^{T} R_{g2d}$,例如右髖 $rR_{p2t} = rR_{g2p}^{T}\, rR_{g2t}$。
@@ -96,6 +121,9 @@ for name, theta in zxy.items():
     print(f"{name}: {course[name].shape} -> ZXY angles {theta.shape}, range z [{theta[:, 0].min():6.1f}, "
           f"{theta[:, 0].max():6.1f}]  x [{theta[:, 1].min():6.1f}, {theta[:, 1].max():6.1f}]  "
           f"y [{theta[:, 2].min():6.1f}, {theta[:, 2].max():6.1f}] deg")
+
+# %%
+check("RotAngConvert")
 
 # %% [markdown]
 # ## 4. 講義的三個比較
@@ -147,6 +175,9 @@ diff_iii = np.abs(wrap180(fixed_yxz[:, ::-1] - euler_zxy)).max()
 print(f"(iii) max |fixed yxz (by axis) - Euler zxy| of rRg2t: {diff_iii:.1e} deg")
 assert diff_iii < 1e-9
 
+# %%
+check("RotAngConvFix")
+
 # %% [markdown]
 # 注意比較角度時用了 `wrap180`:$179.9^\circ$ 與 $-180^\circ$ 只差 $0.1^\circ$,直接相減會得到 $360^\circ$。
 #
@@ -171,7 +202,7 @@ assert foot_on_plate == {1: "R", 2: "L"}
 plate_of = {side: plate for plate, side in foot_on_plate.items()}
 
 # %% [markdown]
-# **左腳踩第 2 塊、右腳踩第 1 塊力板**(資料說明檔 `data/README.md` 記錄了這一點;課程共享資料的說明寫反了)。受試者朝 $-y$ 方向行走,先經過第 2 塊。
+# **左腳踩第 2 塊、右腳踩第 1 塊力板**(資料說明檔 `data/README.md` 與課程共享資料的說明都這樣記載)。受試者朝 $-y$ 方向行走,先經過第 2 塊。
 #
 # 這個檔案的 159 幀也**不只**一個步態週期(約 1.25 個)。第二次左腳著地已不在力板上,所以用不需要力板的座標法
 # (Zeni et al., 2008):腳跟在骨盆正前方最遠的那一幀就是著地。它在力板上的著地也找得到,可以互相驗證:

@@ -19,6 +19,8 @@
 # 3. 兩個公式在哪裡、差多少——問答題三的數據。
 
 # %% tags=["hide-input"]
+# %load_ext autoreload
+# %autoreload 2
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -27,6 +29,7 @@ from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations, s
 from lib.mocap import course_file, load_trial
 from lib.plots import SIDE_NAMES, largest_difference, plot_offset
 from lib.rotations import JointAngOffset, RotAngConvert
+from lib.selfcheck import check
 
 SIDES = "LR"
 
@@ -73,6 +76,13 @@ for side in SIDES:
         for method in (1, 2):
             assert np.allclose(JointAngOffset(S, S[np.newaxis], method), np.eye(3))  # standing -> 0 deg
 print("Rc1 = Rs.T @ Rd and Rc2 = Rd @ Rs.T for all six joints; both are the identity for the standing posture")
+
+# %% [markdown]
+# **自我檢查**:`check("JointAngOffset")` 執行這個函式的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[transposed]`)。
+# 在 JupyterLab 改好 `lib/` 裡的函式、存檔之後,再執行一次這一格即可(筆記本已載入 `autoreload`,不必重新啟動 kernel)。
+
+# %%
+check("JointAngOffset")
 
 # %% [markdown]
 # ## 3. 扣除前後的關節角度

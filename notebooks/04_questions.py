@@ -16,6 +16,8 @@
 # 3. 習題三的兩個公式所算出的旋轉矩陣與尤拉角是否相同?若否,原因為何?
 
 # %% tags=["hide-input"]
+# %load_ext autoreload
+# %autoreload 2
 import warnings
 
 import numpy as np

@@ -15,7 +15,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 
-from nbtools import execute
+from lib.nbrun import execute
 
 
 def main() -> None:

@@ -10,6 +10,11 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   against the stubbed ``lib``, and exactly the cells that fail are tagged
   ``raises-exception``, so a run never stops at an unfinished function; the
   build fails if a notebook's first error is anything but ``NotImplementedError``.
+  Each exercise cell also gets a tag ``ex-<notebook>-<k>`` (``ex-04-3``): the
+  grader collects every student's answer to the same cell by it.
+* ``lib/checkdata/``: the public checks (inputs, expected results, the results
+  of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
+  checks (``tools/check_cases.py``) stay here.
 * ``data/``, the environment files, the tests of the exercise functions, a
   student Makefile and README (zh-TW) are copied or written beside them.
 """
@@ -25,15 +30,14 @@ from pathlib import Path
 import jupytext
 import nbformat
 
-from nbtools import execute
+from lib.catalogue import DATA_DIR
+from lib.nbrun import execute
+from lib.submission import ANSWER_CELL, CODE_CELL, EXERCISE_TAG
 
 ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
 STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_checks.py", "test_rotations.py", "test_segments.py"]
 TEMPLATES = Path(__file__).resolve().parent / "student_template"
-
-ANSWER_CELL = "**✏️ 你的答案**:請在這裡寫下你的說明,並在下面的程式格中用計算佐證。"
-CODE_CELL = "# ✏️ 你的程式:在這裡完成這一步的計算\n"
 
 
 def _marked(tree: ast.Module, name: str) -> tuple[str, ...]:
@@ -86,7 +90,8 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
                 cell = nbformat.v4.new_markdown_cell(ANSWER_CELL)
             else:
                 cell = nbformat.v4.new_code_cell(CODE_CELL)
-            cell.metadata["tags"] = ["exercise"]
+            number = sum(EXERCISE_TAG in c.metadata.get("tags", []) for c in cells) + 1
+            cell.metadata["tags"] = [EXERCISE_TAG, f"ex-{source.stem[:2]}-{number}"]
         cells.append(cell)
     nb.cells = cells
     return nb
@@ -94,11 +99,8 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
 
 def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:
     """Run ``nb`` against the student ``lib``; tag failing cells ``raises-exception``; return the first error name."""
-    os.environ["PYTHONPATH"] = str(student_root)  # the student lib shadows the installed one
-    try:
-        execute(nb, workdir, allow_errors=True)
-    finally:
-        os.environ.pop("PYTHONPATH", None)
+    # the student lib shadows the installed one
+    execute(nb, workdir, allow_errors=True, env={**os.environ, "PYTHONPATH": str(student_root)})
     first = None
     for cell in nb.cells:
         if cell.cell_type != "code":
@@ -114,11 +116,16 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
     return first
 
 
-def write_student_lib(dest: Path) -> None:
-    """The student edition of ``lib/`` (every module through :func:`stub_module`) into ``dest``."""
+def write_student_lib(dest: Path, with_checks: bool = True) -> None:
+    """The student edition of ``lib/`` (every module through :func:`stub_module`) into ``dest``.
+
+    ``with_checks``: also the public check data (the grader's worker folder does without).
+    """
     dest.mkdir(parents=True)
     for module in sorted((ROOT / "lib").glob("*.py")):
         (dest / module.name).write_text(stub_module(module.read_text(encoding="utf-8")), encoding="utf-8")
+    if with_checks:
+        shutil.copytree(DATA_DIR, dest / DATA_DIR.name)
 
 
 def build(out: Path) -> None:

@@ -28,7 +28,7 @@ from nbconvert import HTMLExporter
 from nbconvert.filters import markdown2html
 from nbconvert.preprocessors import TagRemovePreprocessor
 
-from nbtools import execute
+from lib.nbrun import execute
 
 TEMPLATES = Path(__file__).resolve().parent / "book_template"
 STATIC = "_static"

@@ -1,17 +1,29 @@
-# Student edition of the HMA HW2 workbook.
-#   make lab    open the notebooks in JupyterLab (creates .venv on first use)
-#   make test   check your functions against the tests
+# Student edition of the HMA HW2 workbook (the README says the same without make, for Windows).
+#   make lab      JupyterLab at the workbook's folder, notebook 01 open (creates .venv on first use)
+#   make check    the public checks of every function, with a diagnosis per failure
+#   make submit   check, run the four notebooks, pack build/hw2-<STUDENT_ID>.zip
+#   make test     the unit tests of lib/ (pytest)
 include env.mk
+# JupyterLab at this folder (lib/, data/ in the file browser) with notebook 01 open
+LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
-.PHONY: help lab test
+.PHONY: help lab check submit test
 
 help:
-	@echo "make lab    open the notebooks in JupyterLab"
-	@echo "make test   check your functions against the tests"
+	@echo "make lab                         open the workbook in JupyterLab"
+	@echo "make check                       run the public checks (public checks: X/Y)"
+	@echo "STUDENT_ID=b12345678 make submit  pack build/hw2-b12345678.zip to hand in"
+	@echo "make test                        run the unit tests of lib/"
 
 lab: $(STAMP)
-	$(BIN)/jupyter lab notebooks
+	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
+
+check: $(STAMP)
+	@$(BIN)/python -m lib.selfcheck
+
+submit: $(STAMP)
+	@$(BIN)/python -m lib.submission
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests

@@ -1,0 +1,119 @@
+"""The student's self-check: the public checks of a handout function, with a diagnosis per failure.
+
+In a notebook, right after an exercise::
+
+    check("Rot2Ang")
+
+prints one line per public check (PASS/FAIL, what was checked, the worst
+difference) and, under each failure, what the mistake most likely is (one zh-TW
+sentence and a tag such as ``[transposed]``).  The function is looked up in
+``lib.rotations`` / ``lib.segments`` each time, so a saved change is checked at
+once (the notebooks also load ``autoreload``).  From a terminal, ``make check``
+(or ``python -m lib.selfcheck [FUNCTION ...]``) runs every public check, grouped
+by function, and ends with ``public checks: X/Y``.
+
+The checks and their expected results are the catalogue's public data
+(:mod:`lib.catalogue`); the instructor's grading runs these and hidden ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections import defaultdict
+
+from lib.catalogue import FUNCTIONS, Outcome, load_checks, run_check
+
+ALL_PASSED = ("所有公開檢查 (public checks) 都通過了。助教評分時還會執行更多不公開的檢查 (hidden checks),"
+              "所以這不代表滿分:也請確認筆記本由上到下都能執行。")
+FUNCTION_PASSED = "→ 公開檢查全部通過;評分時還有更多不公開的檢查 (hidden checks),所以這還不代表滿分。"
+_checks_by_function = None
+
+
+def public_checks() -> dict:
+    """function name -> its public checks (read once per process)."""
+    global _checks_by_function
+    if _checks_by_function is None:
+        grouped = defaultdict(list)
+        for check in load_checks():
+            grouped[check.function].append(check)
+        _checks_by_function = dict(grouped)
+    return _checks_by_function
+
+
+def _function(name: str):
+    module = importlib.import_module(FUNCTIONS[name])
+    func = getattr(module, name, None)
+    if not callable(func):
+        raise ValueError(f"{module.__name__} defines no function {name}: keep the handout's name")
+    return func
+
+
+def format_outcomes(outcomes: list[Outcome]) -> list[str]:
+    """One line per check (verdict, what, why; 0-point checks marked), and the diagnosis under a failure."""
+    width = max((len(o.what) for o in outcomes), default=0)
+    lines = []
+    for o in outcomes:
+        advisory = "  (0 points: a workbook convention)" if o.points == 0 else ""
+        lines.append(f"  {'PASS' if o.passed else 'FAIL'}  {o.what:<{width}}  {o.why}{advisory}")
+        if not o.passed and o.hint:
+            lines.append(f"        → {o.hint}")
+    return lines
+
+
+def run(name: str) -> list[Outcome]:
+    """The outcomes of the public checks of one function (nothing printed)."""
+    if name not in FUNCTIONS:
+        raise ValueError(f"check: expected one of {', '.join(FUNCTIONS)}, got {name!r}")
+    func = _function(name)
+    return [run_check(check, func) for check in public_checks().get(name, [])]
+
+
+def check(name: str) -> None:
+    """Run and print the public checks of the handout function ``name`` (e.g. ``"Rot2Ang"``).
+
+    Parameters
+    ----------
+    name : str
+        One of ``RotFormula, Ang2Rot, Rot2Ang, RotAngConvert, RotAngConvFix,
+        JointAngOffset, CoordPelvis, CoordThigh, CoordShank, CoordFoot, CoordG2L, CoordL2G``.
+    """
+    outcomes = run(name)
+    passed = sum(o.passed for o in outcomes)
+    print(f"{name}: {passed}/{len(outcomes)} public checks pass")
+    print("\n".join(format_outcomes(outcomes)))
+    if passed == len(outcomes):
+        print(FUNCTION_PASSED)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="Run the public checks of the homework's functions.")
+    parser.add_argument("functions", nargs="*", metavar="FUNCTION", help=f"any of {', '.join(FUNCTIONS)} (default: all)")
+    parser.add_argument("--strict", action="store_true", help="exit with status 1 unless every check passes")
+    args = parser.parse_args(argv)
+    names = args.functions or list(FUNCTIONS)
+    unknown = [n for n in names if n not in FUNCTIONS]
+    if unknown:
+        parser.error(f"unknown function(s) {', '.join(unknown)}; expected some of {', '.join(FUNCTIONS)}")
+    total = passed = 0
+    for name in names:
+        try:
+            outcomes = run(name)
+        except Exception as exc:  # noqa: BLE001 - e.g. the module does not import: say so, go on
+            print(f"{name}: cannot run its checks ({type(exc).__name__}: {exc})\n")
+            total += len(public_checks().get(name, []))
+            continue
+        ok = sum(o.passed for o in outcomes)
+        print(f"{name}: {ok}/{len(outcomes)}")
+        print("\n".join(format_outcomes(outcomes)))
+        print()
+        total, passed = total + len(outcomes), passed + ok
+    print(f"public checks: {passed}/{total}")
+    if passed == total:
+        print(ALL_PASSED)
+    return 1 if args.strict and passed != total else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

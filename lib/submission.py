@@ -1,0 +1,196 @@
+"""Handing in the homework: what a submission holds, and ``make submit``.
+
+``make submit`` (``python -m lib.submission [--id ID]``, run in the student
+edition's folder) does, in order:
+
+1. runs the public checks (``python -m lib.selfcheck``, in its own process);
+2. executes the four notebooks top to bottom, each in a fresh kernel that
+   imports this folder's ``lib``, each within :data:`NOTEBOOK_LIMIT` seconds;
+3. writes ``build/hw2-<ID>.zip``: :data:`FILES`, the executed notebooks and
+   :data:`MANIFEST` (student id, time, public score, which notebooks ran cleanly,
+   the ✏️ answer cells left as given, a SHA-256 per file).
+
+It lists what went in and warns, without refusing, about a notebook that raised
+or ran out of time and about ✏️ cells left as given.  The student's own
+notebooks are not changed: the zip holds the executed copies.  The grader
+(``tools/grade.py``) reads the same layout, from the zip or an unpacked folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+import zipfile
+from datetime import datetime, timezone
+from pathlib import Path
+
+import nbformat
+
+FILES = ("lib/rotations.py", "lib/segments.py")
+NOTEBOOKS = ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")
+MANIFEST = "manifest.json"
+NOTEBOOK_LIMIT = 300.0  # seconds per notebook
+CHECK_LIMIT = 300.0  # seconds for all public checks
+STUDENT_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,31}$")
+
+#: The exercise cells of the student edition as given (``tools/make_student.py`` writes them);
+#: an answer cell whose source is still one of these was left unanswered.
+ANSWER_CELL = "**✏️ 你的答案**:請在這裡寫下你的說明,並在下面的程式格中用計算佐證。"
+CODE_CELL = "# ✏️ 你的程式:在這裡完成這一步的計算\n"
+EXERCISE_TAG = "exercise"
+
+
+def answer_cells(nb: nbformat.NotebookNode) -> list[int]:
+    """Indices of the ✏️ exercise cells of a notebook."""
+    return [k for k, c in enumerate(nb.cells) if EXERCISE_TAG in c.metadata.get("tags", [])]
+
+
+def untouched(nb: nbformat.NotebookNode) -> list[int]:
+    """The ✏️ cells whose source is still the one given."""
+    given = {ANSWER_CELL.strip(), CODE_CELL.strip()}
+    return [k for k in answer_cells(nb) if nb.cells[k].source.strip() in given]
+
+
+def error_cells(nb: nbformat.NotebookNode) -> list[int]:
+    """Indices of the code cells whose outputs hold an error."""
+    return [k for k, c in enumerate(nb.cells) if c.cell_type == "code"
+            and any(o.get("output_type") == "error" for o in c.get("outputs", []))]
+
+
+def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env: dict | None = None) -> tuple:
+    """Execute a copy of the notebook ``path`` in a fresh kernel that imports ``lib_root/lib``.
+
+    Returns
+    -------
+    nb : NotebookNode
+        The executed copy (cells past a time-out keep no outputs).
+    status : dict
+        ``ran`` (top to bottom without an error), ``errors`` (cell indices),
+        ``timed_out``, ``seconds``.
+    """
+    from nbclient.exceptions import CellTimeoutError, DeadKernelError
+
+    from lib.nbrun import execute
+
+    nb = nbformat.read(path, as_version=4)
+    for cell in nb.cells:  # a fresh run: nothing of an earlier run survives
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
+    kernel_env = {**(os.environ if env is None else env), "PYTHONPATH": str(lib_root)}
+    start, timed_out, failure = time.monotonic(), False, None
+    try:
+        execute(nb, path.parent, allow_errors=True, env=kernel_env, limit=limit)
+    except CellTimeoutError:
+        timed_out = True
+    except DeadKernelError as exc:
+        failure = f"the kernel died ({exc})"
+    errors = error_cells(nb)
+    status = {"ran": not (errors or timed_out or failure), "errors": errors, "timed_out": timed_out,
+              "seconds": round(time.monotonic() - start, 1)}
+    if failure:
+        status["failure"] = failure
+    return nb, status
+
+
+def public_score(root: Path, limit: float = CHECK_LIMIT) -> dict:
+    """Run ``python -m lib.selfcheck`` in ``root``; its last ``public checks: X/Y`` line as numbers."""
+    try:
+        run = subprocess.run([sys.executable, "-m", "lib.selfcheck"], cwd=root, capture_output=True, text=True,
+                             timeout=limit, env={**os.environ, "PYTHONPATH": str(root)})
+    except subprocess.TimeoutExpired:
+        return {"passed": 0, "total": None, "error": f"the public checks did not finish within {limit:g} s"}
+    found = re.findall(r"^public checks: (\d+)/(\d+)$", run.stdout, flags=re.M)
+    if not found:
+        tail = (run.stderr or run.stdout).strip().splitlines()[-1:] or ["no output"]
+        return {"passed": 0, "total": None, "error": f"the public checks did not run: {tail[0]}"}
+    passed, total = map(int, found[-1])
+    return {"passed": passed, "total": total}
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) -> Path:
+    """Check, execute and pack the homework in ``root``; returns the zip's path (see the module docstring)."""
+    if not STUDENT_ID.match(student_id):
+        raise ValueError(f"student id: expected letters and digits such as b12345678, got {student_id!r}")
+    missing = [f for f in FILES if not (root / f).is_file()]
+    missing += [f"notebooks/{n}.ipynb" for n in NOTEBOOKS if not (root / "notebooks" / f"{n}.ipynb").is_file()]
+    if missing:
+        raise ValueError(f"{root}: missing {', '.join(missing)} (run make submit in the workbook's folder)")
+
+    log("1/3 public checks ...")
+    score = public_score(root)
+    log(f"    public checks: {score['passed']}/{score['total']}" + (f" ({score['error']})" if "error" in score else ""))
+    contents: dict[str, bytes] = {f: (root / f).read_bytes() for f in FILES}
+    notebooks, warnings = {}, []
+    log("2/3 notebooks, each in a fresh kernel ...")
+    for name in NOTEBOOKS:
+        nb, status = run_notebook(root / "notebooks" / f"{name}.ipynb", root, limit)
+        status["untouched_answers"] = untouched(nb)
+        notebooks[name] = status
+        contents[f"notebooks/{name}.ipynb"] = nbformat.writes(nb).encode("utf-8")
+        state = "ran top to bottom" if status["ran"] else (
+            f"stopped after {limit:g} s" if status["timed_out"] else
+            status.get("failure") or f"raised in {len(status['errors'])} cell(s)")
+        log(f"    {name}: {state} ({status['seconds']:g} s)")
+        if not status["ran"]:
+            cells = ", ".join(str(k) for k in status["errors"])
+            warnings.append(f"{name}: {state}" + (f" (cells {cells})" if cells else ""))
+        if status["untouched_answers"]:
+            warnings.append(f"{name}: {len(status['untouched_answers'])} ✏️ answer cell(s) left as given "
+                            f"(cells {', '.join(map(str, status['untouched_answers']))})")
+    manifest = {
+        "student_id": student_id,
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "public_checks": score,
+        "notebooks": notebooks,
+        "files": {name: sha256(data) for name, data in contents.items()},
+    }
+    contents[MANIFEST] = (json.dumps(manifest, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
+    out = root / "build" / f"hw2-{student_id}.zip"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, data in contents.items():
+            zf.writestr(name, data)
+    log(f"3/3 wrote {out}:")
+    for name, data in contents.items():
+        log(f"    {name} ({len(data) / 1024:.0f} KiB)")
+    for w in warnings:
+        log(f"warning: {w}")
+    if warnings:
+        log("The zip was written anyway: fix what you can and run make submit again (it overwrites the zip).")
+    return out
+
+
+def _ask_id() -> str:
+    value = os.environ.get("STUDENT_ID", "").strip()
+    if value:
+        return value
+    if not sys.stdin.isatty():
+        raise ValueError("no student id: run STUDENT_ID=b12345678 make submit (or python -m lib.submission --id ...)")
+    return input("學號 student id (e.g. b12345678): ").strip()
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description="Check, execute and pack the homework into build/hw2-<ID>.zip.")
+    parser.add_argument("--id", help="student id (default: $STUDENT_ID, else asked once)")
+    parser.add_argument("--limit", type=float, default=NOTEBOOK_LIMIT, help="seconds per notebook")
+    args = parser.parse_args(argv)
+    try:
+        pack(Path.cwd(), args.id or _ask_id(), args.limit)
+    except ValueError as exc:
+        print(f"make submit: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""Planted mistakes: each a wrapper around a correct function, appended to the module that defines it.
+
+``PLANTED``: (tag the checks must name, function, module file, source appended).
+The source redefines the function in terms of the correct one (kept as ``_ok``), so
+exactly one mistake is present.  Used by the self-check tests (tests/test_catalogue.py
+in-process, tests/test_student.py through ``python -m lib.selfcheck`` in the student
+edition) and by the grader's tests.
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+ROT, SEG = "lib/rotations.py", "lib/segments.py"
+
+
+def _src(text: str) -> str:
+    return "\n\n" + textwrap.dedent(text).strip() + "\n"
+
+
+PLANTED = [
+    ("radians", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            return _ok(theta, sequence, degrees=False)
+    ''')),
+    ("radians", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            return _ok(Rot, sequence, degrees=False)
+    ''')),
+    ("transposed", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            return np.swapaxes(_ok(theta, sequence), -1, -2)
+    ''')),
+    ("fixed-vs-euler", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            return _ok(np.asarray(theta, float)[..., ::-1], sequence[::-1])
+    ''')),
+    ("column-order", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            return _ok(Rot, sequence, **kwargs)[..., ::-1]
+    ''')),
+    ("matlab-layout", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            return np.moveaxis(_ok(theta, sequence), 0, -1)
+    ''')),
+    ("three-frames", "RotAngConvert", ROT, _src('''
+        def RotAngConvert(Input, sequence, **kwargs):
+            x = np.asarray(Input, float)
+            return Rot2Ang(x, sequence) if x.shape[-2:] == (3, 3) else Ang2Rot(x, sequence)
+    ''')),
+    ("nan-frames", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            if np.isnan(theta).any():
+                raise ValueError("theta holds NaN")
+            return _ok(theta, sequence)
+    ''')),
+    ("gimbal-lock", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            """The handout's formulas (seven)-(nine) for zxy as they stand: asin and two atan2."""
+            if sequence != "zxy":
+                return _ok(Rot, sequence, **kwargs)
+            R = np.asarray(Rot, float)
+            return np.rad2deg(np.column_stack([np.arctan2(-R[:, 0, 1], R[:, 1, 1]),
+                                               np.arcsin(np.clip(R[:, 2, 1], -1, 1)),
+                                               np.arctan2(-R[:, 2, 0], R[:, 2, 2])]))
+    ''')),
+    ("solution-branch", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, *, solution=1, **kwargs):
+            return _ok(Rot, sequence, solution=3 - solution, **kwargs)
+    ''')),
+    ("offset-order", "JointAngOffset", ROT, _src('''
+        _ok = JointAngOffset
+        def JointAngOffset(Rs, Rd, method=1):
+            return _ok(Rs, Rd, 3 - method)
+    ''')),
+    ("left-right", "CoordThigh", SEG, _src('''
+        _ok = CoordThigh
+        def CoordThigh(Pcoord, side):
+            R, V, local = _ok(Pcoord, side)
+            if side_prefix(side) == "L":  # z = unit(LLFC - LMFC), the right side's sign: x and z flip
+                R = R * np.array([-1.0, 1.0, -1.0])
+            return R, V, local
+    ''')),
+    ("not-a-rotation", "CoordThigh", SEG, _src('''
+        _ok = CoordThigh
+        def CoordThigh(Pcoord, side):
+            R, V, local = _ok(Pcoord, side)
+            return R * np.array([1.0, 1.0, -1.0]), V, local  # z flipped: a left-handed frame
+    ''')),
+]

@@ -1,0 +1,237 @@
+"""The check catalogue (lib/catalogue.py, tools/check_cases.py) and the self-check (lib/selfcheck.py)."""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lib.rotations as rotations
+import lib.segments as segments
+from lib import catalogue, selfcheck
+from lib.rotations import SEQUENCES, Ang2Rot
+from tests.planted import PLANTED
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
+import check_cases  # noqa: E402
+
+MODULES = {"lib/rotations.py": rotations, "lib/segments.py": segments}
+
+
+@pytest.fixture(scope="module")
+def built():
+    return check_cases.build(hidden=False)
+
+
+def _same(a, b) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
+        return False
+    if a.dtype.kind in "fc":  # the stored data may come from another CPU's sin/cos kernels
+        return bool(np.allclose(a, b, rtol=0, atol=1e-12, equal_nan=True))
+    return bool(np.array_equal(a, b))
+
+
+def _flat(value, out, key=""):
+    """Every array and plain value of a call, by a path key."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _flat(v, out, f"{key}.{k}")
+    elif isinstance(value, (list, tuple)):
+        for k, v in enumerate(value):
+            _flat(v, out, f"{key}[{k}]")
+    else:
+        out[key] = value
+    return out
+
+
+def test_the_stored_public_checks_are_what_check_cases_builds(built):
+    stored = catalogue.load_checks()
+    assert [c.id for c in stored] == [c.id for c in built] == [row[0] for row in check_cases.TABLE]
+    for s, b in zip(stored, built):
+        assert (s.function, s.exercise, s.points, s.what) == (b.function, b.exercise, b.points, b.what)
+        assert len(s.calls) == len(b.calls), s.id
+        for k, (cs, cb) in enumerate(zip(s.calls, b.calls)):
+            assert (cs.label, cs.judge, cs.output, cs.error_tag) == (cb.label, cb.judge, cb.output, cb.error_tag)
+            fs = _flat([cs.args, cs.kwargs, cs.data, cs.variants], {})
+            fb = _flat([cb.args, cb.kwargs, cb.data, cb.variants], {})
+            assert fs.keys() == fb.keys(), (s.id, k)
+            for key in fs:
+                value_s, value_b = fs[key], fb[key]
+                if isinstance(value_b, np.ndarray):
+                    assert _same(value_s, value_b), f"{s.id} call {k} {key}: run 'make check-data' and commit"
+                else:
+                    assert value_s == value_b, (s.id, k, key)
+
+
+def test_table_points_and_exercises():
+    ids = [row[0] for row in check_cases.TABLE]
+    assert len(ids) == len(set(ids))
+    assert {row[1] for row in check_cases.TABLE} == set(catalogue.FUNCTIONS)
+    assert {row[2] for row in check_cases.TABLE} == set(check_cases.EXERCISES)
+    rotation_rows = [r for r in check_cases.TABLE if catalogue.FUNCTIONS[r[1]] == "lib.rotations"]
+    assert sum(r[3] for r in rotation_rows) == 18  # the six rotation functions: the grader's 18 points
+    assert all(r[3] == 0 for r in check_cases.TABLE if r[0].endswith(("-gaps", "-branch")))
+
+
+def test_every_function_has_public_checks():
+    by_function = selfcheck.public_checks()
+    assert set(by_function) == set(catalogue.FUNCTIONS)
+
+
+def test_the_reference_passes_every_public_and_hidden_check():
+    for check in check_cases.build(hidden=True):
+        module = MODULES["lib/rotations.py" if catalogue.FUNCTIONS[check.function] == "lib.rotations"
+                         else "lib/segments.py"]
+        result = catalogue.run_check(check, getattr(module, check.function))
+        assert result.passed, (check.id, result.why)
+
+
+def test_hidden_parts_add_calls_with_other_inputs(built):
+    hidden = {c.id: c for c in check_cases.build(hidden=True)}
+    for check in built:
+        extra = hidden[check.id].calls[len(check.calls):]
+        if check.points == 0:
+            assert not extra, f"{check.id}: advisory checks have no hidden part"
+            continue
+        assert extra, f"{check.id} has no hidden calls"
+        assert all(c.label.startswith("hidden") for c in extra)
+
+
+@pytest.mark.parametrize("tag, function, path, source", PLANTED, ids=[f"{p[0]}-{p[1]}" for p in PLANTED])
+def test_a_planted_mistake_is_named(tag, function, path, source, monkeypatch):
+    module = MODULES[path]
+    namespace = dict(vars(module))
+    exec(compile(source, path, "exec"), namespace)  # the wrapper, defined over the correct function
+    monkeypatch.setattr(module, function, namespace[function])
+    outcomes = selfcheck.run(function)
+    failed = [o for o in outcomes if not o.passed]
+    assert failed and tag in {o.tag for o in failed}, [(o.what, o.why, o.tag) for o in failed]
+    assert all(f"[{o.tag}]" in o.hint for o in failed if o.tag)
+
+
+def _patched(monkeypatch, module, name, func):
+    monkeypatch.setattr(module, name, func)
+    return {o.tag for o in selfcheck.run(name) if not o.passed}
+
+
+def test_more_diagnoses(monkeypatch):
+    import sympy as sp
+
+    ok_formula, ok_a2r, ok_fix = rotations.RotFormula, rotations.Ang2Rot, rotations.RotAngConvFix
+    theta_symbols = lambda seq: ok_formula(seq).subs(  # noqa: E731
+        {sp.Symbol(f"t{k + 1}"): sp.Symbol(f"theta{k + 1}") for k in range(len(seq))}, simultaneous=True)
+    assert "symbol-names" in _patched(monkeypatch, rotations, "RotFormula", theta_symbols)
+    sign = lambda seq: ok_formula(seq).subs(sp.Symbol("t1"), -sp.Symbol("t1"))  # noqa: E731
+    assert "elemental-sign" in _patched(monkeypatch, rotations, "RotFormula", sign)
+    assert "transposed" in _patched(monkeypatch, rotations, "RotFormula", lambda seq: ok_formula(seq).T)
+    monkeypatch.setattr(rotations, "RotFormula", ok_formula)
+    # RotAngConvFix returning the Euler angles' matrices, and the Euler columns not reversed
+    assert "fixed-vs-euler" in _patched(monkeypatch, rotations, "RotAngConvFix",
+                                        lambda x, seq: rotations.RotAngConvert(x, seq))
+    assert "column-order" in _patched(monkeypatch, rotations, "RotAngConvFix",
+                                      lambda x, seq: rotations.Rot2Ang(x, seq[::-1]) if np.ndim(x) == 3
+                                      else ok_a2r(x, seq[::-1]))
+    monkeypatch.setattr(rotations, "RotAngConvFix", ok_fix)
+    ok_g2l, ok_pelvis = segments.CoordG2L, segments.CoordPelvis
+    wrong_side = lambda R, V, P: np.einsum("...ij,...j->...i", R, np.asarray(P) - V)  # noqa: E731
+    assert "transposed" in _patched(monkeypatch, segments, "CoordG2L", wrong_side)
+    late = lambda R, V, P: np.einsum("...ji,...j->...i", R, P) - V  # noqa: E731
+    assert "origin" in _patched(monkeypatch, segments, "CoordG2L", late)
+    monkeypatch.setattr(segments, "CoordG2L", ok_g2l)
+
+    def lasi_origin(P, side):
+        R, V, local = ok_pelvis(P, side)
+        return R, np.asarray(P["LASI"]), local
+
+    assert "origin" in _patched(monkeypatch, segments, "CoordPelvis", lasi_origin)
+    assert "transposed" in _patched(monkeypatch, segments, "CoordPelvis",
+                                    lambda P, side: (np.swapaxes(ok_pelvis(P, side)[0], 1, 2),) + ok_pelvis(P, side)[1:])
+
+
+def test_not_implemented_and_crashes(monkeypatch):
+    def stub(*args, **kwargs):
+        raise NotImplementedError("Rot2Ang is part of HW2")
+
+    monkeypatch.setattr(rotations, "Rot2Ang", stub)
+    outcomes = selfcheck.run("Rot2Ang")
+    assert outcomes and all(o.tag == "not-implemented" and "NotImplementedError" in o.why for o in outcomes)
+    monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq: 1 / 0)
+    outcomes = selfcheck.run("Rot2Ang")
+    assert all("ZeroDivisionError" in o.why and not o.passed for o in outcomes)
+    monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq: "angles")
+    assert all("numeric array" in o.why for o in selfcheck.run("Rot2Ang"))
+
+
+def test_check_prints_one_line_per_check_and_the_public_caveat(capsys, monkeypatch):
+    selfcheck.check("JointAngOffset")
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "JointAngOffset: 3/3 public checks pass"
+    assert [line.split()[0] for line in out[1:4]] == ["PASS"] * 3
+    assert "max difference" in out[1] and "hidden checks" in out[4] and "不代表滿分" in out[4]
+    monkeypatch.setattr(rotations, "JointAngOffset", lambda Rs, Rd, method=1: Rd @ Rs.T if method == 1 else Rs.T @ Rd)
+    selfcheck.check("JointAngOffset")
+    out = capsys.readouterr().out
+    assert "FAIL  Rc1 = Rs.T @ Rd" in out and "[offset-order]" in out and "不代表滿分" not in out
+    for check in catalogue.load_checks():  # the expected answer is never printed: no number of it appears
+        for call in check.calls:
+            assert not any(str(v) in out for v in np.ravel(call.data.get("expected", []))[:3]
+                           if isinstance(v, float) and abs(v) > 1e-3)
+    with pytest.raises(ValueError, match="expected one of RotFormula"):
+        selfcheck.check("rot2ang")
+
+
+def test_make_check_summary_line(capsys):
+    assert selfcheck.main([]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    total = sum(len(v) for v in selfcheck.public_checks().values())
+    assert f"public checks: {total}/{total}" in lines
+    assert lines[0] == "RotFormula: 4/4"
+
+
+def test_angle_metric_is_the_rebuild_error_to_a_factor_of_two():
+    """The ``angles`` judge measures angle differences as the matrix they rebuild: compare with Ang2Rot."""
+    rng = np.random.default_rng(7)
+    low, high = np.inf, 0.0
+    for seq in SEQUENCES:
+        base = 0.0 if seq[0] == seq[2] else 90.0
+        delta = np.concatenate([[0.0], 10.0 ** -rng.uniform(0, 12, 200), rng.uniform(0, 80, 100)])
+        R = Ang2Rot(np.column_stack([rng.uniform(-180, 180, delta.size), base - delta,
+                                     rng.uniform(-180, 180, delta.size)]), seq)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            data = check_cases.angle_data(R, seq)
+        for scale in (1e-9, 1e-6, 1e-3, 1.0, 10.0):  # degrees
+            got = data["expected"] + rng.normal(size=(len(R), 3)) * scale
+            metric = catalogue._angles_error(got, data, branch_only=False)
+            rebuild = np.abs(Ang2Rot(got, seq) - R).max(axis=(1, 2))
+            keep = (rebuild > 1e-13) & (metric > 1e-13)
+            ratio = metric[keep] / rebuild[keep]
+            low, high = min(low, ratio.min()), max(high, ratio.max())
+        # a valid answer with another lock convention (t3 = 0 below |cos t2| = 1e-7): passes, as its matrix does
+        alt = data["expected"].copy()
+        near = data["cond"] < 1e-7
+        alt[near, 0] += data["lock_sign"][near] * alt[near, 2]
+        alt[near, 2] = 0.0
+        assert catalogue._angles_error(alt, data, False).max() <= catalogue.ATOL
+        assert np.abs(Ang2Rot(alt, seq) - R).max() <= catalogue.ATOL
+    assert 0.5 <= low and high <= 2.5, (low, high)
+
+
+def test_check_data_holds_no_solution_code():
+    """The public data are arrays and descriptions: no line of a solution body is in them."""
+    from tests.test_student import split_lines
+
+    text = catalogue.PUBLIC.with_suffix(".json").read_text(encoding="utf-8")
+    meta = json.loads(text)
+    assert {"atol", "checks"} == set(meta)
+    for path in ("lib/rotations.py", "lib/segments.py"):
+        source = (ROOT / path).read_text(encoding="utf-8")
+        module = MODULES[path]
+        secret, elsewhere = split_lines(source, set(module.__exercises__) | set(module.__solution_only__))
+        assert not [line for line in secret - elsewhere if line in text]
