@@ -13,16 +13,16 @@ LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student grade grade-all lock clean
 
 help:
-	@echo "make book       execute the notebooks and render build/html/ (main job)"
+	@echo "make book       execute the notebooks and build the course site in build/html/ (main job)"
 	@echo "make test       unit tests + strict nbval over every notebook"
 	@echo "make lab        open the workbook in JupyterLab (root: this folder, notebook 01 open)"
 	@echo "make check      run the public checks of the homework's functions (as students do)"
 	@echo "make check-data rewrite lib/checkdata/ (the public checks) from tools/check_cases.py"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
-	@echo "make student    write the student edition (no solutions) into build/student/"
-	@echo "make grade SUBMISSION=file.py   grade one submission (report in build/grades/)"
-	@echo "make grade-all DIR=folder       grade a folder of submissions in parallel (CSV summary)"
-	@echo "make bench      print the speed of Rot2Ang/Ang2Rot against scipy and of the slider steps"
+	@echo "make student    write the student edition (no solutions) into build/student/, its site into build/student/html/"
+	@echo "make grade SUBMISSION=hw2-ID.zip  grade one submission: a make-submit zip, a folder or one .py"
+	@echo "make grade-all DIR=folder         grade a class: reports, feedback, summary.csv, answers.html"
+	@echo "make bench      speed: Rot2Ang/Ang2Rot against scipy, slider steps, the self-check, grading"
 	@echo "make readme-twin run the README's commands without make (both editions) on a fresh clone"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
 
@@ -36,7 +36,7 @@ nbval: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider notebooks $(NBVAL)
 
 book: $(STAMP)
-	$(BIN)/python tools/render_book.py --out build/html notebooks/*.ipynb
+	$(BIN)/python tools/build_book.py --out build/html notebooks/*.ipynb
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
@@ -55,9 +55,10 @@ notebooks: $(STAMP)
 
 student: $(STAMP)
 	$(BIN)/python tools/make_student.py --out build/student
+	$(BIN)/python tools/build_book.py --out build/student/html --no-execute --edition student build/student/notebooks/*.ipynb
 
 grade: $(STAMP)
-	@test -n "$(SUBMISSION)" || { echo "usage: make grade SUBMISSION=path/to/rotations.py"; exit 2; }
+	@test -n "$(SUBMISSION)" || { echo "usage: make grade SUBMISSION=path/to/hw2-ID.zip (or a folder, or one .py)"; exit 2; }
 	$(BIN)/python tools/grade.py "$(SUBMISSION)"
 
 grade-all: $(STAMP)
@@ -68,6 +69,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py
 	$(BIN)/python bench/bench_views.py
 	$(BIN)/python bench/bench_checks.py
+	$(BIN)/python bench/bench_grading.py
 
 lock:
 	rm -rf build/lockvenv && $(PYTHON) -m venv build/lockvenv

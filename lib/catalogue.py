@@ -366,6 +366,22 @@ _PERMUTATIONS = [list(p) for p in itertools.permutations(range(3)) if list(p) !=
 _TWO_AXES_FLIPPED = [np.diag(d) for d in ((-1.0, 1.0, -1.0), (1.0, -1.0, -1.0), (-1.0, -1.0, 1.0))]
 
 
+def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = "") -> tuple:
+    """First look at a result of the expected shape: ``(verdict, worst, why)``.
+
+    ``verdict`` is the final one when the gaps are wrong or the result is within
+    ``tol``; else None, and ``why`` says by how much it misses (for the diagnoses).
+    """
+    worst = _max_abs(got, want)
+    if not _gaps_kept(got, want):
+        return Verdict(False, worst, "a NaN frame of the input did not give a NaN frame", "nan-frames"), worst, ""
+    if worst <= tol:
+        return Verdict(True, worst, f"max difference {worst:.1e}{unit}"), worst, ""
+    if np.isinf(worst) and _gap_rows(want).any():
+        return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames"), worst, ""
+    return None, worst, f"max difference {worst:.1e}{unit} > {tol:g}{unit}"
+
+
 def _judge_matrices(got, call: Call) -> Verdict:
     want = call.data["expected"]
     if got.shape != want.shape:
@@ -374,14 +390,9 @@ def _judge_matrices(got, call: Call) -> Verdict:
             if _max_abs(moved, want) <= ATOL:
                 return Verdict(False, None, _shape_note(got, want), "matlab-layout")
         return Verdict(False, None, _shape_note(got, want), call.error_tag if call.error_tag == "three-frames" else None)
-    worst = _max_abs(got, want)
-    if not _gaps_kept(got, want):
-        return Verdict(False, worst, "a NaN frame of the input did not give a NaN frame", "nan-frames")
-    if worst <= ATOL:
-        return Verdict(True, worst, f"max difference {worst:.1e}")
-    why = f"max difference {worst:.1e} > {ATOL:g}"
-    if np.isinf(worst) and _gap_rows(want).any():
-        return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames")
+    decided, worst, why = _compare(got, want, ATOL)
+    if decided:
+        return decided
     for tag, variants in call.variants.items():
         if any(_matches(got, v) for v in variants):
             return Verdict(False, worst, why, tag)
@@ -487,12 +498,9 @@ def _judge_points(got, call: Call) -> Verdict:
         if got.shape == want.shape[::-1] and _max_abs(got.T, want) <= ATOL_MM:
             return Verdict(False, None, _shape_note(got, want), "matlab-layout")
         return Verdict(False, None, _shape_note(got, want))
-    worst = _max_abs(got, want)
-    if not _gaps_kept(got, want):
-        return Verdict(False, worst, "a NaN frame of the input did not give a NaN frame", "nan-frames")
-    if worst <= ATOL_MM:
-        return Verdict(True, worst, f"max difference {worst:.1e} mm")
-    why = f"max difference {worst:.1e} mm > {ATOL_MM:g} mm"
+    decided, worst, why = _compare(got, want, ATOL_MM, " mm")
+    if decided:
+        return decided
     for tag, variants in call.variants.items():
         if any(_matches(got, v, ATOL_MM) for v in variants):
             return Verdict(False, worst, why, tag)

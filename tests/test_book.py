@@ -1,100 +1,149 @@
-"""The HTML book: rendered offline, checked as a reader's browser sees it.
+"""The course site (tools/build_book.py: Sphinx + myst-nb + sphinx-book-theme), checked as readers see it.
 
-The page checks run headless Chromium (Debian's ``chromium``); they skip with a
-message where it is not installed (a student's laptop). ``.ci/run`` installs it,
-so CI always runs them. Nothing here installs anything.
+The site is built once (notebooks executed afresh).  Structure is checked in the
+HTML; what needs a browser (math typeset, players playing, search, a phone's
+width, and that no page asks the network for anything) in headless Chromium
+through Playwright, skipped with a message where Chromium is absent.
 """
 
 from __future__ import annotations
 
-import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from tests.browser import browser, needs_chromium
+
 ROOT = Path(__file__).resolve().parents[1]
-PAGE = "01_rotation_formulas"  # math, widgets and two players
-SECOND = "03_static_offset"  # its index blurb holds Markdown code
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-needs_chromium = pytest.mark.skipif(
-    CHROMIUM is None, reason="headless Chromium not found: install Debian's 'chromium' to check the book's pages"
-)
+NOTEBOOKS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
+PAGES = ["index", *NOTEBOOKS, "search"]
+FIRST = "01_rotation_formulas"  # math, widget notes and two players
 
 
 @pytest.fixture(scope="module")
-def book(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("html")
-    pages = [f"notebooks/{name}.ipynb" for name in (PAGE, SECOND)]
-    subprocess.run([sys.executable, "tools/render_book.py", "--out", str(out), *pages],
-                   cwd=ROOT, check=True, capture_output=True)
+def site(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("site") / "html"
+    run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(out),
+                          *[f"notebooks/{n}.ipynb" for n in NOTEBOOKS]], cwd=ROOT, capture_output=True, text=True,
+                         timeout=900)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "WARNING" not in run.stdout, run.stdout  # Sphinx's warnings are printed: there must be none
     return out
 
 
-def browse(page: Path, tmp: Path) -> tuple[str, Path]:
-    """DOM after the page's scripts ran, and Chromium's net log of the visit."""
-    netlog = tmp / "net.json"
-    profile = tmp / "profile"
-    dom = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--no-first-run", "--disable-sync", f"--user-data-dir={profile}",
-         f"--log-net-log={netlog}", "--virtual-time-budget=20000", "--dump-dom", page.as_uri()],
-        capture_output=True, text=True, timeout=120, check=True,
-    ).stdout
-    return dom, netlog
+def html(site: Path, page: str) -> str:
+    return (site / f"{page}.html").read_text(encoding="utf-8")
 
 
-def page_requests(netlog: Path) -> list[str]:
-    """URLs the page itself asked the network for (Chromium's own background traffic excluded).
-
-    A request made on behalf of a ``file://`` page carries that page in its
-    network isolation key; the browser's own requests (update checks, clock) do not.
-    """
-    log = json.loads(netlog.read_text())
-    names = {v: k for k, v in log["constants"]["logEventTypes"].items()}
-    urls, page_sources = {}, set()
-    for event in log["events"]:
-        kind, params, source = names.get(event["type"]), event.get("params", {}), event["source"]["id"]
-        if kind == "REQUEST_ALIVE" and "url" in params:
-            urls[source] = params["url"]
-        if kind == "URL_REQUEST_START_JOB" and "file://" in params.get("network_isolation_key", ""):
-            page_sources.add(source)
-    return sorted(urls.get(s, "?") for s in page_sources)
+def test_landing_page(site):
+    index = html(site, "index")
+    text = re.sub(r"<[^>]+>", "", index)  # what a reader sees (code highlighting removed)
+    assert "人體動作與力學分析:作業二" in text and "make lab" in text and "make check" in text
+    for stem in NOTEBOOKS:
+        assert f'href="{stem}.html"' in index
+    assert "以 sympy 推導尤拉角" in index  # each notebook with its aim
 
 
-def test_page_refers_to_nothing_online(book):
-    html = (book / f"{PAGE}.html").read_text(encoding="utf-8")
-    external = re.findall(r'<(?:script|link|img|iframe)[^>]+(?:src|href)="(https?:[^"]+)"', html)
-    assert external == []
-    assert 'src="_static/mathjax/tex-svg-full.js"' in html
-    assert (book / "_static" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000
-    assert "font-awesome" not in html and "require.min.js" not in html
-    assert "Interactive sliders: run this notebook in JupyterLab" in html  # widgets need a kernel
-    text = re.sub(r"<[^>]+>", "", html)  # what a reader sees (code highlighting removed)
-    assert "from lib.rotations import" not in text  # the setup cell is tagged hide-input
-    assert "def rodrigues(n, theta):" in text  # the teaching code stays visible
-    index = (book / "index.html").read_text(encoding="utf-8")
-    assert index.index(f'href="{PAGE}.html"') < index.index(f'href="{SECOND}.html"')  # in order
-    assert "`" not in index and "<code>subcali.c3d</code>" in index  # the blurbs' Markdown is rendered
+def test_every_page_has_the_sidebar_and_its_neighbours(site):
+    for k, stem in enumerate(NOTEBOOKS):
+        page = html(site, stem)
+        nav = page.split('bd-docs-nav"', 1)[1].split("</nav>", 1)[0]  # the sidebar
+        assert all(f'href="{other}.html"' in nav for other in NOTEBOOKS if other != stem), stem
+        prev_next = page.split('class="prev-next-area"', 1)[1].split("</footer>", 1)[0]
+        previous = "index" if k == 0 else NOTEBOOKS[k - 1]
+        assert f'href="{previous}.html"' in prev_next, stem
+        if k + 1 < len(NOTEBOOKS):
+            assert f'href="{NOTEBOOKS[k + 1]}.html"' in prev_next, stem
+        assert 'class="page-toc' in page  # the page's own sections as an outline
+
+
+def test_downloads_of_the_ipynb_and_the_py(site):
+    for stem in NOTEBOOKS:
+        page = html(site, stem)
+        assert f'href="_sources/{stem}.ipynb"' in page and f'href="{stem}.py"' in page, stem
+        assert (site / "_sources" / f"{stem}.ipynb").is_file()
+        assert (site / f"{stem}.py").read_text(encoding="utf-8") == \
+            (ROOT / "notebooks" / f"{stem}.py").read_text(encoding="utf-8")
+
+
+def test_setup_cells_are_toggles_and_code_has_copy_buttons(site):
+    page = html(site, FIRST)
+    setup = page.split("tag_hide-input", 1)[1].split("</details>", 1)[0]
+    assert '<details class="admonition hide above-input">' in setup  # collapsed behind a toggle ...
+    assert "from lib.rotations import" in re.sub(r"<[^>]+>", "", setup)  # ... with the set-up code inside
+    assert "copybutton.js" in page and (site / "_static" / "copybutton.js").is_file()
+    assert "Interactive sliders: run this notebook in JupyterLab" in page  # a widget output became a note
+    external = re.findall(r'<(?:script|link|img|iframe)[^>]+(?:src|href)="(https?:[^"]+)"', page)
+    assert external == [] and "font-awesome" not in page
+    assert (site / "_static" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000
+
+
+def requests_of(page) -> list:
+    seen = []
+    page.on("request", lambda r: seen.append(r.url))
+    return seen
 
 
 @needs_chromium
-def test_net_log_detects_a_page_that_fetches(tmp_path):
+def test_a_page_that_fetches_is_caught(tmp_path):
     """The request check itself can fail: a page with a CDN script is caught."""
     leaky = tmp_path / "leaky.html"
     leaky.write_text('<html><head><script src="https://cdn.example.org/x.js"></script></head><body>x</body></html>')
-    _, netlog = browse(leaky, tmp_path)
-    assert page_requests(netlog) == ["https://cdn.example.org/x.js"]
+    with browser() as b:
+        page = b.new_page()
+        seen = requests_of(page)
+        page.goto(leaky.as_uri())
+        page.wait_for_timeout(500)
+    assert [u for u in seen if not u.startswith("file:")] == ["https://cdn.example.org/x.js"]
 
 
 @needs_chromium
-def test_page_renders_offline_in_chromium(book, tmp_path):
-    dom, netlog = browse(book / f"{PAGE}.html", tmp_path)
-    assert page_requests(netlog) == [], "the page requested something from the network"
-    assert dom.count("<mjx-container") > 50, "MathJax did not typeset the math"
-    assert "\\begin{bmatrix}" not in dom.split("<body", 1)[1].split("<script", 1)[0]
-    assert dom.count('class="anim-slider"') == 2, "the two JS players are missing"
-    assert 'src="data:image/png;base64' in dom
+def test_every_page_offline_and_phone_wide(site):
+    with browser() as b:
+        for name in PAGES:
+            for width in (1280, 390):
+                page = b.new_page(viewport={"width": width, "height": 900})
+                seen, errors = requests_of(page), []
+                page.on("pageerror", lambda e: errors.append(str(e)))
+                page.goto((site / f"{name}.html").as_uri())
+                page.wait_for_load_state("load")
+                page.wait_for_timeout(1000)
+                if width == 390:  # wide math and code scroll in their own boxes, never the page
+                    assert page.evaluate("document.documentElement.scrollWidth") <= 390, name
+                assert [u for u in seen if not u.startswith("file:")] == [], name
+                assert errors == [], (name, errors)
+                page.close()
+
+
+@needs_chromium
+def test_math_typesets_and_the_players_play(site):
+    with browser() as b:
+        page = b.new_page(viewport={"width": 1280, "height": 900})
+        page.goto((site / f"{FIRST}.html").as_uri())
+        page.wait_for_function("document.querySelectorAll('mjx-container').length > 50", timeout=60000)
+        body = page.locator(".bd-article").inner_text()
+        assert "\\begin{bmatrix}" not in body  # no raw LaTeX left
+        sliders = page.locator("input.anim-slider")
+        assert sliders.count() == 2, "the two players of notebook 01"
+        player = page.locator(".animation").first
+        player.scroll_into_view_if_needed()
+        before = sliders.first.input_value()
+        player.locator("button[title='Play']").click()
+        page.wait_for_timeout(1500)
+        assert sliders.first.input_value() != before, "the player did not move to another frame"
+
+
+@needs_chromium
+@pytest.mark.parametrize("query", ["Rot2Ang", "gimbal", "萬向鎖", "尤拉角"])
+def test_search_finds_notebook_01_offline(site, query):
+    with browser() as b:
+        page = b.new_page()
+        seen = requests_of(page)
+        page.goto((site / "search.html").as_uri() + f"?q={query}")
+        page.locator("#search-results li a").first.wait_for(timeout=30000)
+        hits = page.locator("#search-results li a").all_inner_texts()
+        assert any(h.startswith("習題一") for h in hits), (query, hits)
+        assert [u for u in seen if not u.startswith("file:")] == []

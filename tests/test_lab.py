@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import re
 import shlex
+import sys
 import time
 from pathlib import Path
 
-import pytest
 
 from tests.browser import browser, jupyter_lab, needs_chromium
 
@@ -81,7 +81,7 @@ def test_student_edition_lab_opens_lib_rotations(student_edition, tmp_path):
     makefile = (student_edition / "Makefile").read_text()
     recipe = re.search(r"^lab: .*\n\t(.+)$", makefile, flags=re.M).group(1)
     lab_url = re.search(r"^LAB_URL := (.+)$", makefile, flags=re.M).group(1)
-    command = shlex.split(recipe.replace("$(BIN)", str(Path(__import__("sys").executable).parent))
+    command = shlex.split(recipe.replace("$(BIN)", str(Path(sys.executable).parent))
                           .replace("$(LAB_URL)", lab_url))
     env = {"PYTHONPATH": str(student_edition)}
     with jupyter_lab(command, student_edition, tmp_path, env) as url, browser() as b:

@@ -1,34 +1,46 @@
-"""Grade a student's implementation of the handout's six rotation functions.
+"""Grade what students hand in: the checks of every handout function, the notebooks, the written answers.
 
 Usage::
 
-    python tools/grade.py path/to/rotations.py            # make grade SUBMISSION=...
-    python tools/grade.py --all DIR                        # make grade-all DIR=...
+    python tools/grade.py SUBMISSION            # make grade SUBMISSION=...  (a zip, a folder or one .py)
+    python tools/grade.py --all DIR             # make grade-all DIR=...
 
-The checks follow the handout's contract only: shapes ``[nframes, 3, 3]`` and
-``[nframes, 3]``, degrees, the 12 sequences, any-length ``RotFormula`` with
-symbols ``t1 .. tn``, the three-frame ambiguity, fixed angles and both offset
-formulas, on random, near-lock and real course data.  Where angles are not
-unique the submission's angles are rebuilt into matrices with the reference
-``Ang2Rot`` and the matrices are compared, so any correct branch gets full marks.
+A submission is the zip written by the student edition's ``make submit``, an
+unpacked folder of the same layout, or one ``.py`` defining the six rotation
+functions (a course-template ``Function.py``); it is read by
+:mod:`submissions` (refused with a message when unsafe).  Graded is what is
+there: the six rotation functions always, the six ``Coord*`` functions when
+``lib/segments.py`` is submitted (or the one ``.py`` defines them).  The checks
+are the catalogue's (``tools/check_cases.py``): the public part students ran
+with ``make check`` and the hidden part, with the points of its table; checks
+of 0 points are reported as notes, never scored.  Each check is judged and a
+failure diagnosed by :mod:`lib.catalogue`, the same code as the students'
+self-check, so a failure's tag and sentence are the ones students know, and no
+expected answer is ever shown.
 
-The submission runs in a separate process (``grade_worker.py``) in a fresh
-temporary folder, beside the student edition of ``lib`` (stubs only), with a
+The submission's functions run in a separate process (``grade_worker.py``) in a
+fresh temporary folder beside the student edition's ``lib`` (stubs only), with a
 time limit per call; its output is discarded and its results come back as plain
-arrays compared here, so a crash, a hang, printed noise or a patched numpy in
-the submission cannot pass a check or stop the grader.
+arrays judged here, so a crash, a hang, printed noise or a patched numpy cannot
+pass a check or stop the grader.  Notebooks, when present, are executed in that
+folder (the student's own ``lib``, no hidden checks anywhere in it) in a fresh
+kernel each, within a time limit, and every ✏️ answer cell is collected.
 
-One line per check, then ``score: X/Y``; a JSON report per submission and
-(with ``--all``) a CSV summary are written under ``build/grades/``.
+Per submission: one line per check, points per exercise, the notebooks, the
+flags, then ``score: X/Y`` (last line); ``<out>/<name>.json`` and the student's
+feedback ``<out>/feedback/<name>.md``.  ``--all`` also writes ``summary.csv``,
+``answers.html`` (every answer to each ✏️ cell side by side) and ``similar.csv``
+(near-identical code across the class, to look at).
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
+import contextlib
+import functools
 import json
 import os
-import queue
+import select
 import shutil
 import signal
 import subprocess
@@ -37,351 +49,455 @@ import tempfile
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-from lib.joints import joint_rotations, static_joint_rotations
-from lib.mocap import course_file, load_trial
-from lib.rotations import SEQUENCES, Ang2Rot, RotAngConvFix
+import check_cases
+from lib import catalogue
+from lib.catalogue import FUNCTIONS, Check, ResultOf
+from lib.submission import NOTEBOOKS, run_notebook
 from make_student import write_student_lib
+from submissions import Submission, SubmissionError, open_submission, rotation_imports
 
 ROOT = Path(__file__).resolve().parents[1]
-
 WORKER = Path(__file__).resolve().parent / "grade_worker.py"
 OUT = ROOT / "build" / "grades"
-ATOL = 1e-6  # matrices must agree to this (rebuilt from the submission's angles where needed)
 CALL_LIMIT = 5.0  # seconds per call; RotFormula calls get twice that
 IMPORT_LIMIT = 30.0
-SEED = 2026
+NOTEBOOK_LIMIT = 120.0  # seconds per notebook
+ROTATION_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.rotations")
+SEGMENT_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.segments")
 
 
 # --------------------------------------------------------------------------- the worker
 
 
-class Worker:
-    """The submission's process: one request at a time, each with a time limit."""
+class Zygote:
+    """The process that forks the workers (``grade_worker.py --zygote``), shared by a whole grading run."""
 
-    def __init__(self, submission: Path, workdir: Path):
-        self.workdir = workdir
-        self.log = open(workdir / "worker.log", "ab")
-        self.proc = subprocess.Popen(
-            [sys.executable, "-I", str(WORKER), str(workdir), str(submission)],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log, text=True, cwd=workdir,
-            start_new_session=True,
-        )
-        self.replies: queue.Queue = queue.Queue()
-        threading.Thread(target=self._read, daemon=True).start()
-        self.ready = self._reply(IMPORT_LIMIT)
+    def __init__(self):
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # no thread pools to fork
+        self.proc = subprocess.Popen([sys.executable, "-I", str(WORKER), "--zygote"], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True, env=env, start_new_session=True)
+        self.lock = threading.Lock()
 
-    def _read(self):
-        for line in self.proc.stdout:
-            self.replies.put(line)
-        self.replies.put(None)  # the process ended
+    def spawn(self, workdir: Path, mode: str, submission: Path | None) -> int:
+        with self.lock:
+            self.proc.stdin.write(json.dumps({"workdir": str(workdir), "mode": mode,
+                                              "submission": str(submission) if submission else None}) + "\n")
+            self.proc.stdin.flush()
+            return json.loads(self.proc.stdout.readline())["pid"]
 
-    def _reply(self, limit: float) -> dict:
-        try:
-            line = self.replies.get(timeout=limit)
-        except queue.Empty:
-            self.stop()
-            return {"ok": False, "error": f"timed out after {limit:g} s", "timeout": True}
-        if line is None:
-            return {"ok": False, "error": "the submission's process died", "dead": True}
-        try:
-            return json.loads(line)
-        except json.JSONDecodeError:
-            return {"ok": False, "error": "unreadable reply from the submission's process"}
-
-    def call(self, request: dict, limit: float) -> dict:
-        if self.proc.poll() is not None:
-            return {"ok": False, "error": "the submission's process died", "dead": True}
-        self.proc.stdin.write(json.dumps(request) + "\n")
-        self.proc.stdin.flush()
-        return self._reply(limit)
-
-    def stop(self):
+    def close(self):
         if self.proc.poll() is None:
             os.killpg(self.proc.pid, signal.SIGKILL)
             self.proc.wait()
-        self.log.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
-# --------------------------------------------------------------------------- checks
+class Worker:
+    """The submission's process, forked by the zygote: one request at a time, each with a time limit."""
+
+    def __init__(self, zygote: Zygote, workdir: Path, mode: str, submission: Path | None = None):
+        for fifo in ("requests", "replies"):
+            path = workdir / fifo
+            if path.exists():
+                path.unlink()
+            os.mkfifo(path)
+        # read-write ends never block on open and survive the worker's death; liveness is checked by pid
+        self.requests = os.open(workdir / "requests", os.O_RDWR)
+        self.replies = os.open(workdir / "replies", os.O_RDWR)
+        self.buffer = b""
+        self.pid = zygote.spawn(workdir, mode, submission)
+        self.ready = self._reply(IMPORT_LIMIT)
+
+    def alive(self) -> bool:
+        try:
+            os.kill(self.pid, 0)
+        except ProcessLookupError:
+            return False
+        return True
+
+    def _reply(self, limit: float) -> dict:
+        deadline = time.monotonic() + limit
+        while b"\n" not in self.buffer:
+            if time.monotonic() > deadline:
+                self.stop()
+                return {"ok": False, "error": f"timed out after {limit:g} s", "timeout": True}
+            ready, _, _ = select.select([self.replies], [], [], 0.05)
+            if ready:
+                self.buffer += os.read(self.replies, 1 << 20)
+            elif not self.alive():
+                return {"ok": False, "error": "the submission's process died", "dead": True}
+        line, self.buffer = self.buffer.split(b"\n", 1)
+        try:
+            return json.loads(line)
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            return {"ok": False, "error": "unreadable reply from the submission's process"}
+
+    def call(self, request: dict, limit: float) -> dict:
+        if not self.alive():
+            return {"ok": False, "error": "the submission's process died", "dead": True}
+        os.write(self.requests, (json.dumps(request) + "\n").encode())
+        return self._reply(limit)
+
+    def stop(self):
+        if self.alive():
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.pid, signal.SIGKILL)
+        for fd in (self.requests, self.replies):
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        self.requests = self.replies = -1
 
 
-@dataclass
-class Check:
-    """One graded property: a few calls into the submission and a verdict on their results."""
+# --------------------------------------------------------------------------- checks and reports
 
-    function: str
-    case: str
-    calls: list[dict]
-    verify: Callable[[list], tuple[bool, str]]
-    limit: float = CALL_LIMIT
+
+@functools.lru_cache(maxsize=1)
+def _all_checks() -> tuple:
+    return tuple(check_cases.build(hidden=True))
+
+
+def build_checks(functions=ROTATION_FUNCTIONS, advisory: bool = False) -> list[Check]:
+    """The checks (public + hidden calls) of ``functions``: scored ones, and with ``advisory`` the 0-point ones."""
+    return [c for c in _all_checks() if c.function in functions and (advisory or c.points > 0)]
 
 
 @dataclass
 class Result:
+    """One check's result in a report (``case`` is what it checks)."""
+
+    id: str
     function: str
+    exercise: str
     case: str
+    points: int
     passed: bool
     why: str
-    seconds: float
+    tag: str | None = None
+    hint: str | None = None
+    seconds: float = 0.0
+
+    @property
+    def earned(self) -> int:
+        return self.points if self.passed else 0
 
 
 @dataclass
 class Report:
     submission: str
+    name: str = ""
+    kind: str = ""
     score: int = 0
     total: int = 0
-    checks: list[Result] = field(default_factory=list)
+    checks: list = field(default_factory=list)  # the scored checks
+    notes: list = field(default_factory=list)  # the 0-point checks
+    exercises: dict = field(default_factory=dict)  # exercise -> [earned, total]
+    notebooks: dict = field(default_factory=dict)  # stem -> status of the grader's own run
+    answers: list = field(default_factory=list)  # every ✏️ cell of the notebooks
+    flags: list = field(default_factory=list)
+    error: str | None = None  # the submission was refused or could not be graded
+    sources: dict = field(default_factory=dict)  # submitted module -> its text (for the similarity list)
 
 
-def _elemental_product(sequence: str, angles: np.ndarray) -> np.ndarray:
-    """Numeric R_a(t1) R_b(t2) ... for angles in radians (the reference of RotFormula)."""
-    R = np.eye(3)
-    for axis, t in zip(sequence, angles):
-        c, s = np.cos(t), np.sin(t)
-        E = {"x": [[1, 0, 0], [0, c, -s], [0, s, c]], "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
-             "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
-        R = R @ np.array(E)
-    return R
-
-
-def _close(got: np.ndarray, want: np.ndarray, what: str) -> tuple[bool, str]:
-    if got.shape != want.shape:
-        return False, f"{what}: shape {list(got.shape)}, expected {list(want.shape)}"
-    err = float(np.nanmax(np.abs(got - want)))
-    return (err <= ATOL, f"{what}: max difference {err:.1e}" + ("" if err <= ATOL else f" > {ATOL:g}"))
-
-
-def _all(pairs, label) -> tuple[bool, str]:
-    """Every (got, want) pair within ATOL; ``label(k)`` names pair k in the message."""
-    worst = 0.0
-    for k, (got, want) in enumerate(pairs):
-        ok, why = _close(got, want, label(k))
-        if not ok:
-            return ok, why
-        worst = max(worst, float(np.nanmax(np.abs(got - want))))
-    return True, f"{len(pairs)} case(s), max difference {worst:.1e}"
-
-
-def _random_rotations(rng, n):
-    return Ang2Rot(rng.uniform(-180, 180, (n, 3)), "zxy")
-
-
-def build_checks() -> list[Check]:
-    """All checks, with their data drawn from a fixed seed and the course's C3D files."""
-    rng = np.random.default_rng(SEED)
-    checks: list[Check] = []
-
-    # RotFormula
-    points = rng.uniform(-np.pi, np.pi, (5, 4))
-    for case, seqs in (("'zxy' as in the handout", ["zxy"]), ("'yxy' as in the handout", ["yxy"]),
-                       ("all 12 sequences", list(SEQUENCES)), ("any-length strings 'xyzx', 'zz', 'x'", ["xyzx", "zz", "x"])):
-        def verify(results, seqs=seqs):
-            for seq, r in zip(seqs, results):
-                names = [f"t{k + 1}" for k in range(len(seq))]
-                if r["symbols"] != names or r["matrix_shape"] != [3, 3]:
-                    return False, f"'{seq}': symbols {r['symbols']}, shape {r['matrix_shape']}; expected {names}, [3, 3]"
-                want = np.stack([_elemental_product(seq, p) for p in points])
-                ok, why = _close(r["value"], want, f"'{seq}' at 5 random points")
-                if not ok:
-                    return ok, why
-            return True, f"symbols t1..tn; equal to the product of elemental matrices ({len(seqs)} sequence(s))"
-        checks.append(Check("RotFormula", case, [{"call": "RotFormula", "args": [s], "symbolic": points} for s in seqs],
-                            verify, 2 * CALL_LIMIT))
-
-    # Ang2Rot
-    theta = rng.uniform(-180, 180, (40, 3))
-    checks.append(Check("Ang2Rot", "12 sequences, [40, 3] degrees -> [40, 3, 3]",
-                        [{"call": "Ang2Rot", "args": [theta, s]} for s in SEQUENCES],
-                        lambda rs: _all([(r["value"], Ang2Rot(theta, s)) for r, s in zip(rs, SEQUENCES)],
-                                        lambda k: f"'{SEQUENCES[k]}'")))
-
-    # Rot2Ang: compare the rebuilt matrices
-    def rebuild_check(case, R, seqs):
-        return Check("Rot2Ang", case, [{"call": "Rot2Ang", "args": [R, s]} for s in seqs],
-                     lambda rs: _all([(Ang2Rot(r["value"], s) if r["value"].shape == (len(R), 3) else r["value"], R)
-                                      for r, s in zip(rs, seqs)], lambda k: f"'{seqs[k]}' rebuilt from its angles"))
-
-    checks.append(rebuild_check("12 sequences, random rotations [60, 3, 3]", _random_rotations(rng, 60), SEQUENCES))
-    near = np.concatenate([Ang2Rot(np.column_stack([rng.uniform(-180, 180, 7), np.full(7, 90 - d), rng.uniform(-180, 180, 7)]),
-                                   "zxy") for d in 10.0 ** -np.arange(1, 8)])
-    checks.append(rebuild_check("zxy within 1e-7 to 0.1 deg of gimbal lock", near, ["zxy"]))
-    locked = Ang2Rot(np.array([[30, 90, 20], [-40, -90, 10], [100, 90, -60]], float), "zxy")
-    checks.append(rebuild_check("zxy at gimbal lock (t2 = +-90 deg)", locked, ["zxy"]))
-    walk = load_trial(course_file("walking.c3d")).markers
-    course = {side: joint_rotations(walk, side) for side in "LR"}
-    rknee = course["R"]["knee"]
-    checks.append(rebuild_check("walking.c3d: right hip, knee, ankle in zxy",
-                                np.concatenate([course["R"][j] for j in ("hip", "knee", "ankle")]), ["zxy"]))
-
-    # RotAngConvert
-    R = _random_rotations(rng, 30)
-    checks.append(Check("RotAngConvert", "matrices [30, 3, 3] -> angles (rebuilt)", [{"call": "RotAngConvert", "args": [R, "zxy"]}],
-                        lambda rs: _close(Ang2Rot(rs[0]["value"], "zxy") if rs[0]["value"].shape == (30, 3)
-                                          else rs[0]["value"], R, "rebuilt")))
-    checks.append(Check("RotAngConvert", "angles [40, 3] -> matrices", [{"call": "RotAngConvert", "args": [theta, "yxy"]}],
-                        lambda rs: _close(rs[0]["value"], Ang2Rot(theta, "yxy"), "matrices")))
-    three = rng.uniform(-60, 60, (3, 3))
-    checks.append(Check("RotAngConvert", "three frames of angles [3, 3] are angles, not a matrix",
-                        [{"call": "RotAngConvert", "args": [three, "zxy"]}],
-                        lambda rs: _close(rs[0]["value"], Ang2Rot(three, "zxy"), "[3, 3, 3] matrices")))
-    checks.append(Check("RotAngConvert", "handout (i): convert twice gives rRt2s back",
-                        [{"call": "RotAngConvert", "args": [rknee, "zxy"]}, {"call": "RotAngConvert", "args": [{"from": 0}, "zxy"]}],
-                        lambda rs: _close(rs[1]["value"], rknee, "twice converted")))
-
-    # RotAngConvFix
-    checks.append(Check("RotAngConvFix", "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)",
-                        [{"call": "RotAngConvFix", "args": [theta, s]} for s in SEQUENCES],
-                        lambda rs: _all([(r["value"], RotAngConvFix(theta, s)) for r, s in zip(rs, SEQUENCES)],
-                                        lambda k: f"'{SEQUENCES[k]}'")))
-    checks.append(Check("RotAngConvFix", "12 sequences, matrices -> fixed angles (rebuilt)",
-                        [{"call": "RotAngConvFix", "args": [R, s]} for s in SEQUENCES],
-                        lambda rs: _all([(RotAngConvFix(r["value"], s) if r["value"].shape == (30, 3) else r["value"], R)
-                                         for r, s in zip(rs, SEQUENCES)], lambda k: f"'{SEQUENCES[k]}' rebuilt")))
-    checks.append(Check("RotAngConvFix", "three frames of fixed angles [3, 3] are angles",
-                        [{"call": "RotAngConvFix", "args": [three, "yxz"]}],
-                        lambda rs: _close(rs[0]["value"], RotAngConvFix(three, "yxz"), "[3, 3, 3] matrices")))
-
-    # JointAngOffset, with the course's static and walking trials
-    static = load_trial(course_file("subcali.c3d")).markers
-    Rs = static_joint_rotations(static, "R")["knee"]
-    checks.append(Check("JointAngOffset", "Rc1 = Rs.T @ Rd (default), right knee of the course data",
-                        [{"call": "JointAngOffset", "args": [Rs, rknee]}],
-                        lambda rs: _close(rs[0]["value"], Rs.T @ rknee, "Rc1")))
-    checks.append(Check("JointAngOffset", "Rc2 = Rd @ Rs.T (method=2)",
-                        [{"call": "JointAngOffset", "args": [Rs, rknee], "kwargs": {"method": 2}}],
-                        lambda rs: _close(rs[0]["value"], rknee @ Rs.T, "Rc2")))
-    return checks
-
-
-# --------------------------------------------------------------------------- grading
-
-
-def _encode(value, workdir: Path, results: list, counter: list) -> object:
-    if isinstance(value, dict) and "from" in value:
-        return {"npy": results[value["from"]]["npy"]}
+def _encode(value, workdir: Path, results: list, counter: list):
+    if isinstance(value, ResultOf):
+        return {"npy": results[value.call]["npy"][0]}
     if isinstance(value, np.ndarray):
         counter[0] += 1
         name = f"input_{counter[0]}.npy"
         np.save(workdir / name, value, allow_pickle=False)
         return {"npy": name}
+    if isinstance(value, dict):
+        return {"mapping": {k: _encode(v, workdir, results, counter) for k, v in value.items()}}
     return value
 
 
-def grade(submission: Path, checks: list[Check] | None = None, call_limit: float | None = None) -> Report:
-    """Run every check on ``submission``; returns the report (nothing printed).
+def _received(reply: dict, output: str, workdir: Path):
+    """The normalised result the worker sent, in the form :func:`lib.catalogue.judge` takes."""
+    arrays = [np.load(workdir / name, allow_pickle=False) for name in reply["npy"]]
+    if output == "formula":
+        return {"symbols": reply["meta"]["symbols"], "shape": reply["meta"]["shape"], "values": arrays[0]}
+    return tuple(arrays) if output == "frames" else arrays[0]
 
-    ``call_limit`` (seconds) replaces every check's own time limit per call.
-    """
-    checks = checks if checks is not None else build_checks()
-    report = Report(submission=str(submission), total=len(checks))
-    with tempfile.TemporaryDirectory(prefix="grade-") as tmp:
-        workdir = Path(tmp)
-        write_student_lib(workdir / "lib")  # its imports of lib find stubs, not the solution
-        local = workdir / "submission.py"
-        shutil.copy2(submission, local)
-        worker = Worker(local, workdir)
-        counter = [0]
-        for check in checks:
-            start = time.perf_counter()
-            results, failure = [], None
-            if not worker.ready["ok"]:
-                failure = worker.ready["error"]
-            for call in check.calls if failure is None else []:
-                request = {"call": call["call"],
-                           "args": [_encode(a, workdir, results, counter) for a in call["args"]],
-                           "kwargs": {k: _encode(v, workdir, results, counter) for k, v in call.get("kwargs", {}).items()}}
-                if "symbolic" in call:
-                    request["symbolic"] = _encode(call["symbolic"], workdir, results, counter)
-                reply = worker.call(request, call_limit or check.limit)
-                if reply.get("timeout") or reply.get("dead"):
-                    worker.stop()
-                    worker = Worker(local, workdir)  # a fresh process for the remaining checks
-                if not reply["ok"]:
-                    failure = reply["error"]
-                    break
-                reply["value"] = np.load(workdir / reply["npy"], allow_pickle=False)
-                results.append(reply)
-            if failure is None:
+
+def _limit(check: Check, call_limit: float | None) -> float:
+    return call_limit or (2 * CALL_LIMIT if check.function == "RotFormula" else CALL_LIMIT)
+
+
+def _prepare(sub: Submission, workdir: Path) -> tuple[str, Path | None]:
+    """The worker's folder: the student edition's lib, the student's modules over it; the worker's mode."""
+    write_student_lib(workdir / "lib")  # imports of lib find stubs, never the solution
+    if "file" in sub.modules:
+        shutil.copyfile(sub.modules["file"], workdir / "submission.py")
+        return "file", workdir / "submission.py"
+    for name, path in sub.modules.items():
+        shutil.copyfile(path, workdir / name)
+    return "lib", None
+
+
+def run_checks(checks: list[Check], zygote: Zygote, workdir: Path, mode: str, file: Path | None,
+               call_limit: float | None):
+    """The results of ``checks`` on the submission in ``workdir``, and the handout functions it defines."""
+    worker = Worker(zygote, workdir, mode, file)
+    defined, modules = worker.ready.get("defined", []), worker.ready.get("modules", {})
+    counter, results = [0], []
+    for check in checks:
+        start = time.perf_counter()
+        module_error = modules.get("submission" if mode == "file" else FUNCTIONS[check.function])
+        received, verdicts = [], []
+        failure = None if worker.ready.get("ok") else worker.ready.get("error")
+        failure = failure or module_error
+        for call in check.calls if failure is None else []:
+            request = {"call": check.function, "output": call.output,
+                       "args": [_encode(a, workdir, received, counter) for a in call.args],
+                       "kwargs": {k: _encode(v, workdir, received, counter) for k, v in call.kwargs.items()},
+                       "data": {"points": _encode(call.data["points"], workdir, received, counter)}
+                       if call.output == "formula" else {}}
+            reply = worker.call(request, _limit(check, call_limit))
+            if reply.get("timeout") or reply.get("dead"):
+                worker.stop()
+                worker = Worker(zygote, workdir, mode, file)  # a fresh process for the remaining checks
+            if not reply["ok"]:
+                verdicts.append((call, catalogue.error_verdict(call, reply.get("kind", ""), reply["error"])))
+                break
+            received.append(reply)
+            if call.judge is not None:
                 try:
-                    passed, why = check.verify(results)
+                    verdicts.append((call, catalogue.judge(call, _received(reply, call.output, workdir))))
                 except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
-                    passed, why = False, f"unusable result ({type(exc).__name__}: {exc})"
-            else:
-                passed, why = False, failure
-            report.checks.append(Result(check.function, check.case, bool(passed), why,
-                                        round(time.perf_counter() - start, 3)))
-        worker.stop()
-    report.score = sum(r.passed for r in report.checks)
+                    verdicts.append((call, catalogue.Verdict(False, None, f"unusable result ({type(exc).__name__}: {exc})")))
+                if not verdicts[-1][1].passed:
+                    break
+        if failure is not None:
+            o = catalogue.Outcome(check.id, check.function, check.exercise, check.points, check.what, False, failure)
+        else:
+            o = catalogue.outcome(check, verdicts)
+        results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, o.why, o.tag, o.hint,
+                              round(time.perf_counter() - start, 3)))
+    worker.stop()
+    return results, defined
+
+
+def _answers(nb, stem: str) -> list[dict]:
+    """Every ✏️ cell of an executed notebook: its id tag, its source, its outputs as text and images."""
+    from lib.submission import answer_cells, untouched
+
+    blank = set(untouched(nb))
+    found = []
+    for number, k in enumerate(answer_cells(nb), start=1):
+        cell = nb.cells[k]
+        ids = [t for t in cell.metadata.get("tags", []) if t.startswith("ex-")]
+        outputs = []
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            data = out.get("data", {})
+            if out.get("output_type") == "stream":
+                outputs.append({"type": "text", "text": out.get("text", "")})
+            elif out.get("output_type") == "error":
+                outputs.append({"type": "error", "text": f"{out.get('ename')}: {out.get('evalue')}"})
+            elif "image/png" in data:
+                outputs.append({"type": "image", "png": data["image/png"]})
+            elif "text/plain" in data:
+                outputs.append({"type": "text", "text": data["text/plain"]})
+        found.append({"id": ids[0] if ids else f"ex-{stem[:2]}-{number}", "notebook": stem, "cell": k,
+                      "cell_type": cell.cell_type, "source": cell.source, "outputs": outputs, "blank": k in blank})
+    return found
+
+
+def run_notebooks(sub: Submission, workdir: Path, limit: float) -> tuple[dict, list]:
+    """Execute the submitted notebooks in ``workdir`` (holding the student's lib): statuses, and the ✏️ answers."""
+    shutil.copytree(ROOT / "data", workdir / "data", dirs_exist_ok=True)
+    (workdir / "notebooks").mkdir(exist_ok=True)
+    (workdir / "home").mkdir(exist_ok=True)
+    env = {"PATH": os.environ.get("PATH", ""), "HOME": str(workdir / "home"), "LANG": "C.UTF-8"}
+    statuses, answers = {}, []
+    for stem, path in sub.notebooks.items():
+        local = workdir / "notebooks" / path.name
+        shutil.copyfile(path, local)
+        try:
+            nb, status = run_notebook(local, workdir, limit, env=env)
+        except Exception as exc:  # noqa: BLE001 - an unreadable notebook is reported, never fatal
+            statuses[stem] = {"ran": False, "errors": [], "timed_out": False, "failure": f"{type(exc).__name__}: {exc}"}
+            continue
+        statuses[stem] = status
+        answers += _answers(nb, stem)
+    return statuses, answers
+
+
+def _flags(sub: Submission, report: Report) -> list[str]:
+    flags = [f"imports a rotation library ({f})" for f in rotation_imports(sub)]
+    if sub.kind != "file":
+        missing = [n for n in NOTEBOOKS if n not in sub.notebooks]
+        if missing:
+            flags.append(f"notebooks missing: {', '.join(missing)}")
+        for stem, status in report.notebooks.items():
+            if not status.get("ran"):
+                why = "stopped at the time limit" if status.get("timed_out") else status.get("failure") or \
+                    f"raised in cell(s) {', '.join(map(str, status.get('errors', [])))}"
+                flags.append(f"{stem} did not run top to bottom ({why})")
+        if sub.manifest is None:
+            flags.append("no manifest.json: not packed by make submit")
+        else:
+            import hashlib
+
+            changed = [name for name, digest in sub.manifest.get("files", {}).items()
+                       if (sub.folder / name).is_file() and
+                       hashlib.sha256((sub.folder / name).read_bytes()).hexdigest() != digest]
+            if changed:
+                flags.append(f"changed after make submit: {', '.join(changed)}")
+    if sub.ignored:
+        flags.append(f"not graded (not part of the layout): {', '.join(sub.ignored[:5])}"
+                     + (" …" if len(sub.ignored) > 5 else ""))
+    return flags
+
+
+def grade(submission: Path, checks: list[Check] | None = None, call_limit: float | None = None,
+          notebooks: bool = True, notebook_limit: float = NOTEBOOK_LIMIT, zygote: Zygote | None = None) -> Report:
+    """Grade one submission (a zip, a folder or one .py); returns the report (nothing printed).
+
+    ``checks``: default every check of the catalogue (scored and 0-point); those of a
+    function not submitted are left out.  ``call_limit`` (seconds) replaces every
+    check's own time limit per call.  ``zygote``: the workers' zygote of a grading run
+    (default: one for this submission).  Raises :class:`submissions.SubmissionError`
+    for a submission refused.
+    """
+    if zygote is None:
+        with Zygote() as own:
+            return grade(submission, checks, call_limit, notebooks, notebook_limit, own)
+    checks = list(checks) if checks is not None else build_checks(FUNCTIONS, advisory=True)
+    sub = open_submission(submission)
+    report = Report(submission=str(submission), name=sub.name, kind=sub.kind)
+    report.sources = {("lib/rotations.py" if key == "file" else key): path.read_text(encoding="utf-8", errors="replace")
+                      for key, path in sub.modules.items()}
+    try:
+        with tempfile.TemporaryDirectory(prefix="grade-") as tmp:
+            workdir = Path(tmp) / "functions"
+            workdir.mkdir()
+            mode, file = _prepare(sub, workdir)
+            results, defined = run_checks([c for c in checks if c.function in ROTATION_FUNCTIONS], zygote,
+                                          workdir, mode, file, call_limit)
+            segments = "lib/segments.py" in sub.modules or any(f in defined for f in SEGMENT_FUNCTIONS)
+            if segments:
+                more, _ = run_checks([c for c in checks if c.function in SEGMENT_FUNCTIONS], zygote, workdir, mode,
+                                     file, call_limit)
+                results += more
+            if notebooks and sub.notebooks:  # in a folder of their own: the student's lib and the data, nothing else
+                nbdir = Path(tmp) / "notebooks-run"
+                shutil.copytree(workdir / "lib", nbdir / "lib", ignore=shutil.ignore_patterns("__pycache__"))
+                report.notebooks, report.answers = run_notebooks(sub, nbdir, notebook_limit)
+        report.checks = [r for r in results if r.points > 0]
+        report.notes = [r for r in results if r.points == 0]
+        report.score = sum(r.earned for r in report.checks)
+        report.total = sum(r.points for r in report.checks)
+        for r in report.checks:
+            earned, total = report.exercises.get(r.exercise, [0, 0])
+            report.exercises[r.exercise] = [earned + r.earned, total + r.points]
+        report.flags = _flags(sub, report)
+    finally:
+        sub.close()
+    return report
+
+
+def refused(submission: Path, error: str, checks: list[Check]) -> Report:
+    """The report of a submission that could not be graded: every scored check failed with the reason."""
+    scored = [c for c in checks if c.points > 0 and c.function in ROTATION_FUNCTIONS]
+    report = Report(submission=str(submission), name=Path(submission).stem.removeprefix("hw2-"), error=error)
+    report.checks = [Result(c.id, c.function, c.exercise, c.what, c.points, False, error) for c in scored]
+    report.total = sum(c.points for c in scored)
+    for c in scored:
+        report.exercises.setdefault(c.exercise, [0, 0])[1] += c.points
+    report.flags = [f"refused: {error}"]
     return report
 
 
 def write_report(report: Report, name: str, out: Path = OUT) -> Path:
     """The JSON report ``<out>/<name>.json``."""
+    import grade_reports
+
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{name}.json"
-    path.write_text(json.dumps(asdict(report), indent=2, ensure_ascii=False), encoding="utf-8")
+    path.write_text(grade_reports.report_json(report), encoding="utf-8")
     return path
 
 
-def print_report(report: Report) -> None:
-    for r in report.checks:
-        print(f"{'PASS' if r.passed else 'FAIL'}  {r.function:14s} {r.case:55s} {r.why}")
-    print(f"score: {report.score}/{report.total}")
-
-
-def submissions_in(folder: Path) -> dict[str, Path]:
-    """name -> file: each ``*.py`` in ``folder``, or the one ``.py`` file in each subfolder."""
-    found = {p.stem: p for p in sorted(folder.glob("*.py"))}
-    for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
-        files = sorted(sub.glob("*.py"))
-        if len(files) == 1:
-            found[sub.name] = files[0]
-        elif files:
-            preferred = [f for f in files if f.name in ("rotations.py", "Function.py")]
-            if preferred:
-                found[sub.name] = preferred[0]
-    return found
+def report_lines(report: Report) -> list[str]:
+    """The report as printed: a line per check (and its diagnosis), points per exercise, flags; ``score`` last."""
+    lines = []
+    for r in report.checks + report.notes:
+        verdict = ("PASS" if r.passed else "FAIL") if r.points else ("pass" if r.passed else "fail")
+        lines.append(f"{verdict}  {r.function:14s} {r.case:58s} {r.why}" + ("" if r.points else "  (0 points)"))
+        if not r.passed and r.hint:
+            lines.append(f"      → {r.hint}")
+    for exercise, (earned, total) in report.exercises.items():
+        lines.append(f"{exercise}: {earned}/{total}")
+    for stem, status in report.notebooks.items():
+        lines.append(f"notebook {stem}: {'ran top to bottom' if status.get('ran') else 'did not run cleanly'}")
+    lines += [f"flag: {f}" for f in report.flags]
+    return lines
 
 
 def main() -> None:
+    import grade_reports
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("submission", nargs="?", type=Path, help="a .py file defining the six functions")
+    parser.add_argument("submission", nargs="?", type=Path, help="a make-submit zip, a folder, or one .py file")
     parser.add_argument("--all", type=Path, metavar="DIR", help="grade every submission in DIR in parallel")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--out", type=Path, default=OUT, help="folder of the reports (default build/grades)")
+    parser.add_argument("--no-notebooks", action="store_true", help="grade the functions only")
+    parser.add_argument("--notebook-limit", type=float, default=NOTEBOOK_LIMIT, help="seconds per notebook")
     args = parser.parse_args()
     if args.all is None and args.submission is None:
-        parser.error("give a submission file, or --all DIR")
-    checks = build_checks()
+        parser.error("give a submission (zip, folder or .py), or --all DIR")
+    checks = build_checks(FUNCTIONS, advisory=True)
+    options = {"notebooks": not args.no_notebooks, "notebook_limit": args.notebook_limit}
     if args.all is None:
-        if not args.submission.is_file():
-            parser.error(f"{args.submission}: no such file")
-        report = grade(args.submission, checks)
-        print_report(report)
-        print(f"report: {write_report(report, args.submission.stem, args.out)}")
+        try:
+            report = grade(args.submission, checks, **options)  # its own zygote
+        except SubmissionError as exc:
+            print(f"refused: {exc}")
+            raise SystemExit(2)
+        name = report.name or args.submission.stem
+        print("\n".join(report_lines(report)))
+        print(f"report: {write_report(report, name, args.out)}")
+        print(f"feedback: {grade_reports.write_feedback(report, name, args.out)}")
+        print(f"score: {report.score}/{report.total}")
         return
-    found = submissions_in(args.all)
+    found = grade_reports.submissions_in(args.all)
     if not found:
-        parser.error(f"{args.all}: no .py submissions found")
+        parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
+
+    zygote = Zygote()
+
+    def one(path):
+        try:
+            return grade(path, checks, zygote=zygote, **options)
+        except SubmissionError as exc:
+            return refused(path, str(exc), checks)
+        except Exception as exc:  # noqa: BLE001 - one broken submission never stops the others
+            return refused(path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
+
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        reports = dict(zip(found, pool.map(lambda p: grade(p, checks), found.values())))
-    args.out.mkdir(parents=True, exist_ok=True)
-    summary = args.out / "summary.csv"
-    with summary.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["submission", "file", "score", "total", "failed checks"])
-        for name, report in reports.items():
-            write_report(report, name, args.out)
-            failed = "; ".join(f"{r.function}: {r.case}" for r in report.checks if not r.passed)
-            writer.writerow([name, report.submission, report.score, report.total, failed])
-            print(f"{name}: score {report.score}/{report.total}")
-    print(f"summary: {summary}")
+        reports = list(pool.map(one, found.values()))
+    zygote.close()
+    named = grade_reports.unique_names([(key, r) for key, r in zip(found, reports)])
+    for name, report in named.items():
+        write_report(report, name, args.out)
+        grade_reports.write_feedback(report, name, args.out)
+        print(f"{name}: score {report.score}/{report.total}" + (f"  ({len(report.flags)} flag(s))" if report.flags else ""))
+    print(f"summary: {grade_reports.write_summary(named, args.out)}")
+    similar = grade_reports.write_similar(named, args.out)
+    print(f"similar code (to look at, not a verdict): {similar}")
+    if any(r.answers for r in named.values()):
+        print(f"answers: {grade_reports.write_answers(named, args.out)}")
 
 
 if __name__ == "__main__":

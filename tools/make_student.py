@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import functools
 import os
 import shutil
 from pathlib import Path
@@ -116,16 +117,19 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
     return first
 
 
-def write_student_lib(dest: Path, with_checks: bool = True) -> None:
-    """The student edition of ``lib/`` (every module through :func:`stub_module`) into ``dest``.
+@functools.lru_cache(maxsize=1)
+def student_sources() -> tuple:
+    """(file name, source) of every module of the student edition's ``lib`` (made once per process)."""
+    return tuple((m.name, stub_module(m.read_text(encoding="utf-8"))) for m in sorted((ROOT / "lib").glob("*.py")))
 
-    ``with_checks``: also the public check data (the grader's worker folder does without).
-    """
+
+def write_student_lib(dest: Path) -> None:
+    """The student edition of ``lib/`` into ``dest``: every module through :func:`stub_module`,
+    and the public check data (``check(...)`` cells read it)."""
     dest.mkdir(parents=True)
-    for module in sorted((ROOT / "lib").glob("*.py")):
-        (dest / module.name).write_text(stub_module(module.read_text(encoding="utf-8")), encoding="utf-8")
-    if with_checks:
-        shutil.copytree(DATA_DIR, dest / DATA_DIR.name)
+    for name, source in student_sources():
+        (dest / name).write_text(source, encoding="utf-8")
+    shutil.copytree(DATA_DIR, dest / DATA_DIR.name)
 
 
 def build(out: Path) -> None:

@@ -1,0 +1,85 @@
+"""Speed of grading a class: ``grade-all`` without notebooks (300 one-file submissions), and with notebooks.
+
+Usage: ``python bench/bench_grading.py [--n 300] [--with-notebooks 3]`` (``make bench``).
+
+The class is the reference ``lib/rotations.py`` and copies with each planted
+mistake of ``tests/planted.py`` (so failing checks and their diagnoses are
+timed too).  ``tools/grade.py --all`` runs as its own process with ``--jobs 2``;
+its CPU time (its own and its children's: the zygote, the workers, the kernels)
+and wall time are printed per submission.  The goals: <= 1 s of CPU per
+submission without notebooks, 300 submissions in under 3 minutes on 2 cores.
+With notebooks: whole ``make submit`` zips of the solution, time per submission.
+A script, not a test: it prints figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the planted mistakes live with the tests
+from tests.planted import PLANTED  # noqa: E402
+
+
+def grade_all(folder: Path, out: Path, *extra: str) -> tuple[float, float]:
+    """(CPU seconds of the grader and all its children, wall seconds)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2", "--out", str(out), *extra],
+                   cwd=ROOT, check=True, capture_output=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), wall
+
+
+def one_file_class(folder: Path, n: int) -> None:
+    reference = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
+    variants = [reference] + [reference + source for _, _, path, source in PLANTED if path == "lib/rotations.py"]
+    for k in range(n):
+        (folder / f"s{k:03d}.py").write_text(variants[k % len(variants)], encoding="utf-8")
+
+
+def zips(folder: Path, n: int, tmp: Path) -> None:
+    edition = tmp / "edition"
+    subprocess.run([sys.executable, "tools/make_student.py", "--out", str(edition)], cwd=ROOT, check=True,
+                   capture_output=True)
+    for name in ("rotations.py", "segments.py"):
+        shutil.copy2(ROOT / "lib" / name, edition / "lib" / name)
+    subprocess.run([sys.executable, "-m", "lib.submission", "--id", "b00000000"], cwd=edition, check=True,
+                   capture_output=True, env={**os.environ, "PYTHONPATH": str(edition)})
+    for k in range(n):
+        shutil.copy2(edition / "build" / "hw2-b00000000.zip", folder / f"hw2-b{k:08d}.zip")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=300, help="one-file submissions, graded without notebooks")
+    parser.add_argument("--with-notebooks", type=int, default=3, help="make-submit zips, graded with notebooks")
+    args = parser.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="bench-grading-"))
+    try:
+        (tmp / "class").mkdir()
+        one_file_class(tmp / "class", args.n)
+        cpu, wall = grade_all(tmp / "class", tmp / "out")
+        print(f"grade-all, {args.n} one-file submissions, no notebooks, 2 jobs: "
+              f"{cpu / args.n:.2f} s CPU per submission (goal <= 1), {wall:.0f} s wall (goal < 180 for 300)")
+        if args.with_notebooks:
+            (tmp / "zips").mkdir()
+            zips(tmp / "zips", args.with_notebooks, tmp)
+            cpu, wall = grade_all(tmp / "zips", tmp / "out-zips")
+            print(f"grade-all, {args.with_notebooks} make-submit zips with their 4 notebooks, 2 jobs: "
+                  f"{wall / args.with_notebooks:.1f} s wall and {cpu / args.with_notebooks:.1f} s CPU per submission")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()

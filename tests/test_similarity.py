@@ -1,0 +1,67 @@
+"""The grader's helpers: the similarity measure (tools/similarity.py) and the rotation-library flag."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.test_grade import OTHER_BRANCH
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def tools():
+    sys.path.insert(0, str(ROOT / "tools"))
+    import make_student
+    import similarity
+    import submissions
+
+    yield similarity, submissions, make_student
+    sys.path.remove(str(ROOT / "tools"))
+
+
+def test_renaming_and_comments_do_not_hide_a_copy(tools):
+    similarity, _, make_student = tools
+    reference = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
+    disguised = re.sub(r"\btheta\b", "angles", reference)
+    disguised = re.sub(r"\bsequence\b", "order", disguised)
+    disguised = re.sub(r"#[^\n]*", "# my own comment", disguised)
+    template = make_student.stub_module(reference)
+    pairs = similarity.similar_pairs({"a": reference, "b": disguised, "c": OTHER_BRANCH}, template)
+    assert [(a, b) for _, a, b in pairs] == [("a", "b")]
+    assert pairs[0][0] >= 0.95
+    common = similarity.fingerprints(template)
+    independent = similarity.similarity(similarity.fingerprints(reference) - common,
+                                        similarity.fingerprints(OTHER_BRANCH) - common)
+    assert independent < 0.1
+
+
+def test_the_template_alone_is_not_similarity(tools):
+    similarity, _, make_student = tools
+    template = make_student.stub_module((ROOT / "lib" / "rotations.py").read_text(encoding="utf-8"))
+    # two students who only filled one function differently share the template, which does not count
+    a = template.replace('raise NotImplementedError("JointAngOffset is part of HW2: implement it (see its docstring)")',
+                         "return Rs.T @ Rd if method == 1 else Rd @ Rs.T")
+    b = template.replace('raise NotImplementedError("JointAngOffset is part of HW2: implement it (see its docstring)")',
+                         "if method == 1:\n        return np.transpose(Rs) @ Rd\n    return Rd @ np.transpose(Rs)")
+    assert similarity.similar_pairs({"a": a, "b": b}, template) == []
+
+
+def test_rotation_library_imports_are_found(tools, tmp_path):
+    _, submissions, _ = tools
+    found = submissions.imported_modules(
+        "import numpy as np\nfrom scipy.spatial import transform\nimport transforms3d.euler as t3d\n"
+        "from scipy.spatial.transform import Rotation as R\nfrom . import local\n")
+    assert {"scipy.spatial.transform", "transforms3d.euler", "numpy"} <= found and "local" not in found
+    assert submissions.imported_modules("def broken(:\n") == set()
+    path = tmp_path / "Function.py"
+    path.write_text(OTHER_BRANCH)
+    sub = submissions.open_submission(path)
+    try:
+        assert submissions.rotation_imports(sub) == ["Function.py: scipy.spatial.transform"]
+    finally:
+        sub.close()

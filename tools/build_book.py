@@ -1,0 +1,178 @@
+"""Build the workbook's site with Sphinx + myst-nb + sphinx-book-theme (the engine of Jupyter Book 1).
+
+Usage::
+
+    python tools/build_book.py --out build/html notebooks/*.ipynb            # make book
+    python tools/build_book.py --out build/student/html --no-execute --edition student build/student/notebooks/*.ipynb
+
+Each notebook is executed afresh in its own folder (the stored outputs are not
+trusted; ``--no-execute`` keeps the notebooks as they are, for the student
+edition), then the site is assembled in ``build/book-src/<edition>/``: the notebooks, their
+py:percent twins (downloads), a landing page (``index.md``: the course, the
+notebooks with their aims, how to run the workbook) and the configuration of
+``tools/book/``, and built by ``sphinx-build`` into ``<out>``.
+
+The theme gives the sidebar, previous/next, the in-page outline, full-text search,
+the download menu (``.ipynb``; ``conf.py`` adds the ``.py``), the ``hide-input``
+toggles and the copy buttons.  What it cannot do is done here, before Sphinx
+sees the notebooks: a widget output (it needs a kernel) becomes a note pointing
+to the kernel-free player beside it, and the players' Font Awesome link to a
+CDN is dropped (``book.css`` draws their buttons with plain glyphs); MathJax 3
+is a local copy.  Nothing on any page asks the network for anything.
+Jupyter Book 2 (mystmd) is not used: it fetches its site template over the
+network when it builds (see the README).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+
+import local_mathjax
+from lib.nbrun import execute
+
+CONFIG = Path(__file__).resolve().parent / "book"
+SOURCES = Path(__file__).resolve().parents[1] / "build" / "book-src"  # the assembled Sphinx sources
+WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+WIDGET_NOTE = (
+    '<p class="book-note">Interactive sliders: run this notebook in JupyterLab to use them. '
+    "The player below works in this page without a kernel.</p>"
+)
+FONT_AWESOME = re.compile(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>')
+EDITIONS = {
+    "workbook": {"title": "人體動作與力學分析:作業二", "subtitle": "3-D rotations and joint angles: the course workbook"},
+    "student": {"title": "人體動作與力學分析:作業二(學生版)",
+                "subtitle": "the homework: the exercises to do are marked ✏️"},
+}
+
+
+def offline_outputs(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """Replace live-widget outputs with a note and drop the players' CDN stylesheet link."""
+    nb.metadata.pop("widgets", None)
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        outputs = []
+        for out in cell.outputs:
+            data = out.get("data", {})
+            if WIDGET_MIME in data:
+                out = nbformat.v4.new_output("display_data", data={"text/html": WIDGET_NOTE})
+            elif "text/html" in data:
+                data["text/html"] = FONT_AWESOME.sub("", "".join(data["text/html"]))
+            outputs.append(out)
+        cell.outputs = outputs
+    return nb
+
+
+def summary(nb: nbformat.NotebookNode) -> tuple[str, str]:
+    """Title (first ``#`` heading) and aim (first prose line) of a notebook."""
+    title, aim = "", ""
+    for cell in nb.cells:
+        if cell.cell_type != "markdown":
+            continue
+        for line in cell.source.splitlines():
+            text = line.strip()
+            if text.startswith("# ") and not title:
+                title = text[2:].strip()
+            elif text and not text.startswith("#") and title and not aim:
+                aim = text
+        if title and aim:
+            break
+    return title, aim
+
+
+def index_page(edition: dict, entries: list[tuple[str, str, str]]) -> str:
+    """The landing page (MyST Markdown): the course, the notebooks and their aims, how to run them."""
+    items = "\n".join(f"{k}. [{title}]({stem}.ipynb):{aim}" for k, (stem, title, aim) in enumerate(entries, 1))
+    toctree = "\n".join(stem for stem, _, _ in entries)
+    return f"""# {edition['title']}
+
+{edition['subtitle']}:3-D 旋轉、尤拉角與固定角 (Euler and fixed angles),以及由動作捕捉資料計算的下肢關節角度。
+
+## 筆記本
+
+{items}
+
+## 怎麼執行這些筆記本
+
+這個網站是筆記本執行後的樣子,可以閱讀、搜尋、下載(每一頁右上角的下載選單有 `.ipynb` 與 `.py`)。
+要自己執行、使用滑桿 (sliders),請取得工作簿後在它的資料夾執行:
+
+```bash
+make lab      # 第一次會建立 .venv、安裝固定版本的套件,然後開啟 JupyterLab 與 notebook 01
+make check    # 公開檢查 (public checks):每個函式的檢查與錯誤診斷
+```
+
+沒有 `make` 的 Windows 使用者請照 README 中 PowerShell 的指令(`py -3.11 -m venv .venv` 等)。
+在 JupyterLab 中由上到下逐格執行 (`Shift+Enter`);網頁上的滑桿格子換成了不需要 kernel 的播放器。
+
+```{{toctree}}
+:hidden:
+:maxdepth: 2
+
+{toctree}
+```
+"""
+
+
+def assemble(notebooks: list[Path], src: Path, edition: str, run: bool) -> list[tuple[str, str, str]]:
+    """Write the Sphinx source folder ``src``: configuration, notebooks, their .py twins, the landing page."""
+    if src.exists():
+        shutil.rmtree(src)
+    shutil.copytree(CONFIG, src)
+    local_mathjax.copy_into(src)  # _static/mathjax/tex-svg-full.js
+    (src / "_downloads_py").mkdir()
+    entries = []
+    for path in sorted(notebooks):
+        nb = nbformat.read(path, as_version=4)
+        if run:
+            execute(nb, path.parent.resolve())
+            print(f"executed {path}", flush=True)
+        nbformat.write(offline_outputs(nb), src / path.name)
+        twin = path.with_suffix(".py")
+        if twin.is_file():
+            shutil.copy2(twin, src / "_downloads_py" / twin.name)
+        entries.append((path.stem, *summary(nb)))
+    book = {**EDITIONS[edition], "notebooks": [stem for stem, _, _ in entries],
+            "footer": "Built offline from the course workbook (Sphinx + myst-nb + sphinx-book-theme)."}
+    (src / "book.json").write_text(json.dumps(book, ensure_ascii=False), encoding="utf-8")
+    (src / "index.md").write_text(index_page(EDITIONS[edition], entries), encoding="utf-8")
+    return entries
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("notebooks", nargs="+", type=Path)
+    parser.add_argument("--out", type=Path, default=Path("build/html"))
+    parser.add_argument("--no-execute", action="store_true", help="keep the notebooks' outputs as they are")
+    parser.add_argument("--edition", choices=sorted(EDITIONS), default="workbook")
+    args = parser.parse_args()
+    start = time.perf_counter()
+    src = SOURCES / args.edition
+    assemble(args.notebooks, src, args.edition, run=not args.no_execute)
+    executed = time.perf_counter()
+    if args.out.exists():
+        shutil.rmtree(args.out)
+    build = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-q", "-n", "--keep-going",
+                            str(src), str(args.out)], capture_output=True, text=True)
+    problems = [ln for ln in build.stderr.splitlines() if "WARNING" in ln or "ERROR" in ln]
+    if build.returncode != 0:
+        raise SystemExit(f"sphinx-build failed:\n{build.stderr}")
+    for line in problems:
+        print(line)
+    done = time.perf_counter()
+    print(f"site: {args.out / 'index.html'}  ({len(args.notebooks)} notebooks; "
+          f"{'execution' if not args.no_execute else 'assembly'} {executed - start:.1f} s, "
+          f"sphinx {done - executed:.1f} s, total {done - start:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()

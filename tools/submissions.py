@@ -1,0 +1,212 @@
+"""What a student hands in, read safely: a ``make submit`` zip, an unpacked folder, or one ``.py``.
+
+:func:`open_submission` copies what the grader needs into a fresh temporary
+folder and nothing else: ``lib/rotations.py``, ``lib/segments.py``,
+``notebooks/*.ipynb``, ``manifest.json`` (the layout of :mod:`lib.submission`),
+or the one ``.py`` file.  A zip is refused -- with a message naming the file and
+why -- when it is not a zip, holds an absolute path, a ``..`` component or a
+symbolic link, has more than :data:`MAX_ENTRIES` entries, or would unpack to more
+than :data:`MAX_BYTES` (counted while reading, not taken from the headers, so a
+zip bomb stops at the limit).  Nothing is ever written outside the temporary folder.
+
+:func:`rotation_imports` finds the rotation libraries a submission's code imports
+(:data:`ROTATION_LIBRARIES`): the homework is to write these functions, so the
+grader flags such a submission without changing its score.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import re
+import shutil
+import stat
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+
+from lib.submission import FILES, MANIFEST
+
+MAX_ENTRIES = 200
+MAX_BYTES = 64 * 1024 * 1024  # everything unpacked
+MAX_FILE_BYTES = 32 * 1024 * 1024  # one file unpacked
+
+#: Packages that do the homework's work: a submission importing one is flagged (its score is unchanged).
+ROTATION_LIBRARIES = ("scipy.spatial.transform", "transforms3d", "pytransform3d", "kineticstoolkit",
+                      "quaternion", "pyquaternion", "quaternionic", "numpy_quaternion", "spatialmath", "roma")
+
+
+class SubmissionError(ValueError):
+    """A submission refused, with the file's name and the reason."""
+
+
+@dataclass
+class Submission:
+    """A submission copied into ``folder`` (a fresh temporary folder, removed by :meth:`close`)."""
+
+    source: Path
+    kind: str  # 'zip', 'folder' or 'file'
+    folder: Path
+    modules: dict = field(default_factory=dict)  # 'lib/rotations.py' -> path in folder; 'file' -> the one .py
+    notebooks: dict = field(default_factory=dict)  # notebook stem -> path in folder
+    manifest: dict | None = None
+    ignored: list = field(default_factory=list)  # entries of the zip or folder the grader does not read
+
+    @property
+    def name(self) -> str:
+        """The student id from the manifest, else the file or folder name (``hw2-<id>.zip`` gives ``<id>``)."""
+        if self.manifest and isinstance(self.manifest.get("student_id"), str) and \
+                re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_-]{0,31}", self.manifest["student_id"]):
+            return self.manifest["student_id"]
+        stem = self.source.stem if self.kind != "folder" else self.source.name
+        return stem[4:] if stem.startswith("hw2-") else stem
+
+    def close(self) -> None:
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _wanted(name: str) -> bool:
+    """Whether a relative posix path is part of the submission's layout."""
+    return name in FILES or name == MANIFEST or (
+        name.startswith("notebooks/") and name.endswith(".ipynb") and name.count("/") == 1)
+
+
+def _check_entry(zip_name: str, info: zipfile.ZipInfo) -> str:
+    """The entry's safe relative path, or a SubmissionError saying why it is refused."""
+    name = info.filename
+    path = PurePosixPath(name.replace("\\", "/"))
+    if name.startswith(("/", "\\")) or re.match(r"^[A-Za-z]:", name) or path.is_absolute():
+        raise SubmissionError(f"{zip_name}: refused: entry {name!r} is an absolute path")
+    if ".." in path.parts:
+        raise SubmissionError(f"{zip_name}: refused: entry {name!r} leaves the submission's folder ('..')")
+    mode = info.external_attr >> 16
+    if stat.S_ISLNK(mode):
+        raise SubmissionError(f"{zip_name}: refused: entry {name!r} is a symbolic link")
+    return str(path)
+
+
+def _unzip(path: Path, dest: Path, sub: Submission) -> None:
+    try:
+        zf = zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise SubmissionError(f"{path.name}: refused: not a zip file ({exc})") from None
+    with zf:
+        infos = zf.infolist()
+        if len(infos) > MAX_ENTRIES:
+            raise SubmissionError(f"{path.name}: refused: {len(infos)} entries, more than the limit of {MAX_ENTRIES}")
+        names = [_check_entry(path.name, info) for info in infos]  # every entry, before anything is written
+        total = 0
+        for info, name in zip(infos, names):
+            if info.is_dir():
+                continue
+            if not _wanted(name):
+                sub.ignored.append(name)
+                continue
+            target = dest / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            written = 0
+            try:
+                with zf.open(info) as src, open(target, "wb") as out:
+                    while chunk := src.read(1 << 16):
+                        written += len(chunk)
+                        total += len(chunk)
+                        if written > MAX_FILE_BYTES or total > MAX_BYTES:
+                            raise SubmissionError(f"{path.name}: refused: {name!r} unpacks to more than "
+                                                  f"{min(MAX_FILE_BYTES, MAX_BYTES) // 2**20} MiB (a zip bomb?)")
+                        out.write(chunk)
+            except (zipfile.BadZipFile, RuntimeError, EOFError, OSError) as exc:  # corrupt or encrypted entries
+                raise SubmissionError(f"{path.name}: refused: entry {name!r} cannot be read ({exc})") from None
+
+
+def _copy_folder(path: Path, dest: Path, sub: Submission) -> None:
+    for item in sorted(path.rglob("*")):
+        rel = item.relative_to(path).as_posix()
+        if item.is_symlink():
+            if _wanted(rel):
+                raise SubmissionError(f"{path.name}: refused: {rel} is a symbolic link")
+            continue
+        if item.is_file():
+            if _wanted(rel):
+                if item.stat().st_size > MAX_FILE_BYTES:
+                    raise SubmissionError(f"{path.name}: refused: {rel} is larger than {MAX_FILE_BYTES // 2**20} MiB")
+                (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(item, dest / rel)
+            elif not any(part.startswith(".") or part in ("__pycache__", "build") for part in Path(rel).parts):
+                sub.ignored.append(rel)
+
+
+def open_submission(path: Path) -> Submission:
+    """Copy the submission at ``path`` into a fresh temporary folder (see the module docstring)."""
+    path = Path(path)
+    if not path.exists():
+        raise SubmissionError(f"{path}: no such file or folder")
+    folder = Path(tempfile.mkdtemp(prefix="submission-"))
+    kind = "folder" if path.is_dir() else "zip" if path.suffix.lower() == ".zip" else "file"
+    sub = Submission(path, kind, folder)
+    try:
+        if kind == "file":
+            if path.suffix != ".py":
+                raise SubmissionError(f"{path.name}: refused: expected a .zip from make submit, a folder, or a .py file")
+            shutil.copyfile(path, folder / "submission.py")
+            sub.modules["file"] = folder / "submission.py"
+            return sub
+        (_unzip if kind == "zip" else _copy_folder)(path, folder, sub)
+        sub.modules = {name: folder / name for name in FILES if (folder / name).is_file()}
+        sub.notebooks = {p.stem: p for p in sorted((folder / "notebooks").glob("*.ipynb"))}
+        if (folder / MANIFEST).is_file():
+            try:
+                sub.manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+            except (ValueError, UnicodeDecodeError):
+                sub.manifest = None
+                sub.ignored.append(f"{MANIFEST} (unreadable)")
+        if not sub.modules:
+            raise SubmissionError(f"{path.name}: refused: it holds neither {' nor '.join(FILES)}")
+        return sub
+    except BaseException:
+        sub.close()
+        raise
+
+
+def imported_modules(source: str) -> set[str]:
+    """Dotted names a piece of Python imports (``from a import b`` gives ``a`` and ``a.b``)."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return set()
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            found.add(node.module)
+            found |= {f"{node.module}.{alias.name}" for alias in node.names}
+    return found
+
+
+def notebook_code(path: Path) -> str:
+    """The code cells of a notebook, IPython magics and shell lines removed."""
+    try:
+        cells = json.loads(path.read_text(encoding="utf-8")).get("cells", [])
+    except (ValueError, UnicodeDecodeError):
+        return ""
+    lines = []
+    for cell in cells:
+        if cell.get("cell_type") == "code":
+            source = cell.get("source", "")
+            source = "".join(source) if isinstance(source, list) else source
+            lines += [ln for ln in source.splitlines() if not ln.lstrip().startswith(("%", "!"))]
+    return "\n".join(lines)
+
+
+def rotation_imports(sub: Submission) -> list[str]:
+    """The rotation libraries imported by the submission's code: ``'<file>: <module>'`` each."""
+    flags = []
+    sources = {(sub.source.name if key == "file" else key): p.read_text(encoding="utf-8", errors="replace")
+               for key, p in sub.modules.items()}
+    sources |= {f"notebooks/{stem}.ipynb": notebook_code(p) for stem, p in sub.notebooks.items()}
+    for name, source in sources.items():
+        imported = imported_modules(source)
+        flags += [f"{name}: {lib}" for lib in ROTATION_LIBRARIES
+                  if any(m == lib or m.startswith(lib + ".") for m in imported)]
+    return flags
