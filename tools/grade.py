@@ -22,9 +22,10 @@ The submission's functions run in a separate process (``grade_worker.py``) in a
 fresh temporary folder beside the student edition's ``lib`` (stubs only), with a
 time limit per call; its output is discarded and its results come back as plain
 arrays judged here, so a crash, a hang, printed noise or a patched numpy cannot
-pass a check or stop the grader.  Notebooks, when present, are executed in that
-folder (the student's own ``lib``, no hidden checks anywhere in it) in a fresh
-kernel each, within a time limit, and every ✏️ answer cell is collected.
+pass a check or stop the grader.  Notebooks, when present, are executed in a
+second fresh folder (the student's own ``lib`` and the data; the hidden checks
+exist only in the grader's memory) in a fresh kernel each, within a time limit,
+and every ✏️ answer cell is collected.
 
 Per submission: one line per check, points per exercise, the notebooks, the
 flags, then ``score: X/Y`` (last line); ``<out>/<name>.json`` and the student's
@@ -57,9 +58,9 @@ import numpy as np
 import check_cases
 from lib import catalogue
 from lib.catalogue import FUNCTIONS, Check, ResultOf
-from lib.submission import NOTEBOOKS, run_notebook
+from lib.submission import NOTEBOOKS, run_notebook, sha256
 from make_student import write_student_lib
-from submissions import Submission, SubmissionError, open_submission, rotation_imports
+from submissions import Submission, SubmissionError, name_of, open_submission, rotation_imports
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKER = Path(__file__).resolve().parent / "grade_worker.py"
@@ -244,11 +245,21 @@ def _prepare(sub: Submission, workdir: Path) -> tuple[str, Path | None]:
     return "lib", None
 
 
+def graded(checks: list[Check], segments: bool) -> list[Check]:
+    """The checks of what is there: the rotation functions always, the ``Coord*`` ones when ``segments``."""
+    return [c for c in checks if c.function in ROTATION_FUNCTIONS or (segments and c.function in SEGMENT_FUNCTIONS)]
+
+
 def run_checks(checks: list[Check], zygote: Zygote, workdir: Path, mode: str, file: Path | None,
-               call_limit: float | None):
-    """The results of ``checks`` on the submission in ``workdir``, and the handout functions it defines."""
+               call_limit: float | None, segments: bool = False) -> list[Result]:
+    """The results of :func:`graded` ``checks`` on the submission in ``workdir``.
+
+    The ``Coord*`` checks also run when ``segments`` is False but the submission
+    (one ``.py``) turns out to define one of those functions.
+    """
     worker = Worker(zygote, workdir, mode, file)
     defined, modules = worker.ready.get("defined", []), worker.ready.get("modules", {})
+    checks = graded(checks, segments or any(f in defined for f in SEGMENT_FUNCTIONS))
     counter, results = [0], []
     for check in checks:
         start = time.perf_counter()
@@ -284,7 +295,7 @@ def run_checks(checks: list[Check], zygote: Zygote, workdir: Path, mode: str, fi
         results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, o.why, o.tag, o.hint,
                               round(time.perf_counter() - start, 3)))
     worker.stop()
-    return results, defined
+    return results
 
 
 def _answers(nb, stem: str) -> list[dict]:
@@ -346,11 +357,8 @@ def _flags(sub: Submission, report: Report) -> list[str]:
         if sub.manifest is None:
             flags.append("no manifest.json: not packed by make submit")
         else:
-            import hashlib
-
             changed = [name for name, digest in sub.manifest.get("files", {}).items()
-                       if (sub.folder / name).is_file() and
-                       hashlib.sha256((sub.folder / name).read_bytes()).hexdigest() != digest]
+                       if (sub.folder / name).is_file() and sha256((sub.folder / name).read_bytes()) != digest]
             if changed:
                 flags.append(f"changed after make submit: {', '.join(changed)}")
     if sub.ignored:
@@ -382,24 +390,14 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
             workdir = Path(tmp) / "functions"
             workdir.mkdir()
             mode, file = _prepare(sub, workdir)
-            results, defined = run_checks([c for c in checks if c.function in ROTATION_FUNCTIONS], zygote,
-                                          workdir, mode, file, call_limit)
-            segments = "lib/segments.py" in sub.modules or any(f in defined for f in SEGMENT_FUNCTIONS)
-            if segments:
-                more, _ = run_checks([c for c in checks if c.function in SEGMENT_FUNCTIONS], zygote, workdir, mode,
-                                     file, call_limit)
-                results += more
+            results = run_checks(checks, zygote, workdir, mode, file, call_limit, "lib/segments.py" in sub.modules)
             if notebooks and sub.notebooks:  # in a folder of their own: the student's lib and the data, nothing else
                 nbdir = Path(tmp) / "notebooks-run"
                 shutil.copytree(workdir / "lib", nbdir / "lib", ignore=shutil.ignore_patterns("__pycache__"))
                 report.notebooks, report.answers = run_notebooks(sub, nbdir, notebook_limit)
         report.checks = [r for r in results if r.points > 0]
         report.notes = [r for r in results if r.points == 0]
-        report.score = sum(r.earned for r in report.checks)
-        report.total = sum(r.points for r in report.checks)
-        for r in report.checks:
-            earned, total = report.exercises.get(r.exercise, [0, 0])
-            report.exercises[r.exercise] = [earned + r.earned, total + r.points]
+        _totals(report)
         report.flags = _flags(sub, report)
     finally:
         sub.close()
@@ -408,14 +406,22 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
 
 def refused(submission: Path, error: str, checks: list[Check]) -> Report:
     """The report of a submission that could not be graded: every scored check failed with the reason."""
-    scored = [c for c in checks if c.points > 0 and c.function in ROTATION_FUNCTIONS]
-    report = Report(submission=str(submission), name=Path(submission).stem.removeprefix("hw2-"), error=error)
+    scored = [c for c in graded(checks, segments=False) if c.points > 0]
+    report = Report(submission=str(submission), name=name_of(Path(submission)), error=error)
     report.checks = [Result(c.id, c.function, c.exercise, c.what, c.points, False, error) for c in scored]
-    report.total = sum(c.points for c in scored)
-    for c in scored:
-        report.exercises.setdefault(c.exercise, [0, 0])[1] += c.points
+    _totals(report)
     report.flags = [f"refused: {error}"]
     return report
+
+
+def _totals(report: Report) -> None:
+    """The score, the total and the points per exercise of ``report.checks``."""
+    report.score = sum(r.earned for r in report.checks)
+    report.total = sum(r.points for r in report.checks)
+    report.exercises = {}
+    for r in report.checks:
+        earned, total = report.exercises.get(r.exercise, [0, 0])
+        report.exercises[r.exercise] = [earned + r.earned, total + r.points]
 
 
 def write_report(report: Report, name: str, out: Path = OUT) -> Path:

@@ -27,6 +27,7 @@ import check_cases
 import local_mathjax
 import similarity
 from make_student import ROOT, stub_module, student_notebook
+from submissions import name_of
 
 PASS, FAIL = "✅ PASS", "❌ FAIL"
 
@@ -46,7 +47,7 @@ def submissions_in(folder: Path) -> dict[str, Path]:
         if path.name.startswith("."):
             continue
         if path.is_file() and path.suffix.lower() == ".zip":
-            found[path.stem.removeprefix("hw2-")] = path
+            found[name_of(path)] = path
         elif path.is_file() and path.suffix == ".py":
             found[path.stem] = path
         elif path.is_dir():

@@ -26,7 +26,7 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from lib.submission import FILES, MANIFEST
+from lib.submission import FILES, MANIFEST, STUDENT_ID
 
 MAX_ENTRIES = 200
 MAX_BYTES = 64 * 1024 * 1024  # everything unpacked
@@ -35,6 +35,12 @@ MAX_FILE_BYTES = 32 * 1024 * 1024  # one file unpacked
 #: Packages that do the homework's work: a submission importing one is flagged (its score is unchanged).
 ROTATION_LIBRARIES = ("scipy.spatial.transform", "transforms3d", "pytransform3d", "kineticstoolkit",
                       "quaternion", "pyquaternion", "quaternionic", "numpy_quaternion", "spatialmath", "roma")
+
+
+def name_of(path: Path) -> str:
+    """A submission's name from its path: ``hw2-<id>.zip`` gives ``<id>``, a folder its name, a file its stem."""
+    stem = path.name if path.is_dir() else path.stem
+    return stem.removeprefix("hw2-")
 
 
 class SubmissionError(ValueError):
@@ -55,12 +61,11 @@ class Submission:
 
     @property
     def name(self) -> str:
-        """The student id from the manifest, else the file or folder name (``hw2-<id>.zip`` gives ``<id>``)."""
-        if self.manifest and isinstance(self.manifest.get("student_id"), str) and \
-                re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_-]{0,31}", self.manifest["student_id"]):
-            return self.manifest["student_id"]
-        stem = self.source.stem if self.kind != "folder" else self.source.name
-        return stem[4:] if stem.startswith("hw2-") else stem
+        """The student id from the manifest, else :func:`name_of` the file or folder."""
+        student_id = (self.manifest or {}).get("student_id")
+        if isinstance(student_id, str) and STUDENT_ID.match(student_id):
+            return student_id
+        return name_of(self.source)
 
     def close(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
