@@ -5,10 +5,13 @@ Usage: ``python bench/bench_grading.py [--n 300] [--with-notebooks 3]`` (``make 
 The class is the reference ``lib/rotations.py`` and copies with each planted
 mistake of ``tests/planted.py`` (so failing checks and their diagnoses are
 timed too).  ``tools/grade.py --all`` runs as its own process with ``--jobs 2``;
-its CPU time (its own and its children's: the zygote, the workers, the kernels)
-and wall time are printed per submission.  The goals: <= 1 s of CPU per
-submission without notebooks, 300 submissions in under 3 minutes on 2 cores.
-With notebooks: whole ``make submit`` zips of the solution, time per submission.
+its CPU time (its own and its children's: the sandboxes, the workers, the
+kernels; or the idle machine's busy time, whichever is larger) and wall time are
+printed per submission.  The goals: <= 1 s of CPU
+per submission without notebooks, 300 submissions in under 3 minutes on 2
+cores.  The sandbox's overhead: the same small class graded with and without
+bubblewrap (``--unsandboxed``), the difference per submission.  With notebooks:
+whole ``make submit`` zips of the solution, time per submission.
 A script, not a test: it prints figures.
 """
 
@@ -29,15 +32,29 @@ sys.path.insert(0, str(ROOT))  # the planted mistakes live with the tests
 from tests.planted import PLANTED  # noqa: E402
 
 
+def busy_seconds() -> float:
+    """CPU seconds the whole machine has spent busy (user + system, all cores), from /proc/stat."""
+    fields = Path("/proc/stat").read_text().splitlines()[0].split()[1:]
+    user, nice, system, _, _, irq, softirq = map(int, fields[:7])
+    return (user + nice + system + irq + softirq) / os.sysconf("SC_CLK_TCK")
+
+
 def grade_all(folder: Path, out: Path, *extra: str) -> tuple[float, float]:
-    """(CPU seconds of the grader and all its children, wall seconds)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    """(CPU seconds, wall seconds) of one grade-all run.
+
+    The CPU is the grader's children's (resource usage), or the whole machine's
+    busy time, whichever is larger: a sandbox's processes are reaped inside their
+    PID namespace, and the time of those killed with it is not passed up to the
+    grader; the machine's count sees everything (run the bench on an idle machine).
+    """
+    before, busy = resource.getrusage(resource.RUSAGE_CHILDREN), busy_seconds()
     start = time.perf_counter()
     subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2", "--out", str(out), *extra],
                    cwd=ROOT, check=True, capture_output=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), wall
+    children = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return max(children, busy_seconds() - busy), wall
 
 
 def one_file_class(folder: Path, n: int) -> None:
@@ -63,6 +80,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=300, help="one-file submissions, graded without notebooks")
     parser.add_argument("--with-notebooks", type=int, default=3, help="make-submit zips, graded with notebooks")
+    parser.add_argument("--overhead", type=int, default=40, help="one-file submissions, with and without sandbox")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench-grading-"))
     try:
@@ -71,6 +89,15 @@ def main() -> None:
         cpu, wall = grade_all(tmp / "class", tmp / "out")
         print(f"grade-all, {args.n} one-file submissions, no notebooks, 2 jobs: "
               f"{cpu / args.n:.2f} s CPU per submission (goal <= 1), {wall:.0f} s wall (goal < 180 for 300)")
+        if args.overhead:
+            (tmp / "small").mkdir()
+            one_file_class(tmp / "small", args.overhead)
+            boxed = grade_all(tmp / "small", tmp / "out-boxed")
+            bare = grade_all(tmp / "small", tmp / "out-bare", "--unsandboxed")
+            print(f"the sandbox's overhead, {args.overhead} one-file submissions: "
+                  f"{(boxed[0] - bare[0]) / args.overhead * 1000:+.0f} ms CPU and "
+                  f"{(boxed[1] - bare[1]) / args.overhead * 1000:+.0f} ms wall per submission "
+                  f"({boxed[0] / args.overhead:.2f} s vs {bare[0] / args.overhead:.2f} s CPU)")
         if args.with_notebooks:
             (tmp / "zips").mkdir()
             zips(tmp / "zips", args.with_notebooks, tmp)

@@ -9,6 +9,7 @@ the whole notebook's run time.
 
 from __future__ import annotations
 
+import subprocess
 import time
 from pathlib import Path
 
@@ -58,5 +59,8 @@ def execute(nb: nbformat.NotebookNode, cwd: Path, allow_errors: bool = False, en
         allow_errors=allow_errors,
         resources={"metadata": {"path": str(cwd)}},
     )
-    client.execute(**({} if env is None else {"env": env}))
+    # the kernel's own stderr is noise here (its TCP warning, a ZMQ traceback when a timed-out kernel is
+    # killed): what a cell prints reaches the notebook through the kernel's messages, not this stream
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    client.execute(**quiet, **({} if env is None else {"env": env}))
     return clean(nb)

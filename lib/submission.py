@@ -39,10 +39,8 @@ NOTEBOOK_LIMIT = 300.0  # seconds per notebook
 CHECK_LIMIT = 300.0  # seconds for all public checks
 STUDENT_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,31}$")
 
-#: The exercise cells of the student edition as given (``tools/make_student.py`` writes them);
-#: an answer cell whose source is still one of these was left unanswered.
-ANSWER_CELL = "**✏️ 你的答案**:請在這裡寫下你的說明,並在下面的程式格中用計算佐證。"
-CODE_CELL = "# ✏️ 你的程式:在這裡完成這一步的計算\n"
+#: The exercise cells of the student edition (``tools/exercises.py`` writes them): tagged ``exercise``, their
+#: exercise's id ``ex-<nb>-<name>`` and ``given-<hash>``, the hash of their text as given.
 EXERCISE_TAG = "exercise"
 
 
@@ -51,10 +49,14 @@ def answer_cells(nb: nbformat.NotebookNode) -> list[int]:
     return [k for k, c in enumerate(nb.cells) if EXERCISE_TAG in c.metadata.get("tags", [])]
 
 
+def given_tag(source: str) -> str:
+    """The tag that records a cell's text as given: ``given-`` and 12 hex digits of its SHA-256."""
+    return "given-" + hashlib.sha256(source.strip().encode("utf-8")).hexdigest()[:12]
+
+
 def untouched(nb: nbformat.NotebookNode) -> list[int]:
-    """The ✏️ cells whose source is still the one given."""
-    given = {ANSWER_CELL.strip(), CODE_CELL.strip()}
-    return [k for k in answer_cells(nb) if nb.cells[k].source.strip() in given]
+    """The ✏️ cells whose text is still the one given (its ``given-<hash>`` tag)."""
+    return [k for k in answer_cells(nb) if given_tag(nb.cells[k].source) in nb.cells[k].metadata.get("tags", [])]
 
 
 def error_cells(nb: nbformat.NotebookNode) -> list[int]:
@@ -82,7 +84,9 @@ def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env:
     for cell in nb.cells:  # a fresh run: nothing of an earlier run survives
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
-    kernel_env = {**(os.environ if env is None else env), "PYTHONPATH": str(lib_root)}
+    base = os.environ if env is None else env
+    # lib_root first; what the environment already puts on the path (the sandbox's packages) after it
+    kernel_env = {**base, "PYTHONPATH": os.pathsep.join(filter(None, [str(lib_root), base.get("PYTHONPATH")]))}
     start, timed_out, failure = time.monotonic(), False, None
     try:
         execute(nb, path.parent, allow_errors=True, env=kernel_env, limit=limit)

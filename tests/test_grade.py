@@ -156,9 +156,11 @@ def test_command_line_single_and_folder(tmp_path):
     run = subprocess.run([sys.executable, "tools/grade.py", str(folder / "alice" / "rotations.py"), "--out", str(out)],
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
     lines = run.stdout.splitlines()
-    assert lines[0].startswith("PASS  RotFormula") and any(line.startswith("score: 18/18") for line in lines)
+    assert lines[0].startswith("PASS  RotFormula") and lines[-1] == "score: 18/24"
     report = json.loads((out / "rotations.json").read_text())
-    assert report["score"] == 18 and len(report["checks"]) == 18
+    # one total for the whole class: the Coord* checks of a file that does not define them fail, saying so
+    assert report["score"] == 18 and report["total"] == 24 and len(report["checks"]) == 24
+    assert all("defines no function" in c["why"] for c in report["checks"] if c["function"].startswith("Coord"))
     run = subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2", "--out", str(out)],
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
     rows = list(csv.DictReader((out / "summary.csv").open()))

@@ -92,7 +92,7 @@ def test_the_packed_solution_gets_full_marks_with_coord_checks(solution_zip, tmp
     assert all(s["ran"] for s in report["notebooks"].values()) and len(report["notebooks"]) == 4
     assert report["flags"] == [] and "sources" not in report
     answers = {a["id"]: a for a in report["answers"]}
-    assert answers["ex-04-1"]["source"].startswith("**不是唯一解。**") and not answers["ex-04-1"]["blank"]
+    assert answers["ex-04-q1a"]["source"].startswith("**不是唯一解。**") and not answers["ex-04-q1a"]["blank"]
     assert sum(a["blank"] for a in report["answers"]) == len(report["answers"]) - 1
     feedback = (tmp_path / "feedback" / "b12345678.md").read_text(encoding="utf-8")
     assert "**總分:24/24**" in feedback and "| 作業一座標系統 | 6/6 |" in feedback
@@ -113,11 +113,14 @@ def test_a_left_side_sign_error_loses_points_and_says_left_right(solution_zip, t
     assert run.returncode == 0, run.stderr
     assert run.stdout.splitlines()[-1] == "score: 23/24"
     assert "FAIL  CoordThigh" in run.stdout and "[left-right]" in run.stdout
-    feedback = (tmp_path / "out" / "feedback" / "b12345678.md").read_text(encoding="utf-8")
+    # the report is named by the file, never by the manifest's id (b12345678 here)
+    assert not (tmp_path / "out" / "b12345678.json").exists()
+    feedback = (tmp_path / "out" / "feedback" / "b99999999.md").read_text(encoding="utf-8")
     assert "❌ FAIL · CoordThigh" in feedback and "[left-right]" in feedback
     assert "左右側的正負號用錯了" in feedback
-    # flagged, score unchanged: the import and the files changed after make submit
+    # flagged, score unchanged: the import, the files changed after make submit, the manifest's other id
     assert "scipy.spatial.transform" in feedback and "changed after make submit" in feedback
+    assert "the manifest's student id is 'b12345678', the file is named b99999999" in feedback
 
 
 def _zip_with(tmp_path: Path, name: str, entries: list[tuple[zipfile.ZipInfo | str, bytes]]) -> Path:
@@ -219,6 +222,7 @@ def test_grade_all_three_zips(solution_zip, tmp_path):
     out = tmp_path / "grades"
     run = run_grade("--all", folder, "--jobs", "2", "--out", out, timeout=1200)
     assert run.returncode == 0, run.stderr
+    assert "encryption" not in run.stdout + run.stderr and "Traceback" not in run.stdout + run.stderr  # quiet
     for student in ("b12345678", "b22222222", "b33333333", "broken"):
         assert (out / "feedback" / f"{student}.md").exists() and (out / f"{student}.json").exists()
     rows = {r["submission"]: r for r in csv.DictReader((out / "summary.csv").open(encoding="utf-8"))}
@@ -232,7 +236,7 @@ def test_grade_all_three_zips(solution_zip, tmp_path):
     assert ("lib/rotations.py", "b12345678", "b33333333") in pairs  # identical code: listed to look at
     assert all(r["note"] == "to look at, not a verdict" for r in similar)
     page = (out / "answers.html").read_text(encoding="utf-8")
-    for question in ("ex-04-1", "ex-02-1", "ex-03-1"):
+    for question in ("ex-04-q1a", "ex-02-compare-i", "ex-03-figures"):
         section = page.split(f'<section class="q" id="{question}">', 1)[1].split("</section>", 1)[0]
         assert section.count('<article class="answer') == 3, question  # three answers under each question
     assert "<script>alert" not in page and "&lt;script&gt;" in page  # a student's HTML is shown, never run
@@ -254,8 +258,8 @@ def test_answers_page_renders_offline_in_chromium(solution_zip, tmp_path):
         page.on("request", lambda r: requests.append(r.url))
         page.goto((out / "answers.html").as_uri())
         page.wait_for_function("document.querySelectorAll('mjx-container').length > 0", timeout=30000)
-        page.click('#by-question a[href="#ex-04-1"]')
-        assert page.evaluate("location.hash") == "#ex-04-1"
-        assert page.locator("#ex-04-1 article.answer").count() == 1
-        assert "不是唯一解" in page.locator("#ex-04-1").inner_text()
+        page.click('#by-question a[href="#ex-04-q1a"]')
+        assert page.evaluate("location.hash") == "#ex-04-q1a"
+        assert page.locator("#ex-04-q1a article.answer").count() == 1
+        assert "不是唯一解" in page.locator("#ex-04-q1a").inner_text()
     assert [u for u in requests if not u.startswith("file://")] == []

@@ -6,26 +6,32 @@ Usage::
     python tools/grade.py --all DIR             # make grade-all DIR=...
 
 A submission is the zip written by the student edition's ``make submit``, an
-unpacked folder of the same layout, or one ``.py`` defining the six rotation
-functions (a course-template ``Function.py``); it is read by
-:mod:`submissions` (refused with a message when unsafe).  Graded is what is
-there: the six rotation functions always, the six ``Coord*`` functions when
-``lib/segments.py`` is submitted (or the one ``.py`` defines them).  The checks
-are the catalogue's (``tools/check_cases.py``): the public part students ran
-with ``make check`` and the hidden part, with the points of its table; checks
-of 0 points are reported as notes, never scored.  Each check is judged and a
-failure diagnosed by :mod:`lib.catalogue`, the same code as the students'
-self-check, so a failure's tag and sentence are the ones students know, and no
-expected answer is ever shown.
+unpacked folder of the same layout, or one ``.py`` defining the functions (a
+course-template ``Function.py``); it is read by :mod:`submissions` (refused
+with a message when unsafe) and named by its file, never by what its manifest
+says.  Every submission is graded on every check, out of one total for the
+whole class (24 points): a function that was not submitted (no
+``lib/segments.py``, or a ``.py`` without the ``Coord*`` functions) fails its
+checks, saying so.  The checks are the catalogue's (``tools/check_cases.py``):
+the public part students ran with ``make check`` and the hidden part, with the
+points of its table; checks of 0 points are reported as notes, never scored.
+Each check is judged and a failure diagnosed by :mod:`lib.catalogue`, the same
+code as the students' self-check, so a failure's tag and sentence are the ones
+students know, and no expected answer is ever shown.
 
-The submission's functions run in a separate process (``grade_worker.py``) in a
-fresh temporary folder beside the student edition's ``lib`` (stubs only), with a
-time limit per call; its output is discarded and its results come back as plain
-arrays judged here, so a crash, a hang, printed noise or a patched numpy cannot
-pass a check or stop the grader.  Notebooks, when present, are executed in a
-second fresh folder (the student's own ``lib`` and the data; the hidden checks
-exist only in the grader's memory) in a fresh kernel each, within a time limit,
-and every ✏️ answer cell is collected.
+All of a submission's code runs in bubblewrap sandboxes (:mod:`sandbox`): its
+functions in one (``grade_worker.py``, restarted after a call that times out or
+dies), each notebook together with its kernel in another
+(``sandbox_notebook.py``).  They see the student edition's ``lib`` (stubs) with
+the student's modules, the inputs and the data, read-only, and nothing of the
+workbook, the hidden checks' answers or another student; they have no network,
+rlimits, and a time limit per call, per notebook and for the whole submission.
+Only data comes back (JSON lines on a pipe, arrays as ``.npy`` bytes read
+without pickle, size-capped), judged here; every text a submission controls is
+cleaned (:mod:`untrusted`) before it is printed or stored.  Reports are written
+only after every process of the submission has ended.  Without bubblewrap the
+grader stops and says how to install it; ``--unsandboxed`` runs anyway, warns,
+and flags every report.
 
 Per submission: one line per check, points per exercise, the notebooks, the
 flags, then ``score: X/Y`` (last line); ``<out>/<name>.json`` and the student's
@@ -37,14 +43,15 @@ feedback ``<out>/feedback/<name>.md``.  ``--all`` also writes ``summary.csv``,
 from __future__ import annotations
 
 import argparse
-import contextlib
+import base64
+import binascii
 import functools
+import io
 import json
 import os
+import re
 import select
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
 import threading
@@ -53,21 +60,31 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import nbformat
 import numpy as np
 
 import check_cases
+import sandbox
 from lib import catalogue
 from lib.catalogue import FUNCTIONS, Check, ResultOf
-from lib.submission import NOTEBOOKS, run_notebook, sha256
+from lib.submission import NOTEBOOKS, sha256
 from make_student import write_student_lib
 from submissions import Submission, SubmissionError, name_of, open_submission, rotation_imports
+from untrusted import clean
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKER = Path(__file__).resolve().parent / "grade_worker.py"
+NOTEBOOK_RUNNER = Path(__file__).resolve().parent / "sandbox_notebook.py"
 OUT = ROOT / "build" / "grades"
 CALL_LIMIT = 5.0  # seconds per call; RotFormula calls get twice that
 IMPORT_LIMIT = 30.0
 NOTEBOOK_LIMIT = 120.0  # seconds per notebook
+NOTEBOOK_STARTUP = 30.0  # seconds for a notebook's sandbox to start its kernel, beyond its limit
+SUBMISSION_LIMIT = 900.0  # seconds for everything of one submission
+NOTEBOOK_LIMITS = sandbox.Limits(memory=6 * 2**30, cpu=int(NOTEBOOK_LIMIT) + 120)
+NOTEBOOK_REPLY = 48 * 2**20  # bytes of an executed notebook
+ANSWER_LIMIT, IMAGE_LIMIT = 20_000, 4 * 2**20  # characters of a ✏️ answer's text; of one figure (base64)
+UNSANDBOXED = "graded UNSANDBOXED (--unsandboxed): the student's code ran with the grader's rights"
 ROTATION_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.rotations")
 SEGMENT_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.segments")
 
@@ -75,88 +92,60 @@ SEGMENT_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.segments"
 # --------------------------------------------------------------------------- the worker
 
 
-class Zygote:
-    """The process that forks the workers (``grade_worker.py --zygote``), shared by a whole grading run."""
-
-    def __init__(self):
-        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # no thread pools to fork
-        self.proc = subprocess.Popen([sys.executable, "-I", str(WORKER), "--zygote"], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, text=True, env=env, start_new_session=True)
-        self.lock = threading.Lock()
-
-    def spawn(self, workdir: Path, mode: str, submission: Path | None) -> int:
-        with self.lock:
-            self.proc.stdin.write(json.dumps({"workdir": str(workdir), "mode": mode,
-                                              "submission": str(submission) if submission else None}) + "\n")
-            self.proc.stdin.flush()
-            return json.loads(self.proc.stdout.readline())["pid"]
-
-    def close(self):
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGKILL)
-            self.proc.wait()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
 class Worker:
-    """The submission's process, forked by the zygote: one request at a time, each with a time limit."""
+    """The submission's functions in a sandbox of their own (``grade_worker.py``): one request at a time,
+    each within a time limit; a reply is data only (JSON, arrays as ``.npy`` bytes read without pickle)."""
 
-    def __init__(self, zygote: Zygote, workdir: Path, mode: str, submission: Path | None = None):
-        for fifo in ("requests", "replies"):
-            path = workdir / fifo
-            if path.exists():
-                path.unlink()
-            os.mkfifo(path)
-        # read-write ends never block on open and survive the worker's death; liveness is checked by pid
-        self.requests = os.open(workdir / "requests", os.O_RDWR)
-        self.replies = os.open(workdir / "replies", os.O_RDWR)
-        self.buffer = b""
-        self.pid = zygote.spawn(workdir, mode, submission)
-        self.ready = self._reply(IMPORT_LIMIT)
+    def __init__(self, box: sandbox.Box, mode: str, limit: float = IMPORT_LIMIT):
+        argv = [sandbox.python(), box.path("grader/grade_worker.py"), mode, box.path()]
+        if mode == "file":
+            argv.append(box.path("submission.py"))
+        self.proc = box.popen(argv)
+        self.reader = sandbox.Reader(self.proc)
+        self.sent = 0  # requests answered (or lost) by this process: the index a later {"result": k} names
+        self.lost = False  # timed out, died or misbehaved: replaced before the next check
+        self.ready = self._reply(limit)
 
-    def alive(self) -> bool:
+    def _reply(self, limit: float, nominal: float | None = None) -> dict:
+        line, why = self.reader.line(limit)
+        if why is not None:
+            self.lost = True
+            self.stop()
+            return {"ok": False, "error": {"timeout": f"timed out after {nominal or limit:.3g} s",
+                                           "closed": "the submission's process died",
+                                           "too long": "a reply larger than the limit"}[why]}
         try:
-            os.kill(self.pid, 0)
-        except ProcessLookupError:
-            return False
-        return True
-
-    def _reply(self, limit: float) -> dict:
-        deadline = time.monotonic() + limit
-        while b"\n" not in self.buffer:
-            if time.monotonic() > deadline:
-                self.stop()
-                return {"ok": False, "error": f"timed out after {limit:g} s", "timeout": True}
-            ready, _, _ = select.select([self.replies], [], [], 0.05)
-            if ready:
-                self.buffer += os.read(self.replies, 1 << 20)
-            elif not self.alive():
-                return {"ok": False, "error": "the submission's process died", "dead": True}
-        line, self.buffer = self.buffer.split(b"\n", 1)
-        try:
-            return json.loads(line)
+            reply = json.loads(line)
         except (json.JSONDecodeError, UnicodeDecodeError):
+            reply = None
+        if not isinstance(reply, dict) or not isinstance(reply.get("ok"), bool):
             return {"ok": False, "error": "unreadable reply from the submission's process"}
+        return reply
 
     def call(self, request: dict, limit: float) -> dict:
-        if not self.alive():
-            return {"ok": False, "error": "the submission's process died", "dead": True}
-        os.write(self.requests, (json.dumps(request) + "\n").encode())
-        return self._reply(limit)
+        if self.lost or self.proc.poll() is not None:
+            self.lost = True
+            return {"ok": False, "error": "the submission's process died"}
+        data = (json.dumps(request) + "\n").encode()
+        fd = self.proc.stdin.fileno()
+        os.set_blocking(fd, False)
+        deadline = time.monotonic() + limit
+        try:
+            while data:  # never blocks: a process that stops reading its input only runs out of time
+                if time.monotonic() > deadline:
+                    raise TimeoutError
+                if select.select([], [fd], [], 0.1)[1]:
+                    data = data[os.write(fd, data):]
+        except (BrokenPipeError, TimeoutError, OSError):
+            self.lost = True
+            self.stop()
+            return {"ok": False, "error": "the submission's process stopped reading its requests"}
+        self.sent += 1
+        return self._reply(max(0.1, deadline - time.monotonic()), limit)
 
     def stop(self):
-        if self.alive():
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(self.pid, signal.SIGKILL)
-        for fd in (self.requests, self.replies):
-            with contextlib.suppress(OSError):
-                os.close(fd)
-        self.requests = self.replies = -1
+        # a worker that is not lost ends by itself when its input closes (so its CPU time is counted)
+        sandbox.stop(self.proc, grace=0.0 if self.lost else 2.0)
 
 
 # --------------------------------------------------------------------------- checks and reports
@@ -207,139 +196,249 @@ class Report:
     flags: list = field(default_factory=list)
     error: str | None = None  # the submission was refused or could not be graded
     sources: dict = field(default_factory=dict)  # submitted module -> its text (for the similarity list)
+    uid: int | None = None  # the user id its sandboxes ran as (the tests look for its processes)
 
 
-def _encode(value, workdir: Path, results: list, counter: list):
+class Inputs:
+    """The arrays of every call, written once per grading run into a folder every sandbox sees read-only.
+
+    :meth:`request` gives a call's request with its arrays as ``{"npy": name}``;
+    an argument that is an earlier call's result stays a :class:`ResultOf`, filled
+    in when it is sent (:func:`_resolve`).
+    """
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.folder.chmod(0o755)  # read by the sandboxes' own user ids
+        self.names: dict[int, str] = {}
+        self.kept: list = []  # the arrays named, so that their ids stay unique
+        self.lock = threading.Lock()
+
+    def _encode(self, value):
+        if isinstance(value, np.ndarray):
+            with self.lock:
+                if id(value) not in self.names:
+                    name = f"input_{len(self.names)}.npy"
+                    np.save(self.folder / name, value, allow_pickle=False)
+                    self.names[id(value)], _ = name, self.kept.append(value)
+                return {"npy": self.names[id(value)]}
+        if isinstance(value, dict):
+            return {"mapping": {k: self._encode(v) for k, v in value.items()}}
+        return value
+
+    def request(self, check: Check, call) -> dict:
+        return {"call": check.function, "output": call.output,
+                "args": [self._encode(a) for a in call.args],
+                "kwargs": {k: self._encode(v) for k, v in call.kwargs.items()},
+                "data": {"points": self._encode(call.data["points"])} if call.output == "formula" else {}}
+
+
+def _resolve(value, first: int):
+    """A request's ``ResultOf(k)`` as ``{"result": first + k}``: the worker's k-th request of this check."""
     if isinstance(value, ResultOf):
-        return {"npy": results[value.call]["npy"][0]}
-    if isinstance(value, np.ndarray):
-        counter[0] += 1
-        name = f"input_{counter[0]}.npy"
-        np.save(workdir / name, value, allow_pickle=False)
-        return {"npy": name}
+        return {"result": first + value.call}
+    if isinstance(value, list):
+        return [_resolve(v, first) for v in value]
     if isinstance(value, dict):
-        return {"mapping": {k: _encode(v, workdir, results, counter) for k, v in value.items()}}
+        return {k: _resolve(v, first) for k, v in value.items()}
     return value
 
 
-def _received(reply: dict, output: str, workdir: Path):
-    """The normalised result the worker sent, in the form :func:`lib.catalogue.judge` takes."""
-    arrays = [np.load(workdir / name, allow_pickle=False) for name in reply["npy"]]
+MAX_ARRAYS, MAX_VALUES = 4, 10_000_000  # per reply: arrays, and numbers in each
+
+
+def _received(reply: dict, output: str):
+    """The normalised result the worker sent, in the form :func:`lib.catalogue.judge` takes.
+
+    Raises ValueError (with what was wrong) for anything but base64 ``.npy`` float
+    arrays of a bounded size, read without pickle.
+    """
+    encoded = reply.get("arrays")
+    if not isinstance(encoded, list) or not 1 <= len(encoded) <= MAX_ARRAYS or \
+            not all(isinstance(a, str) for a in encoded):
+        raise ValueError("the reply holds no arrays")
+    arrays = []
+    for text in encoded:
+        try:
+            array = np.load(io.BytesIO(base64.b64decode(text, validate=True)), allow_pickle=False)
+        except (ValueError, OSError, binascii.Error) as exc:
+            raise ValueError(f"an unreadable array ({exc})") from None
+        if not isinstance(array, np.ndarray) or array.dtype != np.float64 or array.ndim > 4 or \
+                array.size > MAX_VALUES:
+            raise ValueError("an array that is not a float array of at most 4 dimensions")
+        arrays.append(array)
     if output == "formula":
-        return {"symbols": reply["meta"]["symbols"], "shape": reply["meta"]["shape"], "values": arrays[0]}
-    return tuple(arrays) if output == "frames" else arrays[0]
+        meta = reply.get("meta")
+        if not isinstance(meta, dict) or not isinstance(meta.get("symbols"), list) or \
+                not isinstance(meta.get("shape"), list):
+            raise ValueError("a formula reply without its symbols and shape")
+        symbols = [clean(str(s), 40) for s in meta["symbols"][:20]]
+        return {"symbols": symbols, "shape": [int(n) for n in meta["shape"][:4]], "values": arrays[0]}
+    if output == "frames":
+        if len(arrays) < 2:
+            raise ValueError("a segment frame without its origin")
+        return tuple(arrays[:2])
+    return arrays[0]
 
 
 def _limit(check: Check, call_limit: float | None) -> float:
     return call_limit or (2 * CALL_LIMIT if check.function == "RotFormula" else CALL_LIMIT)
 
 
-def _prepare(sub: Submission, workdir: Path) -> tuple[str, Path | None]:
-    """The worker's folder: the student edition's lib, the student's modules over it; the worker's mode."""
-    write_student_lib(workdir / "lib")  # imports of lib find stubs, never the solution
+def _prepare(sub: Submission, folder: Path) -> tuple[str, dict]:
+    """The submission's read-only part of its box: the student edition's lib with the student's modules
+    over it (and the one ``.py``); returns the worker's mode and the box's read-only binds."""
+    lib = folder / "lib"
+    write_student_lib(lib)  # imports of lib find stubs, never the solution
+    ro = {"lib": lib, "grader/grade_worker.py": WORKER}
     if "file" in sub.modules:
-        shutil.copyfile(sub.modules["file"], workdir / "submission.py")
-        return "file", workdir / "submission.py"
+        shutil.copyfile(sub.modules["file"], folder / "submission.py")
+        return "file", ro | {"submission.py": folder / "submission.py"}
     for name, path in sub.modules.items():
-        shutil.copyfile(path, workdir / name)
-    return "lib", None
+        shutil.copyfile(path, folder / name)
+    return "lib", ro
 
 
-def graded(checks: list[Check], segments: bool) -> list[Check]:
-    """The checks of what is there: the rotation functions always, the ``Coord*`` ones when ``segments``."""
-    return [c for c in checks if c.function in ROTATION_FUNCTIONS or (segments and c.function in SEGMENT_FUNCTIONS)]
+def graded(checks: list[Check]) -> list[Check]:
+    """The checks every submission is graded on: all given (a missing module fails its checks)."""
+    return list(checks)
 
 
-def run_checks(checks: list[Check], zygote: Zygote, workdir: Path, mode: str, file: Path | None,
-               call_limit: float | None, segments: bool = False) -> list[Result]:
-    """The results of :func:`graded` ``checks`` on the submission in ``workdir``.
+def _failed(check: Check, why: str, start: float) -> Result:
+    return Result(check.id, check.function, check.exercise, check.what, check.points, False, clean(why), None, None,
+                  round(time.perf_counter() - start, 3))
 
-    The ``Coord*`` checks also run when ``segments`` is False but the submission
-    (one ``.py``) turns out to define one of those functions.
+
+def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs, call_limit: float | None,
+               missing: tuple = (), deadline: float | None = None) -> list[Result]:
+    """The results of ``checks`` on the submission in ``box``, each call in the sandboxed worker.
+
+    ``missing``: modules not submitted, whose functions' checks fail saying so;
+    ``deadline`` (``time.monotonic()``): the submission's whole time, after which
+    the remaining checks fail.
     """
-    worker = Worker(zygote, workdir, mode, file)
-    defined, modules = worker.ready.get("defined", []), worker.ready.get("modules", {})
-    checks = graded(checks, segments or any(f in defined for f in SEGMENT_FUNCTIONS))
-    counter, results = [0], []
+    worker = None
+    results = []
     for check in checks:
         start = time.perf_counter()
-        module_error = modules.get("submission" if mode == "file" else FUNCTIONS[check.function])
-        received, verdicts = [], []
-        failure = None if worker.ready.get("ok") else worker.ready.get("error")
-        failure = failure or module_error
-        for call in check.calls if failure is None else []:
-            request = {"call": check.function, "output": call.output,
-                       "args": [_encode(a, workdir, received, counter) for a in call.args],
-                       "kwargs": {k: _encode(v, workdir, received, counter) for k, v in call.kwargs.items()},
-                       "data": {"points": _encode(call.data["points"], workdir, received, counter)}
-                       if call.output == "formula" else {}}
-            reply = worker.call(request, _limit(check, call_limit))
-            if reply.get("timeout") or reply.get("dead"):
+        module = FUNCTIONS[check.function]
+        if mode == "lib" and module in missing:
+            results.append(_failed(check, f"not submitted: the submission holds no {module.replace('.', '/')}.py",
+                                   start))
+            continue
+        left = None if deadline is None else deadline - time.monotonic()
+        if left is not None and left <= 0:
+            results.append(_failed(check, "not run: the submission's time limit ran out", start))
+            continue
+        if worker is None or worker.lost:
+            if worker is not None:
                 worker.stop()
-                worker = Worker(zygote, workdir, mode, file)  # a fresh process for the remaining checks
+            worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left))
+        ready = worker.ready
+        modules = ready.get("modules") if isinstance(ready.get("modules"), dict) else {}
+        failure = None if ready.get("ok") else str(ready.get("error") or "the submission did not import")
+        failure = failure or modules.get("submission" if mode == "file" else module)
+        if failure is not None:
+            results.append(_failed(check, str(failure), start))
+            continue
+        first, verdicts = worker.sent, []
+        for call in check.calls:
+            limit = _limit(check, call_limit)
+            if deadline is not None:
+                limit = min(limit, max(0.1, deadline - time.monotonic()))
+            reply = worker.call(_resolve(inputs.request(check, call), first), limit)
             if not reply["ok"]:
-                verdicts.append((call, catalogue.error_verdict(call, reply.get("kind", ""), reply["error"])))
+                kind = reply.get("kind") if isinstance(reply.get("kind"), str) else ""
+                message = clean(str(reply.get("error", "failed")))
+                verdicts.append((call, catalogue.error_verdict(call, clean(kind, 80), message)))
                 break
-            received.append(reply)
             if call.judge is not None:
                 try:
-                    verdicts.append((call, catalogue.judge(call, _received(reply, call.output, workdir))))
+                    verdicts.append((call, catalogue.judge(call, _received(reply, call.output))))
                 except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
-                    verdicts.append((call, catalogue.Verdict(False, None, f"unusable result ({type(exc).__name__}: {exc})")))
+                    why = f"unusable result ({type(exc).__name__}: {clean(str(exc))})"
+                    verdicts.append((call, catalogue.Verdict(False, None, why)))
                 if not verdicts[-1][1].passed:
                     break
-        if failure is not None:
-            o = catalogue.Outcome(check.id, check.function, check.exercise, check.points, check.what, False, failure)
-        else:
-            o = catalogue.outcome(check, verdicts)
-        results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, o.why, o.tag, o.hint,
+        o = catalogue.outcome(check, verdicts)
+        results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, clean(o.why), o.tag, o.hint,
                               round(time.perf_counter() - start, 3)))
-    worker.stop()
+    if worker is not None:
+        worker.stop()
     return results
 
 
 def _answers(nb, stem: str) -> list[dict]:
-    """Every ✏️ cell of an executed notebook: its id tag, its source, its outputs as text and images."""
+    """Every ✏️ cell of an executed notebook: its id tag, its source, its outputs as text and images (cleaned)."""
     from lib.submission import answer_cells, untouched
 
     blank = set(untouched(nb))
     found = []
     for number, k in enumerate(answer_cells(nb), start=1):
         cell = nb.cells[k]
-        ids = [t for t in cell.metadata.get("tags", []) if t.startswith("ex-")]
+        ids = [t for t in cell.metadata.get("tags", []) if re.fullmatch(r"ex-\d\d-[\w-]{1,40}", t)]
         outputs = []
         for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
             data = out.get("data", {})
             if out.get("output_type") == "stream":
-                outputs.append({"type": "text", "text": out.get("text", "")})
+                outputs.append({"type": "text", "text": clean(str(out.get("text", "")), ANSWER_LIMIT, lines=True)})
             elif out.get("output_type") == "error":
-                outputs.append({"type": "error", "text": f"{out.get('ename')}: {out.get('evalue')}"})
-            elif "image/png" in data:
-                outputs.append({"type": "image", "png": data["image/png"]})
+                outputs.append({"type": "error", "text": clean(f"{out.get('ename')}: {out.get('evalue')}")})
+            elif isinstance(data.get("image/png"), str) and len(data["image/png"]) <= IMAGE_LIMIT:
+                outputs.append({"type": "image", "png": re.sub(r"[^A-Za-z0-9+/=]", "", data["image/png"])})
             elif "text/plain" in data:
-                outputs.append({"type": "text", "text": data["text/plain"]})
+                outputs.append({"type": "text", "text": clean(str(data["text/plain"]), ANSWER_LIMIT, lines=True)})
         found.append({"id": ids[0] if ids else f"ex-{stem[:2]}-{number}", "notebook": stem, "cell": k,
-                      "cell_type": cell.cell_type, "source": cell.source, "outputs": outputs, "blank": k in blank})
+                      "cell_type": cell.cell_type, "source": clean(str(cell.source), ANSWER_LIMIT, lines=True),
+                      "outputs": outputs, "blank": k in blank})
     return found
 
 
-def run_notebooks(sub: Submission, workdir: Path, limit: float) -> tuple[dict, list]:
-    """Execute the submitted notebooks in ``workdir`` (holding the student's lib): statuses, and the ✏️ answers."""
-    shutil.copytree(ROOT / "data", workdir / "data", dirs_exist_ok=True)
-    (workdir / "notebooks").mkdir(exist_ok=True)
-    (workdir / "home").mkdir(exist_ok=True)
-    env = {"PATH": os.environ.get("PATH", ""), "HOME": str(workdir / "home"), "LANG": "C.UTF-8"}
+def run_notebook_boxed(box: sandbox.Box, name: str, limit: float) -> tuple:
+    """Run one notebook and its kernel in ``box`` (``sandbox_notebook.py``); ``(notebook or None, status)``."""
+    proc = box.popen([sandbox.python(), box.path("grader/sandbox_notebook.py"), box.path(f"in/{name}"),
+                      box.path(), str(limit)])
+    try:
+        line, why = sandbox.Reader(proc, NOTEBOOK_REPLY).line(limit + NOTEBOOK_STARTUP)
+    finally:
+        sandbox.stop(proc, grace=10.0)  # the runner, its kernel, anything they started: gone before it is read
+    if why is not None:
+        failure = {"timeout": None, "closed": "the notebook's sandbox ended without a result",
+                   "too long": f"its executed notebook is larger than {NOTEBOOK_REPLY // 2**20} MiB"}[why]
+        return None, {"ran": False, "errors": [], "timed_out": why == "timeout", **({"failure": failure} if failure else {})}
+    try:
+        reply = json.loads(line)
+        nb = nbformat.reads(reply["notebook"], as_version=4)
+        status = reply["status"]
+        status = {"ran": status["ran"] is True, "errors": [int(k) for k in status["errors"]][:200],
+                  "timed_out": status["timed_out"] is True,
+                  **({"failure": clean(str(status["failure"]))} if status.get("failure") else {})}
+    except Exception as exc:  # noqa: BLE001 - whatever came back is the submission's, and may be anything
+        return None, {"ran": False, "errors": [], "timed_out": False,
+                      "failure": f"an unreadable result from its sandbox ({type(exc).__name__})"}
+    return nb, status
+
+
+def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandboxed: bool = True,
+                  deadline: float | None = None) -> tuple[dict, list]:
+    """Execute each submitted notebook in a sandbox of its own (the student's lib and the data, read-only):
+    statuses, and the ✏️ answers."""
     statuses, answers = {}, []
     for stem, path in sub.notebooks.items():
-        local = workdir / "notebooks" / path.name
-        shutil.copyfile(path, local)
-        try:
-            nb, status = run_notebook(local, workdir, limit, env=env)
-        except Exception as exc:  # noqa: BLE001 - an unreadable notebook is reported, never fatal
-            statuses[stem] = {"ran": False, "errors": [], "timed_out": False, "failure": f"{type(exc).__name__}: {exc}"}
+        left = limit if deadline is None else min(limit, deadline - time.monotonic())
+        if left <= 1:
+            statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
+                              "failure": "not run: the submission's time limit ran out"}
             continue
-        statuses[stem] = status
-        answers += _answers(nb, stem)
+        box = sandbox.Box(ro={"lib": lib, "data": ROOT / "data", "grader/sandbox_notebook.py": NOTEBOOK_RUNNER,
+                              f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot, sandboxed=sandboxed)
+        try:
+            nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left)
+        finally:
+            box.close()
+        if nb is not None:
+            answers += _answers(nb, stem)
     return statuses, answers
 
 
@@ -357,44 +456,59 @@ def _flags(sub: Submission, report: Report) -> list[str]:
         if sub.manifest is None:
             flags.append("no manifest.json: not packed by make submit")
         else:
-            changed = [name for name, digest in sub.manifest.get("files", {}).items()
-                       if (sub.folder / name).is_file() and sha256((sub.folder / name).read_bytes()) != digest]
+            changed = [name for name, digest in (sub.manifest.get("files") or {}).items()
+                       if name in sub.packed and sha256(sub.packed[name].read_bytes()) != digest]
             if changed:
                 flags.append(f"changed after make submit: {', '.join(changed)}")
+            student_id = sub.manifest.get("student_id")
+            if student_id != name_of(sub.source):
+                flags.append(f"the manifest's student id is {student_id!r}, the file is named {name_of(sub.source)}")
     if sub.ignored:
         flags.append(f"not graded (not part of the layout): {', '.join(sub.ignored[:5])}"
                      + (" …" if len(sub.ignored) > 5 else ""))
-    return flags
+    if not sub.sandboxed:
+        flags.insert(0, UNSANDBOXED)
+    return [clean(f) for f in flags]
 
 
 def grade(submission: Path, checks: list[Check] | None = None, call_limit: float | None = None,
-          notebooks: bool = True, notebook_limit: float = NOTEBOOK_LIMIT, zygote: Zygote | None = None) -> Report:
+          notebooks: bool = True, notebook_limit: float = NOTEBOOK_LIMIT, inputs: Inputs | None = None,
+          sandboxed: bool = True, submission_limit: float = SUBMISSION_LIMIT) -> Report:
     """Grade one submission (a zip, a folder or one .py); returns the report (nothing printed).
 
-    ``checks``: default every check of the catalogue (scored and 0-point); those of a
-    function not submitted are left out.  ``call_limit`` (seconds) replaces every
-    check's own time limit per call.  ``zygote``: the workers' zygote of a grading run
-    (default: one for this submission).  Raises :class:`submissions.SubmissionError`
-    for a submission refused.
+    ``checks``: default every check of the catalogue (scored and 0-point); a
+    function whose module was not submitted fails its checks.  ``call_limit``
+    (seconds) replaces every check's own time limit per call;
+    ``submission_limit`` bounds the whole submission.  ``inputs``: the grading
+    run's :class:`Inputs` (default: a folder of this submission's own).
+    ``sandboxed=False`` runs the student's code without bubblewrap (the report
+    says so).  Every process of the submission has ended when this returns.
+    Raises :class:`submissions.SubmissionError` for a submission refused, and
+    :class:`sandbox.SandboxUnavailable` when no sandbox can be made.
     """
-    if zygote is None:
-        with Zygote() as own:
-            return grade(submission, checks, call_limit, notebooks, notebook_limit, own)
+    if sandboxed and (why := sandbox.unavailable()):
+        raise sandbox.SandboxUnavailable(why)
+    deadline = time.monotonic() + submission_limit
     checks = list(checks) if checks is not None else build_checks(FUNCTIONS, advisory=True)
     sub = open_submission(submission)
-    report = Report(submission=str(submission), name=sub.name, kind=sub.kind)
+    sub.sandboxed = sandboxed
+    report = Report(submission=clean(str(submission)), name=sub.name, kind=sub.kind)
     report.sources = {("lib/rotations.py" if key == "file" else key): path.read_text(encoding="utf-8", errors="replace")
                       for key, path in sub.modules.items()}
     try:
-        with tempfile.TemporaryDirectory(prefix="grade-") as tmp:
-            workdir = Path(tmp) / "functions"
-            workdir.mkdir()
-            mode, file = _prepare(sub, workdir)
-            results = run_checks(checks, zygote, workdir, mode, file, call_limit, "lib/segments.py" in sub.modules)
-            if notebooks and sub.notebooks:  # in a folder of their own: the student's lib and the data, nothing else
-                nbdir = Path(tmp) / "notebooks-run"
-                shutil.copytree(workdir / "lib", nbdir / "lib", ignore=shutil.ignore_patterns("__pycache__"))
-                report.notebooks, report.answers = run_notebooks(sub, nbdir, notebook_limit)
+        with tempfile.TemporaryDirectory(prefix="grade-") as tmp, sandbox.SLOTS.take() as slot:
+            report.uid = sandbox.UID_BASE + slot if os.geteuid() == 0 and sandboxed else None
+            own = inputs or Inputs(Path(tmp) / "inputs")
+            mode, ro = _prepare(sub, Path(tmp))
+            box = sandbox.Box(ro=ro | {"inputs": own.folder}, slot=slot, sandboxed=sandboxed)
+            missing = tuple(m for m in set(FUNCTIONS.values()) if f"{m.replace('.', '/')}.py" not in sub.modules)
+            try:
+                results = run_checks(graded(checks), box, mode, own, call_limit, missing, deadline)
+            finally:
+                box.close()
+            if notebooks and sub.notebooks:
+                report.notebooks, report.answers = run_notebooks(sub, Path(tmp) / "lib", notebook_limit, slot,
+                                                                 sandboxed, deadline)
         report.checks = [r for r in results if r.points > 0]
         report.notes = [r for r in results if r.points == 0]
         _totals(report)
@@ -406,8 +520,9 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
 
 def refused(submission: Path, error: str, checks: list[Check]) -> Report:
     """The report of a submission that could not be graded: every scored check failed with the reason."""
-    scored = [c for c in graded(checks, segments=False) if c.points > 0]
-    report = Report(submission=str(submission), name=name_of(Path(submission)), error=error)
+    error = clean(error)
+    scored = [c for c in graded(checks) if c.points > 0]
+    report = Report(submission=clean(str(submission)), name=name_of(Path(submission)), error=error)
     report.checks = [Result(c.id, c.function, c.exercise, c.what, c.points, False, error) for c in scored]
     _totals(report)
     report.flags = [f"refused: {error}"]
@@ -460,40 +575,52 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=OUT, help="folder of the reports (default build/grades)")
     parser.add_argument("--no-notebooks", action="store_true", help="grade the functions only")
     parser.add_argument("--notebook-limit", type=float, default=NOTEBOOK_LIMIT, help="seconds per notebook")
+    parser.add_argument("--submission-limit", type=float, default=SUBMISSION_LIMIT,
+                        help="seconds for everything of one submission")
+    parser.add_argument("--unsandboxed", action="store_true",
+                        help="run the students' code WITHOUT bubblewrap (unsafe; every report says so)")
     args = parser.parse_args()
     if args.all is None and args.submission is None:
         parser.error("give a submission (zip, folder or .py), or --all DIR")
+    if args.unsandboxed:
+        print(f"WARNING: {UNSANDBOXED}: a hostile submission can read the hidden checks, change other grades "
+              "and this machine's files. Use it only for code you trust.", file=sys.stderr)
+    elif why := sandbox.unavailable():
+        print(f"make grade needs a sandbox for the students' code: {why}.\n"
+              "(--unsandboxed runs without one: only for code you trust.)", file=sys.stderr)
+        raise SystemExit(2)
     checks = build_checks(FUNCTIONS, advisory=True)
-    options = {"notebooks": not args.no_notebooks, "notebook_limit": args.notebook_limit}
-    if args.all is None:
-        try:
-            report = grade(args.submission, checks, **options)  # its own zygote
-        except SubmissionError as exc:
-            print(f"refused: {exc}")
-            raise SystemExit(2)
-        name = report.name or args.submission.stem
-        print("\n".join(report_lines(report)))
-        print(f"report: {write_report(report, name, args.out)}")
-        print(f"feedback: {grade_reports.write_feedback(report, name, args.out)}")
-        print(f"score: {report.score}/{report.total}")
-        return
-    found = grade_reports.submissions_in(args.all)
-    if not found:
-        parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
+    options = {"notebooks": not args.no_notebooks, "notebook_limit": args.notebook_limit,
+               "submission_limit": args.submission_limit, "sandboxed": not args.unsandboxed}
+    with tempfile.TemporaryDirectory(prefix="grade-inputs-") as tmp:
+        inputs = Inputs(Path(tmp))
+        if args.all is None:
+            try:
+                report = grade(args.submission, checks, inputs=inputs, **options)
+            except SubmissionError as exc:
+                print(f"refused: {clean(str(exc))}")
+                raise SystemExit(2)
+            name = name_of(args.submission)  # never the manifest's id: a submission cannot name another's report
+            print("\n".join(report_lines(report)))
+            print(f"report: {write_report(report, name, args.out)}")
+            print(f"feedback: {grade_reports.write_feedback(report, name, args.out)}")
+            print(f"score: {report.score}/{report.total}")
+            return
+        found = grade_reports.submissions_in(args.all)
+        if not found:
+            parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
 
-    zygote = Zygote()
+        def one(path):
+            try:
+                return grade(path, checks, inputs=inputs, **options)
+            except SubmissionError as exc:
+                return refused(path, str(exc), checks)
+            except Exception as exc:  # noqa: BLE001 - one broken submission never stops the others
+                return refused(path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
 
-    def one(path):
-        try:
-            return grade(path, checks, zygote=zygote, **options)
-        except SubmissionError as exc:
-            return refused(path, str(exc), checks)
-        except Exception as exc:  # noqa: BLE001 - one broken submission never stops the others
-            return refused(path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
-
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        reports = list(pool.map(one, found.values()))
-    zygote.close()
+        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            reports = list(pool.map(one, found.values()))
+    # every submission's processes have ended: only now is anything written
     named = grade_reports.unique_names([(key, r) for key, r in zip(found, reports)])
     for name, report in named.items():
         write_report(report, name, args.out)

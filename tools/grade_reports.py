@@ -53,15 +53,15 @@ def submissions_in(folder: Path) -> dict[str, Path]:
         elif path.is_dir():
             zips, files = sorted(path.glob("*.zip")), sorted(path.glob("*.py"))
             if (path / "lib").is_dir() or (path / "manifest.json").is_file():
-                found[path.name] = path
+                found[name_of(path)] = path
             elif len(zips) == 1:
-                found[path.name] = zips[0]
+                found[name_of(path)] = zips[0]
             elif len(files) == 1:
-                found[path.name] = files[0]
+                found[name_of(path)] = files[0]
             elif files:
                 preferred = [f for f in files if f.name in ("rotations.py", "Function.py")]
                 if preferred:
-                    found[path.name] = preferred[0]
+                    found[name_of(path)] = preferred[0]
     return found
 
 
@@ -72,8 +72,6 @@ def unique_names(pairs) -> dict:
         key, k = name, 2
         while key in named:
             key, k = f"{name}-{k}", k + 1
-        if report.name and report.name != name and report.kind == "zip":
-            report.flags.append(f"the manifest's student id is {report.name}, the file is named {name}")
         named[key] = report
     return named
 
@@ -188,7 +186,8 @@ def questions() -> list[dict]:
                 found.append({"id": ident, "notebook": source.stem, "title": title, "prompt": prompt,
                               "cell_type": cell.cell_type})
             elif cell.cell_type == "markdown":
-                prompt = cell.source
+                if "prompt" in tags:  # the exercise's own prompt (tools/exercises.py)
+                    prompt = cell.source
                 headings = [ln.lstrip("#").strip() for ln in cell.source.splitlines() if ln.startswith("#")]
                 title = headings[-1] if headings else title
     return found
@@ -289,5 +288,6 @@ def report_json(report) -> str:
 
     data = asdict(report)
     data.pop("sources", None)
+    data.pop("uid", None)
     return json.dumps(data, indent=2, ensure_ascii=False)
 

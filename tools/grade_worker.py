@@ -1,34 +1,32 @@
-"""Runs one student submission for the grader, in its own process.
+"""Runs one student submission's functions for the grader, inside its sandbox (``tools/sandbox.py``).
 
-``grade.py`` starts one *zygote*, ``python -I grade_worker.py --zygote``: a
-process that imports numpy and sympy once (and warms sympy's ``lambdify``), then
-forks one worker per request line ``{"workdir", "mode", "submission"}`` and
-answers ``{"pid": ...}``.  The fork costs milliseconds where a fresh interpreter
-costs half a second of CPU, so grading a class is mostly the submissions' own
-work.  Mode ``file``: ``submission`` is one ``.py`` defining the functions; mode
-``lib``: the student's ``lib/rotations.py`` and ``lib/segments.py`` are already
-in WORKDIR's ``lib`` beside the student edition's other modules.  A worker never
-sees the grader's ``lib`` (the zygote does not import it), and a module patched
-in one worker is copy-on-write, invisible to the zygote and the other workers.
-The worker reads requests from the FIFO ``WORKDIR/requests`` and answers on
-``WORKDIR/replies``; its own stdout goes to /dev/null, stderr to ``worker.log``.
+``grade.py`` starts ``python grade_worker.py MODE BOX [SUBMISSION]`` in the
+submission's box: ``BOX`` holds ``lib/`` (the student edition's modules, the
+student's ``rotations.py`` / ``segments.py`` over them) and ``inputs/`` (the
+arrays of every call, written by the grader before the sandbox started, read
+only here).  Mode ``file``: ``SUBMISSION`` is one ``.py`` defining the
+functions; mode ``lib``: the functions are imported from ``lib``.
 
-Protocol (one JSON object per line): the first reply says what imported and which
-handout functions are defined; then each request ``{"call", "args", "kwargs",
-"output", "data"}`` (arrays as ``{"npy": file}`` in WORKDIR, marker mappings as
-``{"mapping": {name: {"npy": file}}}``) gets ``{"ok": true, "npy": [files],
-"meta": {...}}`` or ``{"ok": false, "error", "kind"}``.  The result is
-normalised here with :func:`lib.catalogue.normalize` (a sympy matrix evaluated
-at the given points, a segment frame reduced to ``(R, V)``) and leaves as
-``.npy`` files written with ``allow_pickle=False`` and as JSON: the grader never
-unpickles anything from here and judges the results in its own process.
+Protocol, one JSON object per line: requests on standard input; replies on a
+private copy of the original standard output (the submission's own prints go
+to /dev/null).  The first reply says what imported and which handout functions
+are defined.  Each request ``{"call", "args", "kwargs", "output", "data"}``
+(arrays as ``{"npy": name}`` in ``inputs/``, marker mappings as
+``{"mapping": {name: value}}``, an earlier reply's first result as
+``{"result": k}``) gets ``{"ok": true, "arrays": [base64 .npy], "meta": {...}}``
+or ``{"ok": false, "error", "kind"}``.  The result is normalised here with
+:func:`lib.catalogue.normalize` (a sympy matrix evaluated at the given points,
+a segment frame reduced to ``(R, V)``) and sent as ``.npy`` bytes written
+with ``allow_pickle=False``: the grader reads them without pickle, checks
+their size and kind, and judges them in its own process.
 """
 
 from __future__ import annotations
 
-import contextlib
+import base64
 import importlib
 import importlib.util
+import io
 import json
 import os
 import sys
@@ -36,17 +34,20 @@ import traceback
 import warnings
 
 
-def _load(value, workdir):
+def _load(value, inputs, results):
     import numpy as np
 
     if isinstance(value, dict) and "npy" in value:
-        return np.load(os.path.join(workdir, value["npy"]), allow_pickle=False)
+        name = os.path.basename(value["npy"])
+        return np.load(os.path.join(inputs, name), allow_pickle=False)
+    if isinstance(value, dict) and "result" in value:
+        return np.array(results[int(value["result"])], dtype=float)
     if isinstance(value, dict) and "mapping" in value:
-        return {name: _load(v, workdir) for name, v in value["mapping"].items()}
+        return {name: _load(v, inputs, results) for name, v in value["mapping"].items()}
     return value
 
 
-def _load_modules(workdir: str, mode: str, submission: str | None) -> tuple[dict, dict]:
+def _load_modules(mode: str, submission: str | None) -> tuple[dict, dict]:
     """function name -> function (what is defined), and module -> import error (None when it imported)."""
     from lib.catalogue import FUNCTIONS
 
@@ -71,7 +72,15 @@ def _load_modules(workdir: str, mode: str, submission: str | None) -> tuple[dict
     return functions, status
 
 
-def _call(functions, request, workdir, counter):
+def _npy(array) -> str:
+    import numpy as np
+
+    buffer = io.BytesIO()
+    np.save(buffer, np.asarray(array, dtype=float), allow_pickle=False)
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def _call(functions, request, inputs, results):
     import numpy as np
 
     from lib.catalogue import normalize
@@ -79,9 +88,9 @@ def _call(functions, request, workdir, counter):
     func = functions.get(request["call"])
     if func is None:
         return {"ok": False, "error": f"the submission defines no function {request['call']!r}"}
-    args = [_load(a, workdir) for a in request.get("args", [])]
-    kwargs = {k: _load(v, workdir) for k, v in request.get("kwargs", {}).items()}
-    data = {k: _load(v, workdir) for k, v in request.get("data", {}).items()}
+    args = [_load(a, inputs, results) for a in request.get("args", [])]
+    kwargs = {k: _load(v, inputs, results) for k, v in request.get("kwargs", {}).items()}
+    data = {k: _load(v, inputs, results) for k, v in request.get("data", {}).items()}
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
         result = func(*args, **kwargs)
@@ -95,73 +104,38 @@ def _call(functions, request, workdir, counter):
         arrays = (got["values"],)
     elif not isinstance(got, tuple):
         arrays = (got,)
-    names = []
-    for k, array in enumerate(arrays):
-        names.append(f"result_{counter}_{k}.npy")
-        np.save(os.path.join(workdir, names[-1]), np.asarray(array, dtype=float), allow_pickle=False)
-    return {"ok": True, "npy": names, "meta": meta}
+    results[-1] = arrays[0]
+    return {"ok": True, "arrays": [_npy(a) for a in arrays], "meta": meta}
 
 
-def serve(workdir: str, mode: str, submission: str | None, requests, channel) -> None:
-    """Import the submission, then answer each request line of ``requests`` on ``channel``."""
-    os.chdir(workdir)
-    sys.path.insert(0, workdir)  # the student edition's lib (and the student's modules) is here, not the solution
-    sys.meta_path[:] = [f for f in sys.meta_path if "editable" not in type(f).__module__.lower()
-                        and "editable" not in getattr(f, "__name__", "").lower()]
+def serve(mode: str, box: str, submission: str | None) -> None:
+    """Import the submission, then answer each request line of standard input (see the module docstring)."""
+    channel = os.fdopen(os.dup(1), "w", buffering=1, encoding="utf-8")
+    devnull = os.open(os.devnull, os.O_RDWR)
+    os.dup2(devnull, 1)
+    sys.stdout = open(os.devnull, "w")
+    sys.path.insert(0, box)  # the student edition's lib with the student's modules; never the solution
+    inputs = os.path.join(box, "inputs")
 
     def reply(obj):
         channel.write(json.dumps(obj) + "\n")
         channel.flush()
 
-    functions, status = _load_modules(workdir, mode, submission)
+    functions, status = _load_modules(mode, submission)
     reply({"ok": any(v is None for v in status.values()), "modules": status, "defined": sorted(functions),
            "error": next((v for v in status.values() if v), None)})
-    for counter, line in enumerate(requests):
-        try:
-            reply(_call(functions, json.loads(line), workdir, counter))
-        except BaseException as exc:  # noqa: BLE001
-            last = traceback.extract_tb(exc.__traceback__)[-1]
-            reply({"ok": False, "error": f"{exc} (line {last.lineno})", "kind": type(exc).__name__})
-
-
-def zygote() -> None:
-    """Fork a worker per request line (see the module docstring); never returns in a worker."""
-    import signal
-
-    import numpy  # noqa: F401 - imported once, for every worker
-    import sympy
-
-    t = sympy.Symbol("t")
-    sympy.lambdify([t], sympy.Matrix([[sympy.cos(t)]]), "numpy")(0.0)  # sympy's printers, imported once
-    def reap(signum, frame):  # reap finished workers at once: their CPU time is counted, no zombie stays "alive"
-        with contextlib.suppress(ChildProcessError):
-            while os.waitpid(-1, os.WNOHANG)[0]:
-                pass
-
-    signal.signal(signal.SIGCHLD, reap)
+    results = []
     for line in sys.stdin:
-        request = json.loads(line)
-        pid = os.fork()
-        if pid == 0:  # the worker
-            try:
-                os.setsid()
-                requests = open(os.path.join(request["workdir"], "requests"), encoding="utf-8")
-                channel = open(os.path.join(request["workdir"], "replies"), "w", buffering=1, encoding="utf-8")
-                devnull = os.open(os.devnull, os.O_RDWR)
-                for fd in (0, 1):
-                    os.dup2(devnull, fd)
-                log = os.open(os.path.join(request["workdir"], "worker.log"), os.O_WRONLY | os.O_CREAT | os.O_APPEND)
-                os.dup2(log, 2)
-                sys.stdout = open(os.devnull, "w")
-                signal.signal(signal.SIGCHLD, signal.SIG_DFL)
-                serve(request["workdir"], request["mode"], request.get("submission"), requests, channel)
-            finally:
-                os._exit(0)
-        sys.stdout.write(json.dumps({"pid": pid}) + "\n")
-        sys.stdout.flush()
+        results.append(None)  # request k's first result, for a later {"result": k}
+        try:
+            reply(_call(functions, json.loads(line), inputs, results))
+        except BaseException as exc:  # noqa: BLE001
+            last = traceback.extract_tb(exc.__traceback__)[-1:]
+            where = f" (line {last[0].lineno})" if last else ""
+            reply({"ok": False, "error": f"{exc}{where}", "kind": type(exc).__name__})
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--zygote"]:
-        raise SystemExit("usage: python -I grade_worker.py --zygote (started by grade.py)")
-    zygote()
+    if len(sys.argv) not in (3, 4) or sys.argv[1] not in ("file", "lib"):
+        raise SystemExit("usage: python grade_worker.py file|lib BOX [SUBMISSION] (started by grade.py)")
+    serve(sys.argv[1], sys.argv[2], sys.argv[3] if len(sys.argv) == 4 else None)

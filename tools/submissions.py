@@ -4,10 +4,13 @@
 folder and nothing else: ``lib/rotations.py``, ``lib/segments.py``,
 ``notebooks/*.ipynb``, ``manifest.json`` (the layout of :mod:`lib.submission`),
 or the one ``.py`` file.  A zip is refused -- with a message naming the file and
-why -- when it is not a zip, holds an absolute path, a ``..`` component or a
-symbolic link, has more than :data:`MAX_ENTRIES` entries, or would unpack to more
-than :data:`MAX_BYTES` (counted while reading, not taken from the headers, so a
-zip bomb stops at the limit).  Nothing is ever written outside the temporary folder.
+the entry (control characters escaped) and why -- when it is not a zip, holds an
+absolute path, a ``..`` component, a backslash, a control character, the same
+name twice (after normalising ``./`` and ``//``) or a symbolic link, has more
+than :data:`MAX_ENTRIES` entries, or would unpack to more than :data:`MAX_BYTES`
+(counted while reading, not taken from the headers, so a zip bomb stops at the
+limit).  Nothing is ever written outside the temporary folder.  A submission's
+name is always its file's (:func:`name_of`), never what its manifest says.
 
 :func:`rotation_imports` finds the rotation libraries a submission's code imports
 (:data:`ROTATION_LIBRARIES`): the homework is to write these functions, so the
@@ -26,7 +29,8 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from lib.submission import FILES, MANIFEST, STUDENT_ID
+from lib.submission import FILES, MANIFEST
+from untrusted import clean
 
 MAX_ENTRIES = 200
 MAX_BYTES = 64 * 1024 * 1024  # everything unpacked
@@ -40,7 +44,9 @@ ROTATION_LIBRARIES = ("scipy.spatial.transform", "transforms3d", "pytransform3d"
 def name_of(path: Path) -> str:
     """A submission's name from its path: ``hw2-<id>.zip`` gives ``<id>``, a folder its name, a file its stem."""
     stem = path.name if path.is_dir() else path.stem
-    return stem.removeprefix("hw2-")
+    # a file name is the student's too: only letters, digits, '.', '_', '-' reach a report's path or a terminal
+    safe = re.sub(r"[^A-Za-z0-9._-]", "_", stem.removeprefix("hw2-"))[:64].lstrip(".")
+    return safe or "unnamed"
 
 
 class SubmissionError(ValueError):
@@ -58,14 +64,18 @@ class Submission:
     notebooks: dict = field(default_factory=dict)  # notebook stem -> path in folder
     manifest: dict | None = None
     ignored: list = field(default_factory=list)  # entries of the zip or folder the grader does not read
+    sandboxed: bool = True  # the grader ran its code in a sandbox
 
     @property
     def name(self) -> str:
-        """The student id from the manifest, else :func:`name_of` the file or folder."""
-        student_id = (self.manifest or {}).get("student_id")
-        if isinstance(student_id, str) and STUDENT_ID.match(student_id):
-            return student_id
+        """:func:`name_of` the file or folder (the manifest's id only raises a flag when it differs)."""
         return name_of(self.source)
+
+    @property
+    def packed(self) -> dict:
+        """Relative path -> copy, of every file of the layout the grader took from the submission."""
+        found = {rel: p for rel, p in self.modules.items() if rel != "file"}
+        return found | {f"notebooks/{p.name}": p for p in self.notebooks.values()}
 
     def close(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
@@ -80,27 +90,40 @@ def _wanted(name: str) -> bool:
 def _check_entry(zip_name: str, info: zipfile.ZipInfo) -> str:
     """The entry's safe relative path, or a SubmissionError saying why it is refused."""
     name = info.filename
-    path = PurePosixPath(name.replace("\\", "/"))
-    if name.startswith(("/", "\\")) or re.match(r"^[A-Za-z]:", name) or path.is_absolute():
-        raise SubmissionError(f"{zip_name}: refused: entry {name!r} is an absolute path")
+    shown = clean(repr(name), 120)
+    if any(ord(ch) < 32 or 127 <= ord(ch) < 160 for ch in name):
+        raise SubmissionError(f"{zip_name}: refused: entry {shown} has a control character in its name")
+    if "\\" in name:
+        raise SubmissionError(f"{zip_name}: refused: entry {shown} has a backslash in its name "
+                              "(pack it with make submit)")
+    path = PurePosixPath(name)
+    if name.startswith("/") or re.match(r"^[A-Za-z]:", name) or path.is_absolute():
+        raise SubmissionError(f"{zip_name}: refused: entry {shown} is an absolute path")
     if ".." in path.parts:
-        raise SubmissionError(f"{zip_name}: refused: entry {name!r} leaves the submission's folder ('..')")
+        raise SubmissionError(f"{zip_name}: refused: entry {shown} leaves the submission's folder ('..')")
     mode = info.external_attr >> 16
     if stat.S_ISLNK(mode):
-        raise SubmissionError(f"{zip_name}: refused: entry {name!r} is a symbolic link")
+        raise SubmissionError(f"{zip_name}: refused: entry {shown} is a symbolic link")
     return str(path)
 
 
 def _unzip(path: Path, dest: Path, sub: Submission) -> None:
+    shown = clean(path.name, 120)
     try:
         zf = zipfile.ZipFile(path)
     except (zipfile.BadZipFile, OSError) as exc:
-        raise SubmissionError(f"{path.name}: refused: not a zip file ({exc})") from None
+        raise SubmissionError(f"{shown}: refused: not a zip file ({clean(str(exc))})") from None
     with zf:
         infos = zf.infolist()
         if len(infos) > MAX_ENTRIES:
-            raise SubmissionError(f"{path.name}: refused: {len(infos)} entries, more than the limit of {MAX_ENTRIES}")
-        names = [_check_entry(path.name, info) for info in infos]  # every entry, before anything is written
+            raise SubmissionError(f"{shown}: refused: {len(infos)} entries, more than the limit of {MAX_ENTRIES}")
+        names = [_check_entry(shown, info) for info in infos]  # every entry, before anything is written
+        seen = set()
+        for info, name in zip(infos, names):
+            if name in seen:
+                raise SubmissionError(f"{shown}: refused: entry {clean(repr(name), 120)} is in the zip twice "
+                                      "(which copy is the work?)")
+            seen.add(name)
         total = 0
         for info, name in zip(infos, names):
             if info.is_dir():
@@ -117,11 +140,12 @@ def _unzip(path: Path, dest: Path, sub: Submission) -> None:
                         written += len(chunk)
                         total += len(chunk)
                         if written > MAX_FILE_BYTES or total > MAX_BYTES:
-                            raise SubmissionError(f"{path.name}: refused: {name!r} unpacks to more than "
+                            raise SubmissionError(f"{shown}: refused: {clean(repr(name), 120)} unpacks to more than "
                                                   f"{min(MAX_FILE_BYTES, MAX_BYTES) // 2**20} MiB (a zip bomb?)")
                         out.write(chunk)
             except (zipfile.BadZipFile, RuntimeError, EOFError, OSError) as exc:  # corrupt or encrypted entries
-                raise SubmissionError(f"{path.name}: refused: entry {name!r} cannot be read ({exc})") from None
+                raise SubmissionError(f"{shown}: refused: entry {clean(repr(name), 120)} cannot be read "
+                                      f"({clean(str(exc))})") from None
 
 
 def _copy_folder(path: Path, dest: Path, sub: Submission) -> None:

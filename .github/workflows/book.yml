@@ -1,6 +1,7 @@
 # The course site: test the workbook, build the book, publish build/html/ to GitHub Pages.
 # It runs the README's two commands in the same kind of machine as CI (Debian 12, Python 3.11,
-# Debian's chromium for the browser checks); make creates the pinned environment itself.
+# Debian's chromium for the browser checks, bubblewrap for the grader's sandbox tests, which skip where a
+# container forbids its namespaces); make creates the pinned environment itself.
 name: book
 
 on:
@@ -25,7 +26,7 @@ jobs:
       - name: Tools of the machine
         run: |
           apt-get update -qq
-          DEBIAN_FRONTEND=noninteractive apt-get install -y -qq git make python3 python3-venv chromium
+          DEBIAN_FRONTEND=noninteractive apt-get install -y -qq git make python3 python3-venv chromium bubblewrap
       - uses: actions/checkout@v4
       - name: make test
         run: make test
