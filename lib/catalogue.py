@@ -91,7 +91,7 @@ TAGS = {
     "gimbal-lock": "離萬向鎖遠的幀都對,但在萬向鎖或它附近,角度重建出的矩陣誤差太大:那裡只有 t1 ± t3 有意義,"
                    "參考 notebook 01 §5 的作法。",
     "solution-branch": "你回傳的是另一組合法的解(解 2):`solution=1` 要取講義式 (七)–(九) 的分支,"
-                       "Cardan 順序 cos t2 > 0、真尤拉順序 sin t2 > 0。",
+                       "Cardan 順序 cos t2 > 0、古典尤拉順序 sin t2 > 0。",
     "offset-order": "Rc1 與 Rc2 對調了:`method=1` 是 `Rs.T @ Rd`,`method=2` 是 `Rd @ Rs.T`(講義式 (二十二)、(二十三))。",
     "left-right": "左右側的正負號用錯了:z 軸永遠指向受試者的右方,在右腿是外側、在左腿是內側,"
                   "所以公式裡的 ± 要隨 `side` 改變(見 `lib/segments.py` 開頭的表)。",
@@ -100,7 +100,33 @@ TAGS = {
     "elemental-sign": "有一個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −θ):對照講義式 (一)–(三)。",
     "origin": "旋轉的部分是對的,但原點或平移不對:檢查肢段的原點是哪一顆標記點,以及全局→局部要先減 `V` 再旋轉、"
               "局部→全局要先旋轉再加 `V`。",
+    "quadrant": "有一個角落在錯的象限或正負號反了:用 `np.arctan(y / x)` 的角只會在 (−90°, 90°) 之內,"
+                "要用 `np.arctan2(y, x)`(分子、分母各自的正負號決定象限);或是反推公式裡少了一個負號。"
+                "逐一對照 t1、t2、t3 的公式與矩陣元素的正負號。",
+    "missing-transpose": "Rs 少了轉置:扣除靜態姿勢要乘上它的反矩陣 Rsᵀ,你的結果是直接乘 Rs"
+                         "(講義式 (二十二)、(二十三):`Rs.T`,不是 `Rs`)。",
 }
+
+#: Where one tag's sentence would not be true of a function's result, that function's own sentence.
+SENTENCES = {
+    ("Rot2Ang", "transposed"): "你的角度是轉置矩陣 Rᵀ 的角度:反推公式裡的 R(i,j) 讀成了 R(j,i)(列與行對調)。",
+    ("RotAngConvert", "transposed"): "你的角度是轉置矩陣 Rᵀ 的角度:反推公式裡的 R(i,j) 讀成了 R(j,i)(列與行對調)。",
+    ("Rot2Ang", "fixed-vs-euler"): "你算出的是固定角 (fixed angles),不是尤拉角:尤拉角 `'abc'` 是 R = Ra(t1)·Rb(t2)·Rc(t3)"
+                                   "(繞移動軸、依序右乘,notebook 01 §2)。",
+    ("RotAngConvert", "fixed-vs-euler"): "你算出的是固定角 (fixed angles),不是尤拉角:尤拉角 `'abc'` 是 "
+                                         "R = Ra(t1)·Rb(t2)·Rc(t3)(繞移動軸、依序右乘,notebook 01 §2)。",
+    ("RotAngConvFix", "fixed-vs-euler"): "你算出的是尤拉角,不是固定角:固定角 `'abc'` 是 R = Rc(t3)·Rb(t2)·Ra(t1)"
+                                         "(每次都繞全局的固定軸、依序左乘),等於尤拉角 `'cba'` 的 (t3, t2, t1)(notebook 01 §2)。",
+    ("RotAngConvFix", "column-order"): "三個固定角的欄位順序不對:第 k 欄是繞 `sequence` 第 k 個字母(第 k 次、繞固定軸)的角度,"
+                                       "借用尤拉角 `'cba'` 的結果時要把欄位倒過來。",
+    ("CoordG2L", "transposed"): "旋轉矩陣用反了:全局→局部要乘 R 的轉置,P_local = Rᵀ·(P − V),不是 R·(P − V)。",
+    ("CoordL2G", "transposed"): "旋轉矩陣用反了:局部→全局要乘 R 本身,P = R·P_local + V,不是 Rᵀ·P_local + V。",
+}
+
+
+def sentence(function: str, tag: str) -> str:
+    """The diagnosis of ``tag`` for a result of ``function`` (its own sentence where the general one is not true)."""
+    return SENTENCES.get((function, tag), TAGS[tag])
 
 
 # --------------------------------------------------------------------------- the data
@@ -288,9 +314,10 @@ class Verdict:
     """The judgement of one call: passed, the worst difference, why, and the likely mistake."""
 
     passed: bool
-    worst: float | None
+    worst: float | None  # in ``unit``
     why: str
     tag: str | None = None
+    unit: str = ""
 
 
 def _wrap(deg):
@@ -366,7 +393,18 @@ _PERMUTATIONS = [list(p) for p in itertools.permutations(range(3)) if list(p) !=
 _TWO_AXES_FLIPPED = [np.diag(d) for d in ((-1.0, 1.0, -1.0), (1.0, -1.0, -1.0), (-1.0, -1.0, 1.0))]
 
 
-def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = "") -> tuple:
+#: How a difference is printed: every number says what it measures.
+ENTRIES, MM, DEG = "(matrix entries)", "mm", "deg"
+
+
+def _difference(worst: float, unit: str, tol: float | None = None) -> str:
+    """``max difference 3.1e+00 mm > 1e-06 mm``; matrix entries have no unit and say so once, at the end."""
+    if unit == ENTRIES:
+        return f"max difference {worst:.1e}" + (f" > {tol:g}" if tol is not None else "") + f" {ENTRIES}"
+    return f"max difference {worst:.1e} {unit}" + (f" > {tol:.1e} {unit}" if tol is not None else "")
+
+
+def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = ENTRIES) -> tuple:
     """First look at a result of the expected shape: ``(verdict, worst, why)``.
 
     ``verdict`` is the final one when the gaps are wrong or the result is within
@@ -376,10 +414,10 @@ def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = "") -> t
     if not _gaps_kept(got, want):
         return Verdict(False, worst, "a NaN frame of the input did not give a NaN frame", "nan-frames"), worst, ""
     if worst <= tol:
-        return Verdict(True, worst, f"max difference {worst:.1e}{unit}"), worst, ""
+        return Verdict(True, worst, _difference(worst, unit), unit=unit), worst, ""
     if np.isinf(worst) and _gap_rows(want).any():
         return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames"), worst, ""
-    return None, worst, f"max difference {worst:.1e}{unit} > {tol:g}{unit}"
+    return None, worst, _difference(worst, unit, tol)
 
 
 def _judge_matrices(got, call: Call) -> Verdict:
@@ -413,10 +451,10 @@ def _judge_angles(got, call: Call, branch_only: bool = False) -> Verdict:
     worst = _frames_worst(err, want)
     if not _gaps_kept(got, want):
         return Verdict(False, worst, "a NaN frame of the input did not give NaN angles", "nan-frames")
-    unit = "as the matrix they rebuild"
+    shown = float(np.rad2deg(worst))  # printed in degrees: the rotation the angles rebuild, to first order
     if worst <= ATOL:
-        return Verdict(True, worst, f"max difference {worst:.1e} ({unit})")
-    why = f"max difference {worst:.1e} > {ATOL:g} ({unit})"
+        return Verdict(True, shown, _difference(shown, DEG) + " (as the rotation they rebuild)", unit=DEG)
+    why = _difference(shown, DEG, float(np.rad2deg(ATOL))) + " (as the rotation they rebuild)"
     if np.isinf(worst) and _gap_rows(want).any():
         return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames")
     if branch_only and _frames_worst(_angle_error(got, data["sol2"], data), want) <= ATOL:
@@ -430,8 +468,12 @@ def _judge_angles(got, call: Call, branch_only: bool = False) -> Verdict:
     if any(passes(got[:, p]) for p in _PERMUTATIONS):
         return Verdict(False, worst, why, "column-order")
     keep = ~_gap_rows(want)
+    def close(a, b):
+        return np.nanmax(np.abs(_wrap(a - b)), initial=0.0) <= 1e-6
+
     for tag, variants in call.variants.items():
-        if any(np.abs(_wrap(got[:len(v)] - v)).max(initial=0.0) <= 1e-6 for v in variants):
+        # a mistake that leaves the first frames unchanged says nothing about them: it must differ there
+        if any(close(got[:len(v)], v) and not close(want[:len(v)], v) for v in variants):
             return Verdict(False, worst, why, tag)
     near = np.asarray(data["cond"]) < NEAR_LOCK
     if near.any() and (~near & keep).any() and np.nanmax(np.where(near, 0.0, err)) <= ATOL:
@@ -451,8 +493,8 @@ def _judge_formula(got: dict, call: Call) -> Verdict:
     values, want = got["values"], call.data["expected"]
     worst = _max_abs(values, want)
     if worst <= ATOL:
-        return Verdict(True, worst, f"max difference {worst:.1e} at {len(want)} points")
-    why = f"max difference {worst:.1e} > {ATOL:g} at {len(want)} points"
+        return Verdict(True, worst, _difference(worst, ENTRIES) + f" at {len(want)} points", unit=ENTRIES)
+    why = _difference(worst, ENTRIES, ATOL) + f" at {len(want)} points"
     for tag, variants in call.variants.items():
         if any(_matches(values, v) for v in variants):
             return Verdict(False, worst, why, tag)
@@ -472,7 +514,7 @@ def _judge_frames(got: tuple, call: Call) -> Verdict:
     if not _gaps_kept(R, want_R):
         return Verdict(False, worst, "a frame with a missing marker did not give a NaN frame", "nan-frames")
     if worst > ATOL:
-        why = f"Rg2x: max difference {worst:.1e} > {ATOL:g}"
+        why = "Rg2x: " + _difference(worst, ENTRIES, ATOL)
         if np.isinf(worst) and _gap_rows(want_R).any():
             return Verdict(False, worst, "Rg2x: NaN in frames where no marker is missing", "nan-frames")
         if _max_abs(np.swapaxes(R, -1, -2), want_R) <= ATOL:
@@ -488,8 +530,8 @@ def _judge_frames(got: tuple, call: Call) -> Verdict:
         return Verdict(False, None, "Vg2x " + _shape_note(V, want_V), "origin")
     worst_V = _max_abs(V, want_V)
     if worst_V > ATOL_MM:
-        return Verdict(False, worst_V, f"Vg2x: max difference {worst_V:.1e} mm > {ATOL_MM:g} mm", "origin")
-    return Verdict(True, worst, f"max difference {worst:.1e} (Rg2x), {worst_V:.1e} mm (Vg2x)")
+        return Verdict(False, worst_V, "Vg2x: " + _difference(worst_V, MM, ATOL_MM), "origin", unit=MM)
+    return Verdict(True, worst, f"max difference {worst:.1e} (Rg2x entries), {worst_V:.1e} mm (Vg2x)", unit=ENTRIES)
 
 
 def _judge_points(got, call: Call) -> Verdict:
@@ -498,7 +540,7 @@ def _judge_points(got, call: Call) -> Verdict:
         if got.shape == want.shape[::-1] and _max_abs(got.T, want) <= ATOL_MM:
             return Verdict(False, None, _shape_note(got, want), "matlab-layout")
         return Verdict(False, None, _shape_note(got, want))
-    decided, worst, why = _compare(got, want, ATOL_MM, " mm")
+    decided, worst, why = _compare(got, want, ATOL_MM, MM)
     if decided:
         return decided
     for tag, variants in call.variants.items():
@@ -549,7 +591,7 @@ class Outcome:
     @property
     def hint(self) -> str | None:
         """The diagnosis: one zh-TW sentence and the tag in brackets (None when passed or unknown)."""
-        return f"{TAGS[self.tag]} [{self.tag}]" if self.tag else None
+        return f"{sentence(self.function, self.tag)} [{self.tag}]" if self.tag else None
 
 
 def outcome(check: Check, verdicts: list[tuple[Call, Verdict]]) -> Outcome:
@@ -560,9 +602,10 @@ def outcome(check: Check, verdicts: list[tuple[Call, Verdict]]) -> Outcome:
             return Outcome(check.id, check.function, check.exercise, check.points, check.what, False,
                            where + verdict.why, verdict.tag)
     worst = max((v.worst for _, v in verdicts if v.worst is not None), default=0.0)
+    unit = next((v.unit for _, v in verdicts if v.unit), ENTRIES)
     cases = f"{len(verdicts)} case{'s' if len(verdicts) != 1 else ''}"
     return Outcome(check.id, check.function, check.exercise, check.points, check.what, True,
-                   f"{cases}, max difference {worst:.1e}")
+                   f"{cases}, {_difference(worst, unit)}")
 
 
 def run_check(check: Check, function) -> Outcome:

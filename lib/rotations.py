@@ -24,24 +24,14 @@ Conventions (stated once; every function here and every notebook follows them)
 
 Inverse (``Rot2Ang``)
 ---------------------
-One algorithm serves all 12 sequences.  For ``sequence = (i, j, c)`` (axis
-indices) let ``n`` be the axis other than ``i`` and ``j``, ``eps`` the
-Levi-Civita symbol ``ε_ijn`` and ``w = R[:, c]`` the image of the last axis.
-
-1. ``t1`` makes ``R_i(t1)ᵀ R e_c`` free of a component along ``j``:
-   ``t1 = atan2(-σ ε w_j, σ w_n)``, where the branch factor ``σ = ±1`` selects
-   ``cos t2 > 0`` (Cardan) or ``sin t2 > 0`` (proper Euler) for ``solution=1``
-   and the other sign for ``solution=2``.
-2. ``M = R_i(t1)ᵀ R = R_j(t2) R_c(t3)``; ``t3`` is read from row ``j`` of ``M``
-   and ``t2`` from column ``c`` of ``M``.  Both are O(1) quantities, so the
-   three angles always rebuild ``R`` to rounding error, even next to gimbal
-   lock where ``t1`` and ``t3`` on their own are ill-conditioned (a plain
-   ``asin`` with three independent ``atan2`` loses the matrix there).
-3. At gimbal lock (``hypot(w_j, w_n) <= lock_tol``: ``cos t2 = 0`` for Cardan,
-   ``sin t2 = 0`` for proper Euler) only ``t1 ± t3`` is determined.  The
-   convention here: **t3 = 0 and the whole rotation about the locked axis goes
-   into t1**, read from column ``j`` of ``R``; one :class:`GimbalLockWarning`
-   per call says how many frames.  See :func:`gimbal_lock_mask`.
+One algorithm serves all 12 sequences (no branch per sequence).  ``solution=1``
+is the handout's branch, ``cos t2 > 0`` (Cardan) or ``sin t2 > 0`` (proper
+Euler); ``solution=2`` the other one.  The angles rebuild ``R`` to rounding error
+in every frame, next to gimbal lock too.  At gimbal lock (``cos t2 = 0`` for
+Cardan, ``sin t2 = 0`` for proper Euler) only ``t1 ± t3`` is determined: the
+convention here is **t3 = 0 and the whole rotation about the locked axis goes
+into t1**, with one :class:`GimbalLockWarning` per call saying how many frames.
+See :func:`gimbal_lock_mask`.
 """
 
 from __future__ import annotations
@@ -289,7 +279,28 @@ def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, scale: fl
 
     ``X``: shape (9, nblock), element (a, b) in row ``3 a + b`` (see
     :func:`lib.checks.iter_blocks`); ``out``: shape (nblock, 3); ``sigma``: the
-    branch factor.  The derivation is in the module docstring.
+    branch factor.
+
+    The algorithm (only in the instructor's edition: this helper is solution-only):
+
+    One algorithm serves all 12 sequences.  For ``sequence = (i, j, c)`` (axis
+    indices) let ``n`` be the axis other than ``i`` and ``j``, ``eps`` the
+    Levi-Civita symbol ``ε_ijn`` and ``w = R[:, c]`` the image of the last axis.
+
+    1. ``t1`` makes ``R_i(t1)ᵀ R e_c`` free of a component along ``j``:
+       ``t1 = atan2(-σ ε w_j, σ w_n)``, where the branch factor ``σ = ±1`` selects
+       ``cos t2 > 0`` (Cardan) or ``sin t2 > 0`` (proper Euler) for ``solution=1``
+       and the other sign for ``solution=2``.
+    2. ``M = R_i(t1)ᵀ R = R_j(t2) R_c(t3)``; ``t3`` is read from row ``j`` of ``M``
+       and ``t2`` from column ``c`` of ``M``.  Both are O(1) quantities, so the
+       three angles always rebuild ``R`` to rounding error, even next to gimbal
+       lock where ``t1`` and ``t3`` on their own are ill-conditioned (a plain
+       ``asin`` with three independent ``atan2`` loses the matrix there).
+    3. At gimbal lock (``hypot(w_j, w_n) <= lock_tol``: ``cos t2 = 0`` for Cardan,
+       ``sin t2 = 0`` for proper Euler) only ``t1 ± t3`` is determined.  The
+       convention here: **t3 = 0 and the whole rotation about the locked axis goes
+       into t1**, read from column ``j`` of ``R``; one :class:`GimbalLockWarning`
+       per call says how many frames.  See :func:`gimbal_lock_mask`.
     """
     i, j, c = axes
     n = 3 - i - j
@@ -348,8 +359,8 @@ def Rot2Ang(
     solution : {1, 2}, default 1
         1: the handout's branch, ``cos t2 > 0`` (t2 in [-90°, 90°]) for Cardan
         sequences, ``sin t2 > 0`` (t2 in [0°, 180°]) for proper Euler ones.
-        2: the other solution (``t2 -> 180° - t2`` resp. ``-t2``, t1 and t3 shifted
-        by 180°).  All angles in (-180°, 180°].
+        2: the other solution, ``cos t2 < 0`` (Cardan) resp. ``sin t2 < 0``
+        (proper Euler).  All angles in (-180°, 180°].
     degrees : bool, default True
         Return degrees (False: radians).
     lock_tol : float, default :data:`LOCK_TOL`

@@ -18,6 +18,9 @@
 # 2. 作業一的肢段座標系統 (segment coordinate systems) 與關節旋轉矩陣 $R_{p2d} = R_{g2p}^{T} R_{g2d}$;
 # 3. 講義的三個比較:轉換兩次回到原矩陣、轉置矩陣的角度、尤拉角與固定角 (fixed angles) 的關係;
 # 4. 把 ZXY 角度讀成臨床的屈曲/伸展、內收/外展、內旋/外旋,並對步態週期作圖。
+#
+# **這本筆記本的作業**:作業一的六個 `Coord*` 函式(`lib/segments.py`);習題 2.3、2.4:`RotAngConvert`、`RotAngConvFix`
+# (`lib/rotations.py`);講義的三個比較 (i)–(iii),每一個都用你自己的計算回答「是否一致?為什麼?」。
 
 # %% tags=["hide-input"]
 # %load_ext autoreload
@@ -44,8 +47,9 @@ def wrap180(angle):
 # %% [markdown]
 # ## 1. 讀取資料
 #
-# `walking.c3d`:一位健康兒童(受試者 A,73.5 kg)平地行走,159 幀、約 1.25 個步態週期(第 5 節找出完整的一個);28 顆下肢標記點與兩塊力板,
-# 標記點與力板皆以 120 Hz 取樣。座標單位 mm,力 N。`load_trial` 把每顆標記點讀成 `[nframes, 3]` 的陣列(缺漏為 NaN)。
+# `walking.c3d`:受試者 A(73.5 kg,資料說明見 `data/README.md`)平地行走,159 幀、約 1.25 個步態週期(第 5 節找出完整的一個);
+# 28 顆下肢標記點與兩塊力板,標記點與力板皆以 120 Hz 取樣。座標單位 mm,力 N。`load_trial` 把每顆標記點讀成
+# `[nframes, 3]` 的陣列(缺漏為 NaN)。本書的幀號 (frame) 都是從 0 起算的陣列索引:索引 $k$ 是 C3D 檔的第 $k+1$ 幀。
 
 # %%
 walk = load_trial(course_file("walking.c3d"))
@@ -84,8 +88,13 @@ print("all 8 segment frames: orthonormal and right-handed in every frame")
 mean_x = {seg: frames["R"][seg][0][:, :, 0].mean(axis=0) for seg in SEGMENTS}
 print("mean anterior axis (lab x, y, z):", {seg: np.round(v, 2).tolist() for seg, v in mean_x.items()})
 
-# %% [markdown]
-# **自我檢查**:`check("CoordPelvis")` 執行作業一的六個函式(一格一個)的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[transposed]`)。
+# %% [markdown] tags=["prompt", "ex-coord", "in-lib"]
+# **✏️ 作業一的座標系統 `CoordPelvis`、`CoordThigh`、`CoordShank`、`CoordFoot`、`CoordG2L`、`CoordL2G`**:在 `lib/segments.py`
+# 完成這六個函式(評分時佔 6 分)。前四個由標記點算出 `(Rg2x, Vg2x, local)`:`Rg2x` 為 `[nframes, 3, 3]`,它的三個行是肢段的
+# x、y、z 軸;`Vg2x` 為 `[nframes, 3]` 的原點;定義就是上表(也寫在 `lib/segments.py` 開頭),一個 `side` 參數處理左右,
+# 不要把函式抄成兩份。缺了標記點的幀結果是 NaN。`CoordG2L`、`CoordL2G` 做全局 ↔ 局部座標的轉換。
+#
+# **自我檢查**:`check("CoordPelvis")` 執行一個函式的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[transposed]`)。
 # 在 JupyterLab 改好 `lib/` 裡的函式、存檔之後,再執行一次這一格即可(筆記本已載入 `autoreload`,不必重新啟動 kernel)。
 
 # %%
@@ -112,6 +121,12 @@ check("CoordL2G")
 # 關節旋轉矩陣是遠端肢段相對近端肢段:$R_{p2d} = R_{g2p}^{T} R_{g2d}$,例如右髖 $rR_{p2t} = rR_{g2p}^{T}\, rR_{g2t}$。
 # 以 ZXY 順序分解:第一個角繞近端的 $z$(屈曲/伸展),第二個繞「浮動」的 $x$(內收/外展),第三個繞遠端的 $y$(內旋/外旋)。
 
+# %% [markdown] tags=["prompt", "ex-convert", "in-lib"]
+# **✏️ 習題 2.3 `RotAngConvert`**:在 `lib/rotations.py` 完成 `RotAngConvert(Input, sequence)`:輸入是旋轉矩陣
+# `[nframes, 3, 3]` 就回傳尤拉角 `[nframes, 3]`(用你的 `Rot2Ang`),輸入是尤拉角就回傳矩陣(用你的 `Ang2Rot`)。
+# 依講義,要自己判斷輸入是哪一種:**三幀的角度也是 `[3, 3]`**,不能被當成一個矩陣——只有 `[nframes, 3, 3]`(三維陣列)才是矩陣。
+# 一個 `[3, 3]` 的輸入該怎麼處理,寫在函式的 docstring 裡,並在下下一格的公開檢查確認。
+
 # %%
 joint_R = {side: joint_rotations(walk.markers, side) for side in "LR"}
 course = {COURSE_NAMES[side, joint]: joint_R[side][joint] for side in "LR" for joint in JOINTS}
@@ -129,19 +144,46 @@ check("RotAngConvert")
 # ## 4. 講義的三個比較
 #
 # ### (i) `RotAngConvert(RotAngConvert(rRp2t, 'zxy'), 'zxy')` 與 `rRp2t`
-#
-# 矩陣 → 角度 → 矩陣,應該回到原矩陣(比較的是矩陣,不是角度)。
+
+# %% [markdown] tags=["prompt", "ex-compare-i"]
+# **✏️ 比較 (i)**:計算 `RotAngConvert(RotAngConvert(rRp2t, 'zxy'), 'zxy')`,與 `rRp2t` 逐幀比較(印出最大的差),
+# 並用 `assert` 寫下你預期的結果。兩者是否一致?為什麼?這裡該比較矩陣還是角度,為什麼?
 
 # %%
+# BEGIN SOLUTION
+# starter: back = ...
 back = RotAngConvert(RotAngConvert(rRp2t, "zxy"), "zxy")
 diff_i = np.abs(back - rRp2t).max()
 print(f"(i) max |rebuilt - rRp2t| over {rRp2t.shape[0]} frames: {diff_i:.1e}")
 assert diff_i < 1e-12
+# END SOLUTION
+
+# %% [markdown] tags=["solution"]
+# **一致**,差在捨入誤差等級:矩陣 → 角度 → 矩陣回到原矩陣。比較的是矩陣,因為矩陣是唯一的,角度不是
+# (同一個矩陣有兩組尤拉角,萬向鎖時更有無限多組):只要 `Rot2Ang` 給出的角度能重建矩陣,無論它選哪一組解,這個比較都成立。
 
 # %% [markdown]
 # ### (ii) `rRp2t` 的 `zxy` 角度與 `rRt2p` 的 `yxz` 角度
-#
-# $rR_{t2p} = rR_{p2t}^{T}$。兩者依旋轉軸排好之後有什麼關係?為什麼?
+
+# %% [markdown] tags=["prompt", "ex-compare-ii"]
+# **✏️ 比較 (ii)**:$rR_{t2p} = rR_{p2t}^{T}$(大腿看骨盆)。計算 `RotAngConvert(rRp2t, 'zxy')` 與 `RotAngConvert(rRt2p, 'yxz')`,
+# **先把兩者排成相同旋轉軸的欄位**(z, x, y)再比較,印出最大的差並 `assert` 你找到的關係。三個旋轉角是否一致?
+# 若不一致,兩者之間是什麼關係?從 $\big(R_z(a) R_x(b) R_y(c)\big)^{T}$ 推導說明為什麼。
+
+# %% [markdown] tags=["hint"]
+# 比較角度的差時先折回 $(-180^\circ, 180^\circ]$(這本筆記本開頭的 `wrap180`):$179.9^\circ$ 與 $-179.9^\circ$ 只差 $0.2^\circ$,
+# 直接相減卻是 $359.8^\circ$。
+
+# %%
+rRt2p = np.transpose(rRp2t, (0, 2, 1))
+# BEGIN SOLUTION
+angles_p2t = RotAngConvert(rRp2t, "zxy")  # columns: z, x, y
+angles_t2p = RotAngConvert(rRt2p, "yxz")  # columns: y, x, z
+by_axis = angles_t2p[:, ::-1]  # reorder to z, x, y
+diff_ii = np.abs(wrap180(by_axis + angles_p2t)).max()
+print(f"(ii) max |yxz angles of rRt2p (by axis) + zxy angles of rRp2t|: {diff_ii:.1e} deg")
+assert diff_ii < 1e-9
+# END SOLUTION
 
 # %% [markdown] tags=["solution"]
 # 若 $rR_{p2t} = R_z(a) R_x(b) R_y(c)$,則
@@ -149,37 +191,42 @@ assert diff_i < 1e-12
 # $$ rR_{t2p} = \big(R_z(a) R_x(b) R_y(c)\big)^{T} = R_y(-c)\, R_x(-b)\, R_z(-a), $$
 #
 # 正是 `yxz` 順序、角度 $(-c, -b, -a)$。所以把 `yxz` 的三個角**依旋轉軸排好**(倒過來變成 z, x, y)之後,應該恰好是 `zxy` 角度的**負值**:
-# 反過來看同一個關節(大腿看骨盆),每個軸的旋轉方向相反,順序也相反。
+# 反過來看同一個關節(大腿看骨盆),每個軸的旋轉方向相反,順序也相反。上面的差在捨入誤差等級。
+# (兩組角度都是解 1 時才會逐幀成立:$(-c, -b, -a)$ 的 $|{-b}| \le 90^\circ$ 仍是 `yxz` 的解 1。)
 
-# %%
-rRt2p = np.transpose(rRp2t, (0, 2, 1))
-angles_p2t = RotAngConvert(rRp2t, "zxy")  # columns: z, x, y
-angles_t2p = RotAngConvert(rRt2p, "yxz")  # columns: y, x, z
-by_axis = angles_t2p[:, ::-1]  # reorder to z, x, y
-diff_ii = np.abs(wrap180(by_axis + angles_p2t)).max()
-print(f"(ii) max |yxz angles of rRt2p (by axis) + zxy angles of rRp2t|: {diff_ii:.1e} deg")
-assert diff_ii < 1e-9
-
-# %% [markdown]
-# ### (iii) `RotAngConvert(rRg2t, 'zxy')` 與 `RotAngConvFix(rRg2t, 'yxz')`
-
-# %% [markdown] tags=["solution"]
-# 尤拉角 `zxy`:$R = R_z(t_1) R_x(t_2) R_y(t_3)$;固定角 `yxz`(先繞固定的 y,再 x,再 z):$R = R_z(u_3) R_x(u_2) R_y(u_1)$。
-# 兩者是同一個乘積,所以**依旋轉軸排好**後完全相同:$u_3 = t_1$(z)、$u_2 = t_2$(x)、$u_1 = t_3$(y)。這裡用右大腿在全局座標的方向 $rR_{g2t}$。
-
-# %%
-rRg2t = frames["R"]["thigh"][0]
-euler_zxy = RotAngConvert(rRg2t, "zxy")  # columns: z, x, y
-fixed_yxz = RotAngConvFix(rRg2t, "yxz")  # columns: y, x, z
-diff_iii = np.abs(wrap180(fixed_yxz[:, ::-1] - euler_zxy)).max()
-print(f"(iii) max |fixed yxz (by axis) - Euler zxy| of rRg2t: {diff_iii:.1e} deg")
-assert diff_iii < 1e-9
+# %% [markdown] tags=["prompt", "ex-convfix", "in-lib"]
+# **✏️ 習題 2.4 `RotAngConvFix`**:在 `lib/rotations.py` 完成 `RotAngConvFix(Input, sequence)`:和 `RotAngConvert` 一樣自動判斷
+# 輸入,但角度是**固定角**:`'abc'` 的 $(u_1, u_2, u_3)$ 代表 $R = R_c(u_3)\,R_b(u_2)\,R_a(u_1)$(每次都繞全局的固定軸)。
+# 可以借用 `Rot2Ang` 與 `Ang2Rot`,但要注意旋轉軸的次序與欄位的排列(notebook 01 §2)。下一格是公開檢查。
 
 # %%
 check("RotAngConvFix")
 
 # %% [markdown]
-# 注意比較角度時用了 `wrap180`:$179.9^\circ$ 與 $-180^\circ$ 只差 $0.1^\circ$,直接相減會得到 $360^\circ$。
+# ### (iii) `RotAngConvert(rRg2t, 'zxy')` 與 `RotAngConvFix(rRg2t, 'yxz')`
+
+# %% [markdown] tags=["prompt", "ex-compare-iii"]
+# **✏️ 比較 (iii)**:以右大腿在全局座標的方向 $rR_{g2t}$(下一格的 `rRg2t`)計算 `RotAngConvert(rRg2t, 'zxy')`(尤拉角)與
+# `RotAngConvFix(rRg2t, 'yxz')`(固定角),排成相同旋轉軸的欄位後比較,印出最大的差並 `assert`。三個旋轉角是否一致?為什麼?
+# 用兩者各自代表的矩陣乘積說明。
+
+# %%
+rRg2t = frames["R"]["thigh"][0]
+# BEGIN SOLUTION
+euler_zxy = RotAngConvert(rRg2t, "zxy")  # columns: z, x, y
+fixed_yxz = RotAngConvFix(rRg2t, "yxz")  # columns: y, x, z
+diff_iii = np.abs(wrap180(fixed_yxz[:, ::-1] - euler_zxy)).max()
+print(f"(iii) max |fixed yxz (by axis) - Euler zxy| of rRg2t: {diff_iii:.1e} deg")
+assert diff_iii < 1e-9
+# END SOLUTION
+
+# %% [markdown] tags=["solution"]
+# 尤拉角 `zxy`:$R = R_z(t_1) R_x(t_2) R_y(t_3)$;固定角 `yxz`(先繞固定的 y,再 x,再 z):$R = R_z(u_3) R_x(u_2) R_y(u_1)$。
+# 兩者是同一個乘積,所以**一致**:依旋轉軸排好後完全相同,$u_3 = t_1$(z)、$u_2 = t_2$(x)、$u_1 = t_3$(y);
+# 上面的差在捨入誤差等級。
+
+# %% [markdown]
+# 比較角度時都用了 `wrap180`:$179.9^\circ$ 與 $-179.9^\circ$ 只差 $0.2^\circ$,直接相減卻是 $359.8^\circ$。
 #
 # ## 5. 步態事件與步態週期
 #
@@ -222,7 +269,7 @@ print(f"left gait cycle: frames {start} -> {end} ({(end - start) / walk.point_ra
 
 # %% [markdown]
 # 座標法比力板早 3–4 幀(約 30 ms),與文獻一致;兩端都用同一個方法,週期長度才不會有偏差。
-# 完整的步態週期只有左腳的一個(第 1 幀到第 125 幀,約 1.03 秒),所以兩側都畫在**左腳步態週期**的百分比上;
+# 完整的步態週期只有左腳的一個(索引 1 到 125,即 C3D 的第 2 到 126 幀,約 1.03 秒),所以兩側都畫在**左腳步態週期**的百分比上;
 # 右腳著地落在約 48%,接近正常的 50%。
 #
 # 課程範本的 `readc3d` 與 `gait_cycle` 也在函式庫中(輸出格式依講義定義)。以另一位受試者(B,三塊力板,
@@ -242,7 +289,7 @@ assert (start_frame, end_frame) == (1, 110)
 # 把受試者在某一幀畫出來:灰點是標記點,實線是左腿、虛線是右腿,每個肢段畫出它的 x(紅)、y(綠)、z(藍)軸。
 # 這一幀是右腳著地(左腳週期的約 48%),可以看到兩側的 z 軸都指向受試者的右方。
 
-# %%
+# %% tags=["illustration"]
 subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=walk.plate_corners)
 subject.update(int(strikes["R"][0])).fig
 
@@ -255,7 +302,7 @@ subject_explorer(subject, frame=int(strikes["R"][0]))
 # %% [markdown]
 # 不需要 kernel 的版本:左腳週期內每 6 幀一張。
 
-# %%
+# %% tags=["illustration"]
 subject_player(subject, range(start, end + 1, 6))
 
 # %% [markdown]
@@ -265,7 +312,7 @@ subject_player(subject, range(start, end + 1, 6))
 # 膝關節屈曲則是繞 z 的**負**角。`clinical_angles` 把它們換成臨床慣例(兩側相同):屈曲、內收、內旋為正(踝:背屈、內翻、內旋為正)。
 # 左側紅色、右側綠色;垂直實線為著地,虛線為離開力板。
 
-# %%
+# %% tags=["illustration"]
 clinical = {(side, joint): clinical_angles(RotAngConvert(joint_R[side][joint], "zxy"), joint, side)
             for side in "LR" for joint in JOINTS}
 off_plate = {side: contact[plate_of[side]][1] for side in "LR"}
@@ -281,14 +328,16 @@ for side in "LR":
     print(f"{side} peak knee flexion {knee[k]:.1f} deg at {percent[k]:.0f}% of the left cycle")
 
 # %% [markdown]
-# 曲線形狀符合典型的平地步態:每一側在著地後約 10% 有一個小的承重屈膝 (loading response),擺盪期 (swing) 膝屈曲到約 60–70°
-# (左腳在約 58%,右腳比左腳晚約半個週期);髖關節在對側著地前伸展到最大;踝關節在推蹬 (push-off) 時蹠屈。
-# 但是曲線整體有**偏移**:例如站立時的髖屈曲、踝蹠屈並不是 0°——標記點黏貼位置與個人的骨骼形狀讓「解剖中立姿勢」不等於「座標系統對齊」。
-# 習題三用靜態校正資料把這個初始角度扣掉。
+# 曲線形狀符合典型的平地步態:每一側在著地後約 10% 有一個小的承重屈膝 (loading response);擺盪期 (swing) 膝屈曲到約 60–70°
+# (上一格印出:左膝 59° 在左腳週期的 73%,右膝 68° 在 24%——右腳的擺盪比左腳早約半個週期,右腳於 48% 著地);
+# 髖關節在站立期末、對側腳著地之後伸展到最大(左髖約在 56%);踝關節在推蹬 (push-off) 時蹠屈(左踝約在 64%)。
+# 但是曲線整體有**偏移**:例如靜態站立時的髖屈曲、踝蹠屈並不是 0°(習題三量出它們)——標記點黏貼位置與個人的骨骼形狀
+# 讓「解剖中立姿勢」不等於「座標系統對齊」。習題三用靜態校正資料把這個初始角度扣掉。
 #
 # ## 小結
 #
 # * 肢段座標系統以一個正負號處理左右差異;所有幀皆為正交、右手系。
-# * 先確認資料:左腳踩力板 2、右腳踩力板 1;檔案約 1.25 個週期,以座標法找到完整的左腳週期(第 1–125 幀)。
-# * 三個比較都成立(最大差異在捨入誤差等級):轉換兩次回到原矩陣;轉置矩陣的 `yxz` 角度是 `zxy` 角度反序取負;尤拉角 `zxy` 等於固定角 `yxz` 反序。
+# * 先確認資料:左腳踩力板 2、右腳踩力板 1;檔案約 1.25 個週期,以座標法找到完整的左腳週期(索引 1–125)。
+# * 講義的三個比較:轉換兩次回到原矩陣(比較矩陣,不是角度);轉置矩陣的角度與原本的角度有固定的關係;尤拉角與固定角的關係
+#   (習題 2.4 與比較 (iii))。
 # * 臨床解讀需要注意左右兩側的正負號,以及膝屈曲在此座標系下為負角。

@@ -16,7 +16,10 @@
 #
 # 1. 為什麼站立時的關節角度不是 0°,以及如何用靜態校正 (static calibration) 扣除;
 # 2. 講義式 (二十二)、(二十三) 的意義:$R_{c1} = R_s^{T} R_d$ 與 $R_{c2} = R_d R_s^{T}$;
-# 3. 兩個公式在哪裡、差多少——問答題三的數據。
+# 3. 兩個公式在哪裡、差多少——問答題三的資料。
+#
+# **這本筆記本的作業**:習題三的 `JointAngOffset`(`lib/rotations.py`,兩種方法都要);六個關節扣除前後的圖;
+# 扣除是不是平移;兩個公式差多少、在哪裡。
 
 # %% tags=["hide-input"]
 # %load_ext autoreload
@@ -61,10 +64,16 @@ for side in SIDES:
 #
 # $$ R_{c1} = R_{p_s2t_s}^{T}\, R_{p_d2t_d} \qquad\qquad R_{c2} = R_{p_d2t_d}\, R_{p_s2t_s}^{T} $$
 #
-# * $R_{c1}$:先把靜態與動態的**骨盆對齊**,描述大腿從 $t_s$ 轉到 $t_d$(以靜態大腿座標表示);
-# * $R_{c2}$:先把靜態與動態的**大腿對齊**,描述骨盆從 $p_d$ 轉到 $p_s$ 的相反方向(以骨盆座標表示)。
+# * $R_{c1}$(講義式 (二十二)):先把靜態與動態的**骨盆對齊**,描述大腿從 $t_s$ 轉到 $t_d$;
+# * $R_{c2}$(講義式 (二十三)):先把靜態與動態的**大腿對齊**,描述骨盆從 $p_d$ 轉到 $p_s$。
 #
-# 兩者在靜態姿勢 ($R_d = R_s$) 時都等於單位矩陣,也就是初始角度為 0。`JointAngOffset(Rs, Rd, method)` 計算兩者。
+# 兩者在靜態姿勢 ($R_d = R_s$) 時都等於單位矩陣,也就是初始角度為 0。
+
+# %% [markdown] tags=["prompt", "ex-offset", "in-lib"]
+# **✏️ 習題三 `JointAngOffset`**:在 `lib/rotations.py` 完成 `JointAngOffset(Rs, Rd, method=1)`:`Rs` 是一個 `[3, 3]` 的靜態關節矩陣,
+# `Rd` 是 `[nframes, 3, 3]` 的動態關節矩陣,回傳 `[nframes, 3, 3]`。`method=1` 是講義式 (二十二) 的 $R_{c1}$(預設),
+# `method=2` 是式 (二十三) 的 $R_{c2}$(兩種都會評分);其他的 `method` 要 `raise ValueError`。
+# 下一格對六個關節檢查兩個公式,再下一格是公開檢查。
 
 # %%
 Rc1 = {side: {j: JointAngOffset(Rs[side][j], Rd[side][j], method=1) for j in JOINTS} for side in SIDES}
@@ -78,7 +87,7 @@ for side in SIDES:
 print("Rc1 = Rs.T @ Rd and Rc2 = Rd @ Rs.T for all six joints; both are the identity for the standing posture")
 
 # %% [markdown]
-# **自我檢查**:`check("JointAngOffset")` 執行這個函式的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[transposed]`)。
+# **自我檢查**:`check("JointAngOffset")` 執行這個函式的公開檢查 (public checks),每個檢查一行;失敗時,下一行指出最可能的錯誤與它的標籤(例如 `[offset-order]`)。
 # 在 JupyterLab 改好 `lib/` 裡的函式、存檔之後,再執行一次這一格即可(筆記本已載入 `autoreload`,不必重新啟動 kernel)。
 
 # %%
@@ -87,8 +96,9 @@ check("JointAngOffset")
 # %% [markdown]
 # ## 3. 扣除前後的關節角度
 #
-# 橫軸與習題二相同,是左腳的步態週期(第 1 幀到第 125 幀,以座標法找出的著地)。每個關節一張圖,三個軸分別是 Z(矢狀面)、
-# X(冠狀面)、Y(水平面)的角度;虛線為扣除前、實線為以 $R_{c1}$ 扣除後,箭頭標出差異最大的時間點與差值。
+# 橫軸與習題二相同,是左腳的步態週期(索引 1 到 125,以座標法找出的著地)。下一格算出六個關節扣除前(`before`)、
+# 以 $R_{c1}$ 扣除後(`after1`)與以 $R_{c2}$ 扣除後(`after2`)的臨床 ZXY 角度,`[nframes, 3]`,欄位依序為 Z(矢狀面)、
+# X(冠狀面)、Y(水平面)。
 
 # %%
 start, end = foot_strikes(walk.markers, "L")[:2]
@@ -102,19 +112,29 @@ def zxy_clinical(R, joint, side):
 before = {(s, j): zxy_clinical(Rd[s][j], j, s) for s in SIDES for j in JOINTS}
 after1 = {(s, j): zxy_clinical(Rc1[s][j], j, s) for s in SIDES for j in JOINTS}
 after2 = {(s, j): zxy_clinical(Rc2[s][j], j, s) for s in SIDES for j in JOINTS}
+in_cycle = (percent >= 0) & (percent <= 100)
+
+# %% [markdown] tags=["prompt", "ex-figures"]
+# **✏️ 習題三的圖**:將兩側的髖、膝、踝關節繪圖(講義習題三):每個關節一張圖,圖內三個軸對應三個旋轉角(Z、X、Y),
+# 每個軸兩條線——扣除靜態校正初始值前、後(以 $R_{c1}$)的角度曲線,並用箭頭標出差異最大的時間點。
+# 可以用 `lib.plots.plot_offset(percent, before, after, joint, side)`,也可以自己用 matplotlib 畫。
 
 # %%
+# BEGIN SOLUTION
+# starter: # plot_offset(percent, before[side, joint], after1[side, joint], joint, side) draws one joint
 for joint in JOINTS:
     for side in SIDES:
         fig = plot_offset(percent, before[side, joint], after1[side, joint], joint, side)
         plt.show()
+# END SOLUTION
 
-# %% [markdown]
-# 扣除初始角度後,曲線大致平移了站立時的角度——但**不完全是平移**:三個角度是耦合的,扣除的是一個旋轉,而不是把三個數字各自相減。
-# 最明顯的是膝關節:屈曲 60° 的擺盪期,$R_{c1}$ 的 X 角出現十幾度的「外展」。下面量一量「直接把角度相減」與「用矩陣扣除」差多少:
+# %% [markdown] tags=["prompt", "ex-shift"]
+# **✏️ 扣除是平移嗎?** 和習題二的結果比較:扣除初始角度之後,曲線只是平移了靜態站立時的角度嗎?用計算回答——
+# 對每個關節比較「用矩陣扣除」(`after1`)與「把角度直接減去站立時的角度」相差多少(只看週期內的幀,`in_cycle`),
+# 印出每個軸最大的差,再說明哪個關節、哪個軸差最多,以及為什麼扣除不等於三個角度各自相減。
 
 # %%
-in_cycle = (percent >= 0) & (percent <= 100)
+# BEGIN SOLUTION
 for side in SIDES:
     for joint in JOINTS:
         standing = zxy_clinical(Rs[side][joint][np.newaxis], joint, side)[0]
@@ -122,13 +142,23 @@ for side in SIDES:
         gap = np.abs(after1[side, joint] - naive)[in_cycle].max(axis=0)
         print(f"{COURSE_NAMES[side, joint]}: |matrix offset - (angles - standing angles)| up to "
               f"Z {gap[0]:4.1f}, X {gap[1]:4.1f}, Y {gap[2]:4.1f} deg")
+# END SOLUTION
+
+# %% [markdown] tags=["solution"]
+# 曲線大致平移了站立時的角度,但**不完全是平移**:三個角度是耦合的,扣除的是一個旋轉,而不是把三個數字各自相減。
+# 差最多的是大幅屈曲的膝關節:擺盪期屈曲約 60° 時,$R_{c1}$ 的 X 角出現十幾度的「外展」,而角度相減的結果沒有(見上面的表與圖)。
 
 # %% [markdown]
 # ## 4. $R_{c1}$ 與 $R_{c2}$ 的比較
-#
-# 兩個公式對六個關節給出的角度差多少、在哪裡?(只看左腳週期內的幀)
+
+# %% [markdown] tags=["prompt", "ex-rc1-rc2"]
+# **✏️ 兩個公式差多少、在哪裡?** 對六個關節,印出 $R_{c1}$ 與 $R_{c2}$ 矩陣的最大差,以及兩者的 Z、X、Y 角度差最大的值與發生的時間
+# (% 週期,只看週期內的幀;`lib.plots.largest_difference` 找出差最大的那一幀),找出差異最大的關節,把它的兩條曲線畫在一起。
+# 為什麼差異集中在那個關節與那個軸?用 $R_{c1} = (A R_s)^{T} B$ 的第一個旋轉軸說明($A$、$B$ 是近端、遠端肢段的方向),
+# 並估計屈曲會「漏」到另外兩個角多少。(兩個公式為什麼不同,是問答題三。)
 
 # %%
+# BEGIN SOLUTION
 worst = (None, 0.0)
 for side in SIDES:
     for joint in JOINTS:
@@ -143,27 +173,36 @@ for side in SIDES:
 (side_w, joint_w), d_w = worst
 print(f"largest difference: {SIDE_NAMES[side_w]} {joint_w}, {d_w:+.1f} deg")
 
-# %% [markdown]
-# 差異最大的關節,兩條曲線畫在一起(虛線 $R_{c1}$、實線 $R_{c2}$):
-
-# %%
+# the joint that differs most: its two curves in one figure (dashed Rc1, solid Rc2)
 fig = plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joint_w, side_w,
                   labels=("Rc1 = Rs^T Rd", "Rc2 = Rd Rs^T"))
 plt.show()
 
+# the leak of flexion theta about an axis tilted by phi: asin(sin theta sin phi)
+phi = abs(zxy_clinical(Rs["R"]["knee"][np.newaxis], "knee", "R")[0, 2])  # the right knee's standing rotation
+peak = int(np.nanargmax(np.where(in_cycle, before["R", "knee"][:, 0], np.nan)))
+theta = after1["R", "knee"][peak, 0]
+leak = np.degrees(np.arcsin(np.sin(np.radians(theta)) * np.sin(np.radians(phi))))
+print(f"right knee: axis tilted by {phi:.1f} deg; at {theta:.1f} deg of flexion (peak, {percent[peak]:.0f}%) "
+      f"the leak is asin(sin theta sin phi) = {leak:.1f} deg; Rc1's X angle there is {after1['R', 'knee'][peak, 1]:.1f} deg")
+assert abs(abs(after1["R", "knee"][peak, 1]) - leak) < 3  # the tilted axis explains the false valgus
+# END SOLUTION
+
 # %% [markdown] tags=["solution"]
 # 踝關節的兩個公式只差 1–3°;髖與膝可差 10–14°,而且集中在 X、Y 兩個小角度上。原因是 ZXY 分解的**旋轉軸**變了(問答題二、三):
 #
-# * $R_{c1} = R_s^{T} R_d = (R_{g2p} R_s)^{T} R_{g2d}$:第一個軸(屈曲軸)不再是近端肢段的 $z$,而是**靜態時遠端肢段的 $z$**。
-#   右膝站立時有約 17° 的外旋,這條屈曲軸就偏了 17°,擺盪期 60° 的屈曲有 $\sin 17^\circ \times 60^\circ \approx 17^\circ$ 漏到 X 角——
-#   正是圖中 $R_{c1}$ 的 −16°。
-# * $R_{c2} = R_d R_s^{T} = R_{g2p}^{T} (R_{g2d} R_s^{T})$:第一個軸仍是近端的 $z$,改變的是第三個軸;膝的 X 角在擺盪期維持在 0° 附近。
+# * $R_{c1} = R_s^{T} R_d = (A R_s)^{T} B$($A = R_{g2p}$、$B = R_{g2d}$):第一個軸(屈曲軸)不再是近端肢段的 $z$($A\,\mathbf e_z$),
+#   而是 $A R_s \mathbf e_z$——靜態站立時遠端肢段的 $z$ 軸,固定在近端肢段上、隨它移動。
+#   右膝站立時約有 17° 的旋轉,這條屈曲軸就偏了約 17°:繞偏斜 $\varphi$ 的軸屈曲 $\theta$,有 $\sin^{-1}(\sin\theta\,\sin\varphi)$
+#   漏到 X 角:上一格用資料算出,右膝屈曲最大($60^\circ$)時 $\varphi \approx 17^\circ$ 給出約 $14.6^\circ$,
+#   與那裡 $R_{c1}$ 的 X 角(約 $-16.6^\circ$ 的「外展」)相近——偏斜的屈曲軸解釋了大部分的這個假外展。
+# * $R_{c2} = R_d R_s^{T} = A^{T} (B R_s^{T})$:第一個軸仍是近端的 $z$,改變的是第三個軸;膝的 X 角在擺盪期維持在 0° 附近。
 #
 # 兩者的關係是 $R_{c2} = R_d\, R_{c1}\, R_d^{T}$:同樣大小的旋轉、不同的旋轉軸(`04_questions` 有完整的驗證)。
-#
+
+# %% [markdown]
 # ## 小結
 #
-# * 站立時的關節角度不為 0;以 $R_s$ 扣除後,靜態姿勢的角度恰為 0。
-# * 扣除是矩陣運算,不等於把三個角度各自減掉站立值(本資料中差異可達 13°)。
-# * $R_{c1} = R_s^{T} R_d$ 與 $R_{c2} = R_d R_s^{T}$ 一般不相同(本資料中最多差 14°,右膝 X 角);$R_{c1}$ 把靜態偏移放在屈曲軸上,
-#   在大幅屈曲的關節會造成角度間的串擾 (cross-talk)。
+# * 靜態站立時的關節角度不為 0;以 $R_s$ 扣除後,靜態姿勢的角度恰為 0(兩個公式都是)。
+# * 扣除初始角度是矩陣運算:這一節比較了它與「角度相減」的差別,以及講義兩個公式在六個關節上的差異。
+# * 兩個公式的差異從哪裡來、該報告哪一個,是問答題二、三要回答的。

@@ -22,6 +22,7 @@ def rng() -> np.random.Generator:
 def student_edition(tmp_path_factory) -> Path:
     """The student edition, built once per test run by ``tools/make_student.py``."""
     out = tmp_path_factory.mktemp("student") / "edition"
-    subprocess.run([sys.executable, "tools/make_student.py", "--out", str(out)], cwd=ROOT, check=True,
-                   capture_output=True, timeout=900)
+    run = subprocess.run([sys.executable, "tools/make_student.py", "--out", str(out)], cwd=ROOT, check=True,
+                         capture_output=True, text=True, timeout=900)
+    (out.parent / "make_student.log").write_text(run.stdout + run.stderr, encoding="utf-8")  # for the quiet test
     return out

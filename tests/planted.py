@@ -82,6 +82,28 @@ PLANTED = [
         def JointAngOffset(Rs, Rd, method=1):
             return _ok(Rs, Rd, 3 - method)
     ''')),
+    ("missing-transpose", "JointAngOffset", ROT, _src('''
+        def JointAngOffset(Rs, Rd, method=1):
+            Rs, Rd = np.asarray(Rs, float), np.asarray(Rd, float)
+            return Rs @ Rd if method == 1 else Rd @ Rs
+    ''')),
+    ("quadrant", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            """arctan(y / x) for arctan2(y, x): t1 and t3 come out folded into (-90, 90)."""
+            theta = _ok(Rot, sequence, **kwargs)
+            theta[:, [0, 2]] = np.rad2deg(np.arctan(np.tan(np.deg2rad(theta[:, [0, 2]]))))
+            return theta
+    ''')),
+    ("quadrant", "RotAngConvFix", ROT, _src('''
+        _ok = RotAngConvFix
+        def RotAngConvFix(Input, sequence, **kwargs):
+            """A lost minus sign in the fixed angles' first formula."""
+            out = _ok(Input, sequence, **kwargs)
+            if out.ndim == 2:
+                out[:, 0] = -out[:, 0]
+            return out
+    ''')),
     ("left-right", "CoordThigh", SEG, _src('''
         _ok = CoordThigh
         def CoordThigh(Pcoord, side):
@@ -97,3 +119,25 @@ PLANTED = [
             return R * np.array([1.0, 1.0, -1.0]), V, local  # z flipped: a left-handed frame
     ''')),
 ]
+
+
+#: What each planted mistake's diagnosis must say, so that the sentence is true of that mistake
+#: (``lib.catalogue.sentence``); by (tag, function).
+SAYS = {
+    ("radians", "Ang2Rot"): "np.deg2rad",
+    ("radians", "Rot2Ang"): "np.deg2rad",
+    ("transposed", "Ang2Rot"): "結果是正確答案的轉置",
+    ("fixed-vs-euler", "Ang2Rot"): "相乘的順序反了",
+    ("column-order", "Rot2Ang"): "第 k 欄要放第 k 次旋轉",
+    ("matlab-layout", "Ang2Rot"): "[3, 3, nframes]",
+    ("three-frames", "RotAngConvert"): "三幀的角度",
+    ("nan-frames", "Ang2Rot"): "NaN",
+    ("gimbal-lock", "Rot2Ang"): "萬向鎖",
+    ("solution-branch", "Rot2Ang"): "解 2",
+    ("offset-order", "JointAngOffset"): "Rc1 與 Rc2 對調了",
+    ("missing-transpose", "JointAngOffset"): "Rs 少了轉置",
+    ("quadrant", "Rot2Ang"): "np.arctan2(y, x)",
+    ("quadrant", "RotAngConvFix"): "少了一個負號",
+    ("left-right", "CoordThigh"): "左右側的正負號",
+    ("not-a-rotation", "CoordThigh"): "不是旋轉矩陣",
+}

@@ -75,7 +75,7 @@ def test_setup_cells_are_toggles_and_code_has_copy_buttons(site):
     assert '<details class="admonition hide above-input">' in setup  # collapsed behind a toggle ...
     assert "from lib.rotations import" in re.sub(r"<[^>]+>", "", setup)  # ... with the set-up code inside
     assert "copybutton.js" in page and (site / "_static" / "copybutton.js").is_file()
-    assert "Interactive sliders: run this notebook in JupyterLab" in page  # a widget output became a note
+    assert "互動滑桿 (sliders) 需要 Python kernel" in page  # a widget output became a note (zh-TW)
     external = re.findall(r'<(?:script|link|img|iframe)[^>]+(?:src|href)="(https?:[^"]+)"', page)
     assert external == [] and "font-awesome" not in page
     assert (site / "_static" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -14,7 +15,7 @@ import lib.rotations as rotations
 import lib.segments as segments
 from lib import catalogue, selfcheck
 from lib.rotations import SEQUENCES, Ang2Rot
-from tests.planted import PLANTED
+from tests.planted import PLANTED, SAYS
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
@@ -113,6 +114,15 @@ def test_a_planted_mistake_is_named(tag, function, path, source, monkeypatch):
     failed = [o for o in outcomes if not o.passed]
     assert failed and tag in {o.tag for o in failed}, [(o.what, o.why, o.tag) for o in failed]
     assert all(f"[{o.tag}]" in o.hint for o in failed if o.tag)
+    # the sentence is this mistake's, and true of it; every difference says its unit
+    hints = {o.hint for o in failed if o.tag == tag}
+    assert all(SAYS[tag, function] in h for h in hints), hints
+    assert all(re.search(r"max difference \S+( > \S+)? (deg|mm|\(matrix entries\))", o.why) or "max difference" not in o.why
+               for o in failed), [o.why for o in failed]
+
+
+def test_every_planted_mistake_has_its_sentence():
+    assert set(SAYS) == {(tag, function) for tag, function, _, _ in PLANTED}
 
 
 def _patched(monkeypatch, module, name, func):

@@ -43,6 +43,13 @@ def split_lines(source: str, names) -> tuple[set[str], set[str]]:
     return secret, other
 
 
+def test_make_student_is_quiet(edition):
+    """One line per notebook and the folder: no kernel noise (TCP warning, ZMQ traceback)."""
+    log = (edition.parent / "make_student.log").read_text(encoding="utf-8")
+    assert "encryption" not in log and "Traceback" not in log and "WARNING" not in log, log
+    assert len(log.splitlines()) == 5, log
+
+
 def test_layout(edition):
     for name in ("README.md", "Makefile", "env.mk", "requirements.txt", "environment.yml", "data/walking.c3d",
                  "lib/rotations.py", "lib/segments.py", "tests/test_rotations.py", "notebooks/01_rotation_formulas.py",
@@ -81,17 +88,194 @@ def test_no_solution_code_remains(edition, module):
     assert not kept, kept
 
 
-def test_notebooks_hold_no_solution_cells(edition):
+def _regions(source: str) -> list[str]:
+    """The lines inside the ``# BEGIN SOLUTION`` ... ``# END SOLUTION`` regions of a cell's source."""
+    inside, lines = False, []
+    for line in source.splitlines():
+        if line.strip().startswith("# BEGIN SOLUTION"):
+            inside = True
+        elif line.strip().startswith("# END SOLUTION"):
+            inside = False
+        elif inside and not line.strip().startswith("# starter:"):
+            lines.append(line.strip())
+    return lines
+
+
+def _solution_parts(source: Path):
+    """(answer texts and lines, the other lines) of a solution notebook: solution cells, regions,
+    instructor-only cells; and every line of the rest."""
+    secret, other = set(), set()
+    for cell in jupytext.read(source).cells:
+        tags = cell.metadata.get("tags", [])
+        if "solution" in tags or "instructor-only" in tags:
+            secret |= {ln.strip() for ln in cell.source.splitlines()}
+        else:
+            region = set(_regions(cell.source))
+            secret |= region
+            other |= {ln.strip() for ln in cell.source.splitlines()} - region
+    significant = {ln for ln in secret - other if len(ln) > 12 and not ln.startswith("# %%")}
+    return significant, other
+
+
+def test_notebooks_hold_no_solution_source(edition):
+    """No line of a solution cell, a solution region or an instructor-only cell is in the student notebooks."""
     for source in sorted((ROOT / "notebooks").glob("*.py")):
-        solution_cells = [c.source.strip() for c in jupytext.read(source).cells
-                          if "solution" in c.metadata.get("tags", [])]
+        secret, _ = _solution_parts(source)
         nb = nbformat.read(edition / "notebooks" / f"{source.stem}.ipynb", as_version=4)
-        texts = {c.source.strip() for c in nb.cells}
-        assert not [s for s in solution_cells if s in texts], source.name
-        assert sum("exercise" in c.metadata.get("tags", []) for c in nb.cells) == len(solution_cells)
-        assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "outputs were not cleared"
+        lines = {ln.strip() for c in nb.cells for ln in c.source.splitlines()}
+        assert not secret & lines, (source.name, sorted(secret & lines)[:5])
+        assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"
+                   and "illustration" not in c.metadata.get("tags", [])), "outputs beyond the illustrations"
         pair = jupytext.read(edition / "notebooks" / source.name)
         assert [c.source.strip() for c in pair.cells] == [c.source.strip() for c in nb.cells]
+
+
+def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(edition, tmp_path):
+    """Run the student notebooks with the reference lib: no output of a solution cell or region of the
+    instructor's stored run appears, and every notebook runs without an error (no scaffolding needs an answer)."""
+    work = _working_copy(edition, tmp_path)
+    for source in sorted((ROOT / "notebooks").glob("*.py")):
+        instructor = nbformat.read(ROOT / "notebooks" / f"{source.stem}.ipynb", as_version=4)
+        answer_out, other_out = set(), set()
+        for cell in instructor.cells:
+            if cell.cell_type != "code":
+                continue
+            tags = cell.metadata.get("tags", [])
+            texts = {ln.strip() for o in cell.outputs for ln in
+                     (o.get("text", "") + str(o.get("data", {}).get("text/plain", ""))).splitlines()}
+            if "solution" in tags or "instructor-only" in tags or "# BEGIN SOLUTION" in cell.source:
+                answer_out |= texts
+            else:
+                other_out |= texts
+        answer_out = {t for t in answer_out - other_out if len(t) > 12 and not t.startswith("<Figure size")}
+        assert answer_out, source.name  # the instructor's answers print something to look for
+        path = work / "notebooks" / f"{source.stem}.ipynb"
+        nb = nbformat.read(path, as_version=4)
+        NotebookClient(nb, kernel_name="python3", timeout=600, allow_errors=True,
+                       resources={"metadata": {"path": str(path.parent)}}).execute(env={**os.environ,
+                                                                                         "PYTHONPATH": str(work)})
+        errors = [(k, o.ename) for k, c in enumerate(nb.cells) if c.cell_type == "code" for o in c.outputs
+                  if o.output_type == "error"]
+        assert not errors, (source.name, errors)
+        shown = {ln.strip() for c in nb.cells if c.cell_type == "code" for o in c.outputs
+                 for ln in (o.get("text", "") + str(o.get("data", {}).get("text/plain", ""))).splitlines()}
+        assert not answer_out & shown, (source.name, sorted(answer_out & shown)[:5])
+
+
+def _student_cells(edition):
+    for path in sorted((edition / "notebooks").glob("*.ipynb")):
+        yield path.stem, nbformat.read(path, as_version=4).cells
+
+
+def test_every_prompt_is_distinct_and_says_what_to_do(edition):
+    prompts = [c.source.strip() for _, cells in _student_cells(edition) for c in cells
+               if "prompt" in c.metadata.get("tags", [])]
+    assert len(prompts) >= 20 and len(set(prompts)) == len(prompts)
+    assert all(p.startswith("**✏️") and len(p) > 60 for p in prompts), [p[:40] for p in prompts if len(p) <= 60]
+    # every ✏️ answer cell follows its own exercise's prompt, and carries that exercise's id
+    for stem, cells in _student_cells(edition):
+        current = None
+        for cell in cells:
+            tags = cell.metadata.get("tags", [])
+            if "prompt" in tags:
+                current = next(t for t in tags if t.startswith("ex-"))
+            elif "exercise" in tags:
+                ident = next(t for t in tags if t.startswith("ex-"))
+                assert current and re.fullmatch(re.escape(current) + r"(-\d+)?", ident), (stem, ident, current)
+
+
+#: Each part of the handout the student does, and the exercise (prompt id) that asks for it.
+HANDOUT_PARTS = {
+    "習題一 RotFormula": "ex-01-rotformula",
+    "習題一 derive the inverse formulas (zxy)": "ex-01-inverse-zxy",
+    "習題一 derive the inverse formulas (yxy)": "ex-01-inverse-yxy",
+    "習題二 Ang2Rot": "ex-01-ang2rot",
+    "習題二 Rot2Ang": "ex-01-rot2ang",
+    "習題二 RotAngConvert": "ex-02-convert",
+    "習題二 RotAngConvFix": "ex-02-convfix",
+    "習題二 comparison (i)": "ex-02-compare-i",
+    "習題二 comparison (ii)": "ex-02-compare-ii",
+    "習題二 comparison (iii)": "ex-02-compare-iii",
+    "作業一 Coord*": "ex-02-coord",
+    "習題三 JointAngOffset": "ex-03-offset",
+    "習題三 the figures": "ex-03-figures",
+    "問答題一": "ex-04-q1a",
+    "問答題一 the other solution": "ex-04-q1b",
+    "問答題二": "ex-04-q2a",
+    "問答題三": "ex-04-q3a",
+}
+
+
+def test_each_part_of_the_handout_has_an_exercise(edition):
+    ids = {t for _, cells in _student_cells(edition) for c in cells if "prompt" in c.metadata.get("tags", [])
+           for t in c.metadata["tags"] if t.startswith("ex-")}
+    assert not [part for part, ident in HANDOUT_PARTS.items() if ident not in ids]
+    # the three comparisons ask the handout's question, and the student's computation answers it
+    for ident in ("ex-02-compare-i", "ex-02-compare-ii", "ex-02-compare-iii"):
+        cells = dict(_student_cells(edition))["02_joint_angles"]
+        prompt = next(c for c in cells if ident in c.metadata.get("tags", []) and "prompt" in c.metadata["tags"])
+        assert "是否一致" in prompt.source and "為什麼" in prompt.source
+        answers = [c for c in cells if any(t == ident or t.startswith(ident + "-") for t in c.metadata.get("tags", []))
+                   and "exercise" in c.metadata["tags"]]
+        assert {c.cell_type for c in answers} == {"code", "markdown"}, ident
+
+
+FIGURE_WORDS = ("下圖", "上圖", "左圖", "右圖", "中圖", "圖中", "這張圖", "用圖看", "圖上", "播放器", "player",
+                "紅色", "綠色", "藍色", "紫色", "虛線", "實線", "箭頭")
+
+
+def test_no_student_page_refers_to_a_figure_it_lacks(edition):
+    """Prose (not a prompt or hint: those ask for figures) that speaks of a figure or a player is followed by a
+    code cell that shows one: the student site is not executed, only its illustrations keep their outputs."""
+    for stem, cells in _student_cells(edition):
+        for k, cell in enumerate(cells):
+            tags = cell.metadata.get("tags", [])
+            if cell.cell_type != "markdown" or "prompt" in tags or "exercise" in tags or \
+                    cell.source.startswith("<details>"):
+                continue
+            if not any(w in cell.source for w in FIGURE_WORDS):
+                continue
+            following = next((c for c in cells[k + 1:] if c.cell_type == "code"), None)
+            shown = following is not None and any(
+                "image/png" in o.get("data", {}) or "text/html" in o.get("data", {}) for o in following.outputs)
+            widget = following is not None and "nbval-ignore-output" in following.metadata.get("tags", [])
+            assert shown or widget, (stem, k, cell.source[:120])
+
+
+def test_the_student_lib_gives_no_algorithm_away(edition):
+    student = (edition / "lib" / "rotations.py").read_text(encoding="utf-8")
+    for secret in ("Levi-Civita", "R_i(t1)ᵀ R", "180° - t2", "t1 and t3 shifted"):
+        assert secret not in student, secret
+
+
+def test_the_generator_refuses_an_exercise_without_its_own_prompt():
+    sys.path.insert(0, str(ROOT / "tools"))
+    from exercises import ExerciseError, student_cells
+
+    md, code = nbformat.v4.new_markdown_cell, nbformat.v4.new_code_cell
+
+    def tagged(cell, *tags):
+        cell.metadata["tags"] = list(tags)
+        return cell
+
+    prompt = tagged(md("**✏️ 練習**:推導 t2 的兩個解,並用 sympy 驗證你的式子。"), "prompt", "ex-a")
+    answer = tagged(md("t2 = asin R(3,2)"), "solution")
+    region = code("x = 1\n# BEGIN SOLUTION\ny = 2\n# END SOLUTION\n")
+    cases = {
+        "outside any exercise": [md("## 1. heading"), answer],
+        "no answer": [prompt, md("## next section")],
+        "is empty": [tagged(md("**✏️ 練習**:"), "prompt", "ex-b"), answer],
+        "given twice": [prompt, answer, prompt, answer],
+        "without": [prompt, code("# BEGIN SOLUTION\ny = 2\n")],
+        "no check": [tagged(md("**✏️ 練習**:在 lib 裡完成 RotFormula,回傳 sympy 的矩陣。"), "prompt", "ex-c", "in-lib")],
+    }
+    for why, cells in cases.items():
+        with pytest.raises(ExerciseError, match=why):
+            student_cells(cells, "09_test")
+    out = student_cells([prompt, answer, region], "09_test")
+    assert [c.metadata.get("tags", [])[:2] for c in out] == [["prompt", "ex-09-a"], ["exercise", "ex-09-a"],
+                                                            ["exercise", "ex-09-a-2"]]
+    assert "y = 2" not in out[2].source and "x = 1" in out[2].source and "# ✏️" in out[2].source
 
 
 def test_notebooks_run_to_the_first_unfinished_exercise(edition, monkeypatch):
@@ -185,10 +369,10 @@ def test_the_stub_edition_checks_say_not_implemented(edition):
 
 def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     work = _working_copy(edition, tmp_path)
-    answered = work / "notebooks" / "03_static_offset.ipynb"  # one ✏️ answer written, the others left as given
+    answered = work / "notebooks" / "03_static_offset.ipynb"  # every ✏️ answer of 03 written
     nb = nbformat.read(answered, as_version=4)
-    first = next(c for c in nb.cells if "exercise" in c.metadata.get("tags", []))
-    first.source = "Rc1 與 Rc2 不同:旋轉軸不同。"
+    for cell in (c for c in nb.cells if "exercise" in c.metadata.get("tags", [])):
+        cell.source = "Rc1 與 Rc2 不同:旋轉軸不同。" if cell.cell_type == "markdown" else "print('my answer')"
     nbformat.write(nb, answered)
     broken = work / "notebooks" / "04_questions.ipynb"  # an answer that raises
     nb = nbformat.read(broken, as_version=4)
@@ -210,7 +394,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
         assert f"    {name} (" in run.stdout  # listed
     assert manifest["student_id"] == "b12345678" and manifest["created"]
     assert manifest["public_checks"]["passed"] == manifest["public_checks"]["total"] > 20
-    assert manifest["notebooks"]["01_rotation_formulas"]["ran"]  # no ✏️ code in 01: it runs top to bottom
+    assert manifest["notebooks"]["01_rotation_formulas"]["ran"]  # its ✏️ cells as given run: nothing depends on them
     assert not manifest["notebooks"]["04_questions"]["ran"] and manifest["notebooks"]["04_questions"]["errors"]
     assert "warning: 04_questions: raised in 1 cell(s)" in run.stdout and "left as given" in run.stdout
     assert manifest["notebooks"]["03_static_offset"]["untouched_answers"] == []

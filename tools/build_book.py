@@ -43,8 +43,8 @@ CONFIG = Path(__file__).resolve().parent / "book"
 SOURCES = Path(__file__).resolve().parents[1] / "build" / "book-src"  # the assembled Sphinx sources
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 WIDGET_NOTE = (
-    '<p class="book-note">Interactive sliders: run this notebook in JupyterLab to use them. '
-    "The player below works in this page without a kernel.</p>"
+    '<p class="book-note">互動滑桿 (sliders) 需要 Python kernel:請在 JupyterLab 執行這本筆記本來使用它們。'
+    "網頁上,下面不需要 kernel 的播放器可以直接播放。</p>"
 )
 FONT_AWESOME = re.compile(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>')
 EDITIONS = {

@@ -112,11 +112,28 @@ def angle_data(R: np.ndarray, sequence: str, fixed: bool = False) -> dict:
             "order": np.array(order)}
 
 
+def quadrant_variants(angles: np.ndarray, columns=(0, 2)) -> list[np.ndarray]:
+    """The angles with the two usual quadrant mistakes: ``arctan(y / x)`` for ``arctan2(y, x)`` in one or
+    both of ``columns`` (the angle folded into (-90, 90]), and one lost minus sign (any one angle negated)."""
+    def folded(cols):
+        out = angles.copy()
+        out[:, cols] = (out[:, cols] + 90.0) % 180.0 - 90.0
+        return out
+
+    def negated(col):
+        out = angles.copy()
+        out[:, col] = -out[:, col]
+        return out
+
+    return [folded(list(columns))] + [folded([c]) for c in columns] + [negated(c) for c in range(3)]
+
+
 def euler_angle_variants(R, sequence) -> dict:
     """Angles a student's Rot2Ang gives with the usual mistakes (either branch)."""
     Rt = np.swapaxes(R, -1, -2)
     return {"transposed": [quiet(Rot2Ang, Rt, sequence, solution=s) for s in (1, 2)],
-            "fixed-vs-euler": [quiet(RotAngConvFix, R, sequence)]}
+            "fixed-vs-euler": [quiet(RotAngConvFix, R, sequence)],
+            "quadrant": quadrant_variants(quiet(Rot2Ang, R, sequence))}
 
 
 def matrix_variants(theta, sequence) -> dict:
@@ -187,7 +204,8 @@ class Builder:
         calls = []
         for s in sequences:
             if fixed:  # the Euler angles of the same sequence instead of the fixed ones
-                variants = {"fixed-vs-euler": [quiet(Rot2Ang, R, s, solution=k) for k in (1, 2)]}
+                variants = {"fixed-vs-euler": [quiet(Rot2Ang, R, s, solution=k) for k in (1, 2)],
+                            "quadrant": quadrant_variants(quiet(RotAngConvFix, R, s))}
             else:
                 variants = euler_angle_variants(R, s)
             calls.append(Call([R, s], {}, f"{label}'{s}'", judge, data=angle_data(R, s, fixed), variants=variants))
@@ -257,7 +275,7 @@ class Builder:
 
     def offset(self, Rs, Rd, method, label):
         variants = {"offset-order": [Rd @ Rs.T if method == 1 else Rs.T @ Rd],
-                    "transposed": [Rs @ Rd if method == 1 else Rd @ Rs]}
+                    "missing-transpose": [Rs @ Rd if method == 1 else Rd @ Rs]}
         kwargs = {"method": method} if method == 2 else {}
         expected = Rs.T @ Rd if method == 1 else Rd @ Rs.T
         return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected}, variants=variants)

@@ -5,13 +5,18 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
 * ``lib/``: in every module, the functions named in its ``__exercises__`` keep
   their signature and docstring, and their body becomes ``raise
   NotImplementedError``; the helpers named in ``__solution_only__`` are removed.
-* ``notebooks/``: cells tagged ``solution`` become exercise cells (tagged
-  ``exercise``); all outputs are cleared.  Each notebook is then executed once
-  against the stubbed ``lib``, and exactly the cells that fail are tagged
-  ``raises-exception``, so a run never stops at an unfinished function; the
-  build fails if a notebook's first error is anything but ``NotImplementedError``.
-  Each exercise cell also gets a tag ``ex-<notebook>-<k>`` (``ex-04-3``): the
-  grader collects every student's answer to the same cell by it.
+* ``notebooks/``: the exercises of the solution notebooks (their prompts, hints,
+  ``solution`` cells and ``# BEGIN SOLUTION`` regions, ``tools/exercises.py``)
+  become the student's: prompts and scaffolding stay, answers become ✏️ answer
+  boxes and starter cells, ``instructor-only`` cells go.  Each notebook is then
+  executed twice.  With the reference ``lib``: it must run without an error
+  (no scaffolding depends on an answer), and the outputs of its
+  ``illustration`` cells (figures and players that give nothing away) are kept;
+  all other outputs are cleared.  With the stubbed ``lib``: exactly the cells
+  that fail are tagged ``raises-exception``, so a run never stops at an
+  unfinished function; the build fails if a notebook's first error is anything
+  but ``NotImplementedError``.  Each answer cell's tag ``ex-<notebook>-<name>``
+  (``ex-04-q1a``) is how the grader collects every student's answer to it.
 * ``lib/checkdata/``: the public checks (inputs, expected results, the results
   of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
   checks (``tools/check_cases.py``) stay here.
@@ -33,7 +38,7 @@ import nbformat
 
 from lib.catalogue import DATA_DIR
 from lib.nbrun import execute
-from lib.submission import ANSWER_CELL, CODE_CELL, EXERCISE_TAG
+from exercises import ExerciseError, student_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
@@ -81,39 +86,50 @@ def stub_module(source: str) -> str:
 
 
 def student_notebook(source: Path) -> nbformat.NotebookNode:
-    """The notebook of a py:percent source with its solution cells turned into exercise cells."""
+    """The student edition of a py:percent solution notebook (no outputs yet; see ``tools/exercises.py``)."""
     nb = jupytext.read(source)
     nb.metadata.pop("jupytext", None)
-    cells = []
-    for cell in nb.cells:
-        if "solution" in cell.metadata.get("tags", []):
-            if cell.cell_type == "markdown":
-                cell = nbformat.v4.new_markdown_cell(ANSWER_CELL)
-            else:
-                cell = nbformat.v4.new_code_cell(CODE_CELL)
-            number = sum(EXERCISE_TAG in c.metadata.get("tags", []) for c in cells) + 1
-            cell.metadata["tags"] = [EXERCISE_TAG, f"ex-{source.stem[:2]}-{number}"]
-        cells.append(cell)
-    nb.cells = cells
+    try:
+        nb.cells = student_cells(nb.cells, source.stem)
+    except ExerciseError as exc:
+        raise SystemExit(f"{source.name}: {exc}") from None
     return nb
+
+
+def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
+    """Run ``nb`` with the reference ``lib``; keep the outputs of its ``illustration`` cells only.
+
+    Refuses (SystemExit) a notebook that raises: its scaffolding would depend on an answer.
+    """
+    ran = execute(nbformat.from_dict(nb), workdir, allow_errors=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    for k, (cell, done) in enumerate(zip(nb.cells, ran.cells)):
+        if cell.cell_type != "code":
+            continue
+        errors = [o for o in done.outputs if o.output_type == "error"]
+        if errors:
+            raise SystemExit(f"{workdir.name}: with the reference lib, student cell {k} raises {errors[0].ename}: "
+                             "scaffolding must not depend on an answer\n" + cell.source[:300])
+        if "illustration" in cell.metadata.get("tags", []):
+            cell.outputs, cell.execution_count = done.outputs, None
+            for out in cell.outputs:
+                out.pop("execution_count", None) if out.get("output_type") == "execute_result" else None
 
 
 def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:
     """Run ``nb`` against the student ``lib``; tag failing cells ``raises-exception``; return the first error name."""
     # the student lib shadows the installed one
-    execute(nb, workdir, allow_errors=True, env={**os.environ, "PYTHONPATH": str(student_root)})
+    ran = execute(nbformat.from_dict(nb), workdir, allow_errors=True,
+                  env={**os.environ, "PYTHONPATH": str(student_root)})
     first = None
-    for cell in nb.cells:
+    for cell, done in zip(nb.cells, ran.cells):
         if cell.cell_type != "code":
             continue
-        errors = [o for o in cell.outputs if o.output_type == "error"]
+        errors = [o for o in done.outputs if o.output_type == "error"]
         if errors:
             first = first or errors[0].ename
             tags = cell.metadata.setdefault("tags", [])
             if "raises-exception" not in tags:
                 tags.append("raises-exception")
-        cell.outputs = []
-        cell.execution_count = None
     return first
 
 
@@ -145,8 +161,18 @@ def build(out: Path) -> None:
     for template in TEMPLATES.iterdir():
         shutil.copy2(template, out / template.name)
     (out / "notebooks").mkdir()
+    prompts = {}
     for source in sorted((ROOT / "notebooks").glob("*.py")):
         nb = student_notebook(source)
+        for cell in nb.cells:  # each exercise's prompt is its own, across the whole workbook
+            if "prompt" in cell.metadata.get("tags", []):
+                if cell.source.strip() in prompts:
+                    raise SystemExit(f"{source.name}: the same prompt as {prompts[cell.source.strip()]}")
+                prompts[cell.source.strip()] = source.name
+        for cell in nb.cells:
+            if cell.cell_type == "code":
+                cell.outputs, cell.execution_count = [], None
+        keep_illustrations(nb, out / "notebooks")
         first_error = tag_failing_cells(nb, out / "notebooks", out)
         if first_error not in (None, "NotImplementedError"):
             raise SystemExit(f"{source.name}: the student notebook first fails with {first_error}, "
