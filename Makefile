@@ -26,8 +26,11 @@ help:
 	@echo "make readme-twin run the README's commands without make (both editions) on a fresh clone"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
 
+# both cores; --dist loadfile keeps a file's tests (a notebook's cells, a module's fixtures) on one worker
+XDIST  := -n 2 --dist loadfile
+
 test: $(STAMP)
-	$(BIN)/python -m pytest -p no:cacheprovider tests notebooks $(NBVAL)
+	$(BIN)/python -m pytest -p no:cacheprovider $(XDIST) tests notebooks $(NBVAL)
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests

@@ -23,6 +23,7 @@ dependencies:
   - sphinx-copybutton==0.5.2
   - jieba==0.42.1
   - pytest==9.2.0
+  - pytest-xdist==3.8.0
   - pyyaml==6.0.4
   - scipy==1.17.1
   - pip
