@@ -16,7 +16,7 @@
 # 1. 三個基本旋轉矩陣 (elemental rotation matrices) $R_x, R_y, R_z$ 與它們的性質;
 # 2. 為什麼「繞著移動後的軸旋轉」(尤拉角,rotating axes) 是把矩陣**由右邊**乘上去,而「繞固定軸旋轉」(fixed angles) 是**由左邊**乘上去;
 # 3. 用 `RotFormula` 產生 12 種旋轉順序(以及任意長度的 xyz 字串)的公式,並與講義核對;
-# 4. 如何由矩陣元素反推三個角度(`zxy` 與 `yxy` 兩個講義範例,以及 12 種順序共通的規律);
+# 4. 如何由矩陣元素反推三個角度(講義的兩個範例 `zxy` 與 `yxy`);
 # 5. 什麼是萬向鎖 (gimbal lock),以及 `Rot2Ang` 在那裡該怎麼做。
 #
 # **本書的約定**(整個工作簿都一樣,寫在 `lib/rotations.py` 的開頭):主動旋轉 (active rotation)、右手定則、
