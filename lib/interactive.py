@@ -6,12 +6,20 @@ puts the bytes into an ``Image`` widget (no tight bounding box, which would cost
 a second draw: bench/bench_views.py measures exactly this step).  The
 players run the same views over precomputed values with matplotlib's
 ``to_jshtml``: a JavaScript player whose controls work in a static page with
-no kernel and no network.
+no kernel and no network.  The player is made accessible here: every frame has
+its alt text (the view's description of it), shown as a caption that a screen
+reader announces; the buttons, the slider and the repetition choice are labelled
+in zh-TW; the frames are 100-dpi PNGs of 256 colours, so that the smallest text
+(9 pt) is 12.5 px and a page stays light.
 """
 
 from __future__ import annotations
 
+import base64
+import html
 import io
+import json
+import re
 from collections.abc import Sequence
 
 import ipywidgets as widgets
@@ -19,10 +27,16 @@ import numpy as np
 from IPython.display import HTML
 from matplotlib.animation import FuncAnimation
 
+from lib.plots import light_png
 from lib.rotations import SEQUENCES
 from lib.views3d import EulerFixedView, GimbalView, SubjectView
 
-PLAYER_DPI = 64  # frames of the players: smaller than the figures, to keep the pages light
+PLAYER_DPI = 100  # the views are 6.8 in wide: frames of 680 px, shown whole in a page column
+#: The player's controls, in the order to_jshtml writes them: English label -> zh-TW label.
+CONTROL_LABELS = {"Decrease speed": "減速", "First frame": "第一格", "Previous frame": "上一格",
+                  "Play backwards": "倒著播放", "Pause": "暫停", "Play": "播放", "Next frame": "下一格",
+                  "Last frame": "最後一格", "Increase speed": "加速"}
+MODES = {"Once": "播放一次", "Loop": "循環", "Reflect": "來回"}
 
 
 def _angle_slider(name: str, value: float) -> widgets.IntSlider:
@@ -82,7 +96,50 @@ def subject_explorer(view: SubjectView, frame: int = 0) -> widgets.VBox:
     return _explorer(view, {"frame": slider}, view.update, [[play, slider]])
 
 
-def player(view, values: Sequence[tuple], interval: int = 200) -> HTML:
+def _small_png(data_uri: str) -> str:
+    """A frame's PNG data URI again, in 256 colours (:func:`lib.plots.light_png`)."""
+    from PIL import Image as PILImage
+
+    picture = PILImage.open(io.BytesIO(base64.b64decode(data_uri.split(",", 1)[1])))
+    return "data:image/png;base64," + base64.b64encode(light_png(picture)).decode("ascii")
+
+
+def accessible(page: str, alts: Sequence[str], title: str) -> str:
+    """The HTML of a ``to_jshtml`` player made accessible (see the module docstring).
+
+    ``alts``: a text alternative per frame; ``title``: what the player shows,
+    the accessible name of its image and of its controls' group.
+    """
+    uid = re.search(r'id="_anim_img(\w+)"', page).group(1)
+    page = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>', "", page)
+    page = re.sub(r'"(data:image/png;base64,[^"]+)"', lambda m: f'"{_small_png(m.group(1))}"',
+                  page.replace("\\\n", ""))
+    for english, chinese in CONTROL_LABELS.items():
+        page = page.replace(f'title="{english}" aria-label="{english}"', f'title="{chinese}" aria-label="{chinese}"')
+    for english, chinese in MODES.items():
+        page = page.replace(f">{english}</label>", f">{chinese}</label>")
+    name = html.escape(title, quote=True)
+    page = page.replace(f'<img id="_anim_img{uid}">',
+                        f'<img id="_anim_img{uid}" alt="{html.escape(alts[0], quote=True)}">'
+                        f'<p class="anim-caption" id="_anim_caption{uid}" aria-live="polite">'
+                        f'{html.escape(alts[0])}</p>')
+    page = page.replace(f'<input id="_anim_slider{uid}" type="range" class="anim-slider"',
+                        f'<input id="_anim_slider{uid}" type="range" class="anim-slider" '
+                        f'aria-label="影格(播放器:{name})"')
+    page = page.replace(f'<div class="anim-buttons">', f'<div class="anim-buttons" role="group" aria-label="播放控制:{name}">', 1)
+    page = page.replace('<form title="Repetition mode" aria-label="Repetition mode"',
+                        f'<form role="radiogroup" aria-label="重複方式:{name}"')
+    # the player object is made in a setTimeout(0) of its own: wrap its set_frame once it exists
+    script = (f'<script>(function wrap() {{ var a = window.anim{uid}, alts = {json.dumps(list(alts), ensure_ascii=False)};'
+              f' if (!a) {{ setTimeout(wrap, 10); return; }}'
+              f' var img = document.getElementById("_anim_img{uid}"),'
+              f' cap = document.getElementById("_anim_caption{uid}");'
+              ' var set = a.set_frame.bind(a); a.set_frame = function(k) { set(k);'
+              ' img.alt = alts[k] || alts[0]; cap.textContent = img.alt; }; })();</script>')
+    return page + script
+
+
+def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") -> HTML:
     """A JavaScript player of ``view.update(*v)`` for each ``v`` in ``values`` (works without a kernel).
 
     Parameters
@@ -92,16 +149,24 @@ def player(view, values: Sequence[tuple], interval: int = 200) -> HTML:
         Arguments of ``view.update`` for each frame of the player.
     interval : int
         Milliseconds between frames when playing.
+    title : str
+        What the player shows (its accessible name).
 
     Returns
     -------
     IPython.display.HTML
-        The player (frames embedded as PNG).
+        The player (frames embedded as PNG, each with the view's ``alt_text`` of it).
     """
     view.fig.set_dpi(PLAYER_DPI)
-    animation = FuncAnimation(view.fig, lambda k: view.update(*values[k]), frames=len(values),
-                              interval=interval, repeat=False)
-    return HTML(animation.to_jshtml(default_mode="once"))
+    alts = [""] * len(values)
+
+    def draw(k):
+        view.update(*values[k])
+        alts[k] = f"{k + 1}/{len(values)}: {view.alt_text}"
+
+    animation = FuncAnimation(view.fig, draw, frames=len(values), interval=interval, repeat=False)
+    page = animation.to_jshtml(default_mode="once")
+    return HTML(accessible(page, alts, title or type(view).__name__))
 
 
 def gimbal_player(sequence: str = "zxy", t1: float = 30, t3: float = 20, t2_values=None) -> HTML:
@@ -109,7 +174,8 @@ def gimbal_player(sequence: str = "zxy", t1: float = 30, t3: float = 20, t2_valu
     if t2_values is None:
         lock = 0.0 if sequence[0] == sequence[2] else 90.0
         t2_values = np.linspace(90.0 - lock, lock, 16)
-    return player(GimbalView(), [(sequence, t1, float(t2), t3) for t2 in t2_values])
+    return player(GimbalView(), [(sequence, t1, float(t2), t3) for t2 in t2_values],
+                  title=f"'{sequence}': t2 toward gimbal lock")
 
 
 def euler_fixed_player(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3: float = 20,
@@ -122,9 +188,9 @@ def euler_fixed_player(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3
             angles = np.where(np.arange(3) < k, targets, 0.0)
             angles[k] = s * targets[k]
             values.append((sequence, *angles, True))
-    return player(EulerFixedView(), values)
+    return player(EulerFixedView(), values, title=f"Euler and fixed '{sequence}', one rotation after another")
 
 
 def subject_player(view: SubjectView, frames: Sequence[int]) -> HTML:
     """The subject over the given frames (e.g. every 6th frame of the gait cycle)."""
-    return player(view, [(int(f),) for f in frames])
+    return player(view, [(int(f),) for f in frames], title="the subject over the gait cycle")

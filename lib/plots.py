@@ -1,21 +1,34 @@
-"""Figures of the workbook: joint angles over the gait cycle, static-offset comparison.
+"""Figures of the workbook: joint angles over the gait cycle, static-offset comparison; how a figure is shown.
 
 Plain functions that take arrays and return a matplotlib ``Figure``; the
 notebooks call them (no drawing code is copied into notebooks).  Labels are in
 English; angles in degrees; the x axis is % of the gait cycle
 (:func:`lib.events.cycle_percent`), shown from 0 to 100 % (frames of the
 neighbouring cycles fall outside and are not shown).
+
+Readable by everyone: the two sides differ in hue, lightness *and* line style
+(:data:`SIDE_COLORS`, :data:`SIDE_STYLES`; the pair stays apart under the three
+colour-vision deficiencies, ``tests/test_plots.py``) and each curve is labelled
+``L``/``R`` where it ends; figures are at most 6.8 in wide (680 px: a page column) with 9-pt text, so
+that a page shows them near full size; each builder sets ``fig.alt_text``, a
+description of what the figure shows computed from its data, and :func:`show`
+displays a figure as a 2x PNG carrying that text.
 """
 
 from __future__ import annotations
+
+import io
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from lib.joints import CLINICAL_LABELS, JOINTS
 
-#: Gait-laboratory colour convention: left red, right green.
-SIDE_COLORS = {"L": "tab:red", "R": "tab:green"}
+#: Left and right: Okabe & Ito's blue and orange (apart in hue and lightness for every colour vision) ...
+SIDE_COLORS = {"L": "#0072B2", "R": "#E69F00"}
+#: ... and a line style each, so that the sides never depend on colour alone.
+SIDE_STYLES = {"L": "-", "R": "--"}
+FONT = {"font.size": 9}
 SIDE_NAMES = {"L": "left", "R": "right"}
 #: The three ZXY angles: rotation axis and anatomical plane.
 AXES = (("Z", "sagittal"), ("X", "frontal"), ("Y", "transverse"))
@@ -27,9 +40,62 @@ def angle_label(joint: str, k: int) -> str:
     return f"{pos} (+) / {neg} (deg)"
 
 
-def _mark_events(ax, events):
+def _mark_events(ax, events, named: bool = False):
+    """Vertical lines at the events (side colour, the event's style); ``named`` writes the event at the top."""
     for label, (x, style) in (events or {}).items():
-        ax.axvline(x, color=SIDE_COLORS.get(label[:1], "0.5"), ls=style, lw=0.8, alpha=0.8)
+        ax.axvline(x, color=SIDE_COLORS.get(label[:1], "0.5"), ls=style, lw=0.9, alpha=0.9)
+        if named and 0 <= x <= 100:  # the event's name along its line, inside the top of the panel
+            ax.text(x, 0.98, label + " ", transform=ax.get_xaxis_transform(), rotation=90, ha="right", va="top",
+                    fontsize=8, color="0.2", bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=0.5))
+
+
+def _label_end(ax, x, y, side):
+    """``L`` or ``R`` beside the last point of a curve, in the side's colour."""
+    finite = np.flatnonzero(np.isfinite(y))
+    if finite.size:
+        k = finite[-1]
+        ax.annotate(side, (x[k], y[k]), xytext=(3, 0), textcoords="offset points", va="center", fontsize=9,
+                    weight="bold", color=SIDE_COLORS[side])
+
+
+def _range_note(values, percent) -> str:
+    k_max, k_min = int(np.nanargmax(values)), int(np.nanargmin(values))
+    return f"{values[k_max]:.0f} deg at {percent[k_max]:.0f}% (largest), {values[k_min]:.0f} at {percent[k_min]:.0f}%"
+
+
+def show(fig, alt: str | None = None) -> None:
+    """Display ``fig`` in the notebook as a 2x PNG (sharp on high-density screens and when zoomed), shown at
+    its own size, with ``alt`` (default ``fig.alt_text``) as the image's text alternative; then close it.
+
+    The alt text travels in the output's metadata (``image/png``), where the
+    course site's builder (``tools/build_book.py``) puts it on the ``<img>``.
+    """
+    from IPython.display import Image, display
+    from PIL import Image as PILImage
+
+    def render(**kwargs):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=2 * fig.dpi, facecolor="white", **kwargs)
+        return PILImage.open(io.BytesIO(buffer.getvalue())).convert("RGB")
+
+    picture = render(bbox_inches="tight")
+    if picture.size[0] > 2 * fig.get_figwidth() * fig.dpi:  # text beyond the figure (3-D labels): keep its width
+        picture = render()
+    plt.close(fig)
+    width, height = picture.size
+    text = alt if alt is not None else getattr(fig, "alt_text", None)
+    meta = {"width": width // 2, "height": height // 2} | ({"alt": text} if text else {})
+    display(Image(data=light_png(picture), format="png"), metadata={"image/png": meta})
+
+
+def light_png(picture) -> bytes:
+    """A PIL image as a PNG of 256 colours (deterministic): line art stays sharp, a page stays light."""
+    from PIL import Image as PILImage
+
+    out = io.BytesIO()
+    picture.convert("RGB").quantize(colors=256, method=PILImage.Quantize.MEDIANCUT,
+                                    dither=PILImage.Dither.NONE).save(out, format="png", optimize=True)
+    return out.getvalue()
 
 
 def plot_gait_angles(percent, angles: dict, events: dict | None = None, title: str | None = None):
@@ -52,27 +118,40 @@ def plot_gait_angles(percent, angles: dict, events: dict | None = None, title: s
     fig : matplotlib.figure.Figure
         A 3 x 3 grid: rows hip, knee, ankle; columns Z (sagittal), X (frontal), Y (transverse).
     """
-    fig, axs = plt.subplots(3, 3, figsize=(11, 8.5), sharex=True)
-    shown = (percent >= 0) & (percent <= 100)
-    for row, joint in enumerate(JOINTS):
-        for col, (axis, plane) in enumerate(AXES):
-            ax = axs[row, col]
-            for side in "LR":
-                if (side, joint) in angles:
-                    ax.plot(percent[shown], angles[side, joint][shown, col], color=SIDE_COLORS[side],
-                            label=SIDE_NAMES[side])
-            ax.axhline(0, color="0.75", lw=0.6)
-            _mark_events(ax, events)
-            ax.set_ylabel(f"{joint}\n{angle_label(joint, col)}", fontsize="small")
-            if row == 0:
-                ax.set_title(f"{axis}: {plane} plane")
-            if row == 2:
-                ax.set_xlabel("% gait cycle")
-            ax.set_xlim(0, 100)
-    axs[0, 0].legend(fontsize="small")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
+    with plt.rc_context(FONT):
+        fig, axs = plt.subplots(3, 3, figsize=(6.8, 8.4), sharex=True)
+        shown = (percent >= 0) & (percent <= 100)
+        notes = []
+        for row, joint in enumerate(JOINTS):
+            for col, (axis, plane) in enumerate(AXES):
+                ax = axs[row, col]
+                for side in "LR":
+                    if (side, joint) in angles:
+                        y = angles[side, joint][shown, col]
+                        ax.plot(percent[shown], y, color=SIDE_COLORS[side], ls=SIDE_STYLES[side], lw=1.6,
+                                label=SIDE_NAMES[side])
+                        _label_end(ax, percent[shown], y, side)
+                        if col == 0:
+                            notes.append(f"{SIDE_NAMES[side]} {joint} {CLINICAL_LABELS[joint][0][0]}: "
+                                         + _range_note(y, percent[shown]))
+                ax.axhline(0, color="0.75", lw=0.6)
+                _mark_events(ax, events, named=row == 0)
+                ax.set_ylabel(f"{joint}\n{angle_label(joint, col)}", fontsize=8)
+                if row == 0:
+                    ax.set_title(f"{axis}: {plane} plane")
+                if row == 2:
+                    ax.set_xlabel("% gait cycle")
+                ax.set_xlim(0, 100)
+        axs[0, 0].legend(fontsize=8, handlelength=2.6, loc="best")
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+    sides = " and ".join(f"{SIDE_NAMES[s]} ({'solid' if SIDE_STYLES[s] == '-' else 'dashed'}, "
+                         f"{'blue' if s == 'L' else 'orange'})" for s in "LR")
+    events_text = "; ".join(f"{label} at {x:.0f}%" for label, (x, _) in (events or {}).items())
+    fig.alt_text = (f"{title + ': ' if title else ''}a 3 by 3 grid of hip, knee and ankle angles (rows) in the sagittal, "
+                    f"frontal and transverse planes (columns) over the gait cycle, {sides} legs. "
+                    + ". ".join(notes) + (f". Events: {events_text}." if events_text else "."))
     return fig
 
 
@@ -120,26 +199,31 @@ def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side
         annotated with its value.
     """
     labels = labels or ("without offset", "offset removed")
-    fig, axs = plt.subplots(1, 3, figsize=(12, 3.4))
     color = SIDE_COLORS[side]
     in_cycle = (percent >= 0) & (percent <= 100)
-    for col, (axis, plane) in enumerate(AXES):
-        ax = axs[col]
-        ax.plot(percent[in_cycle], before[in_cycle, col], color=color, ls="--", lw=1.2, label=labels[0])
-        ax.plot(percent[in_cycle], after[in_cycle, col], color=color, lw=1.8, label=labels[1])
-        k, d = largest_difference(before[:, col], after[:, col], within=in_cycle)
-        ax.annotate("", xy=(percent[k], after[k, col]), xytext=(percent[k], before[k, col]),
-                    arrowprops=dict(arrowstyle="->", color="black", lw=1.2))
-        late = percent[k] > 70  # put the text on the side with room
-        ax.annotate(f"{d:+.1f} deg at {percent[k]:.0f}%", xy=(percent[k], (before[k, col] + after[k, col]) / 2),
-                    xytext=(-6 if late else 6, 0), textcoords="offset points", va="center",
-                    ha="right" if late else "left", fontsize="small")
-        ax.axhline(0, color="0.75", lw=0.6)
-        ax.set_title(f"{axis}: {plane}")
-        ax.set_xlabel("% gait cycle")
-        ax.set_ylabel(angle_label(joint, col), fontsize="small")
-        ax.set_xlim(0, 100)
-    axs[0].legend(fontsize="small")
-    fig.suptitle(f"{SIDE_NAMES[side]} {joint}")
-    fig.tight_layout()
+    notes = []
+    with plt.rc_context(FONT):
+        fig, axs = plt.subplots(3, 1, figsize=(6.4, 7.0), sharex=True)
+        for col, (axis, plane) in enumerate(AXES):
+            ax = axs[col]
+            ax.plot(percent[in_cycle], before[in_cycle, col], color=color, ls="--", lw=1.3, label=labels[0])
+            ax.plot(percent[in_cycle], after[in_cycle, col], color=color, lw=2.0, label=labels[1])
+            k, d = largest_difference(before[:, col], after[:, col], within=in_cycle)
+            ax.annotate("", xy=(percent[k], after[k, col]), xytext=(percent[k], before[k, col]),
+                        arrowprops=dict(arrowstyle="->", color="black", lw=1.2))
+            late = percent[k] > 70  # put the text on the side with room
+            ax.annotate(f"{d:+.1f} deg at {percent[k]:.0f}%", xy=(percent[k], (before[k, col] + after[k, col]) / 2),
+                        xytext=(-6 if late else 6, 0), textcoords="offset points", va="center",
+                        ha="right" if late else "left", fontsize=9)
+            ax.axhline(0, color="0.75", lw=0.6)
+            ax.set_title(f"{axis}: {plane}", fontsize=9)
+            ax.set_ylabel(angle_label(joint, col), fontsize=8)
+            ax.set_xlim(0, 100)
+            notes.append(f"{axis} ({CLINICAL_LABELS[joint][col][0]}) {d:+.1f} deg at {percent[k]:.0f}%")
+        axs[-1].set_xlabel("% gait cycle")
+        axs[0].legend(fontsize=8, handlelength=2.6)
+        fig.suptitle(f"{SIDE_NAMES[side]} {joint}")
+        fig.tight_layout()
+    fig.alt_text = (f"{SIDE_NAMES[side]} {joint}: its three ZXY angles over the gait cycle, {labels[0]} (dashed) "
+                    f"and {labels[1]} (solid); arrows mark the largest differences: " + ", ".join(notes) + ".")
     return fig

@@ -30,7 +30,10 @@ from lib.rotations import (
 )
 from lib.segments import SEGMENTS, segment_frames
 
-AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
+#: x, y, z: Okabe & Ito's vermillion, bluish green and blue, apart for every colour vision (and labelled).
+AXIS_COLORS = ("#D55E00", "#009E73", "#0072B2")
+#: Every text of the views: at 100 dpi and 6.8 in wide (a page column), 9 pt is 12.5 px, shown whole.
+TEXT = 9
 #: ``|cos t2|`` (or ``|sin t2|``) below which the explorer says the lock is near.
 NEAR_LOCK = float(np.sin(np.deg2rad(5.0)))
 
@@ -69,7 +72,7 @@ class _FramePlot:
 
     def __init__(self, ax, names=("x", "y", "z"), lw=2.5, alpha=1.0, ls="-"):
         self.lines = [ax.plot([0, 0], [0, 0], [0, 0], color=c, lw=lw, alpha=alpha, ls=ls)[0] for c in AXIS_COLORS]
-        self.labels = [ax.text(0, 0, 0, n, color=c, fontsize="small", alpha=alpha) for n, c in zip(names, AXIS_COLORS)]
+        self.labels = [ax.text(0, 0, 0, n, color=c, fontsize=TEXT, alpha=alpha) for n, c in zip(names, AXIS_COLORS)]
 
     def set(self, R: np.ndarray, origin=(0.0, 0.0, 0.0), length: float = 1.0) -> None:
         o = np.asarray(origin, dtype=float)
@@ -94,7 +97,7 @@ class GimbalView:
     gimbal lock the first and third coincide, and only ``t1 ± t3`` is defined.
     """
 
-    def __init__(self, figsize=(9.0, 4.2), dpi=80):
+    def __init__(self, figsize=(6.8, 4.2), dpi=100):
         self.fig = _detached_figure(figsize, dpi)
         grid = self.fig.add_gridspec(1, 2, width_ratios=(1.0, 1.05))
         self.ax = self.fig.add_subplot(grid[0], projection="3d")
@@ -102,15 +105,16 @@ class GimbalView:
         for k, name in enumerate("XYZ"):
             end = np.eye(3)[k]
             self.ax.plot([0, end[0]], [0, end[1]], [0, end[2]], color="0.7", lw=1)
-            self.ax.text(*(1.1 * end), name, color="0.5", fontsize="small")
+            self.ax.text(*(1.1 * end), name, color="0.35", fontsize=TEXT)
         self.frame = _FramePlot(self.ax, ("x'", "y'", "z'"))
-        styles = (("black", "1st axis"), ("tab:orange", "2nd axis"), ("tab:purple", "3rd axis"))
-        self.rot_axes = [self.ax.plot([0, 0], [0, 0], [0, 0], color=c, ls="--", lw=1.5, label=n)[0] for c, n in styles]
-        self.ax.legend(loc="upper left", fontsize="x-small")
+        styles = (("black", "--", "1st axis"), ("#E69F00", "-.", "2nd axis"), ("#CC79A7", ":", "3rd axis"))
+        self.rot_axes = [self.ax.plot([0, 0], [0, 0], [0, 0], color=c, ls=ls, lw=1.8, label=n)[0]
+                         for c, ls, n in styles]
+        self.ax.legend(loc="upper left", fontsize=TEXT, handlelength=2.6)
         self.panel = self.fig.add_subplot(grid[1])
         self.panel.axis("off")
-        self.text = self.panel.text(0.0, 0.97, "", family="monospace", fontsize=9, va="top")
-        self.status = self.panel.text(0.0, 0.03, "", family="monospace", fontsize=9, va="bottom", weight="bold")
+        self.text = self.panel.text(0.0, 0.97, "", family="monospace", fontsize=TEXT, va="top")
+        self.status = self.panel.text(0.0, 0.03, "", family="monospace", fontsize=TEXT, va="bottom", weight="bold")
         self.fig.subplots_adjust(left=0.0, right=0.99, top=0.93, bottom=0.02, wspace=0.0)
 
     def update(self, sequence: str = "zxy", t1: float = 30.0, t2: float = 60.0, t3: float = 20.0) -> GimbalView:
@@ -153,16 +157,25 @@ class GimbalView:
                 f"only t1 {sign} t3 = {t1 + (t3 if sign == '+' else -t3):.1f} deg is determined"
                 + ("\n(Rot2Ang: t3 = 0, rotation in t1)" if locked and caught else "")
             )
-            self.status.set_color("tab:red" if locked else "tab:orange")
+            self.status.set_color("#B00020" if locked else "#8A4B00")
         else:
             self.status.set_text("")
-        self.ax.set_title(f"'{sequence}': rotated frame x'y'z' and the three rotation axes", fontsize="small")
+        state = ("at gimbal lock: the 1st and 3rd axes coincide, only t1 " + sign + " t3 is determined" if locked
+                 else f"near gimbal lock: the 1st and 3rd axes are {between:.0f} deg apart" if near
+                 else f"the 1st and 3rd axes are {between:.0f} deg apart")
+        self.alt_text = (f"3-D view of the frame rotated by '{sequence}' with (t1, t2, t3) = ({t1:.0f}, {t2:.0f}, "
+                         f"{t3:.0f}) deg and its three rotation axes (1st black dashed, 2nd orange dash-dot, "
+                         f"3rd pink dotted); {state}. Beside it the matrix and both Rot2Ang solutions, "
+                         f"solution 1 ({sol1[0]:.1f}, {sol1[1]:.1f}, {sol1[2]:.1f}) deg.")
+        self.ax.set_title(f"'{sequence}': rotated frame x'y'z'\nand the three rotation axes", fontsize=TEXT)
         return self
 
 
 def draw_gimbal(sequence: str = "zxy", t1: float = 30.0, t2: float = 60.0, t3: float = 20.0) -> Figure:
-    """Figure of :class:`GimbalView` for one rotation (angles in degrees)."""
-    return GimbalView().update(sequence, t1, t2, t3).fig
+    """Figure of :class:`GimbalView` for one rotation (angles in degrees); ``fig.alt_text`` describes it."""
+    view = GimbalView().update(sequence, t1, t2, t3)
+    view.fig.alt_text = view.alt_text
+    return view.fig
 
 
 # --------------------------------------------------------------------------- Euler vs fixed
@@ -177,7 +190,7 @@ class EulerFixedView:
     Faint frames show the intermediate steps.
     """
 
-    def __init__(self, figsize=(11.0, 4.0), dpi=80):
+    def __init__(self, figsize=(6.8, 3.4), dpi=100):
         self.fig = _detached_figure(figsize, dpi)
         self.axes = [self.fig.add_subplot(1, 3, k + 1, projection="3d") for k in range(3)]
         self.frames, self.steps = [], []
@@ -188,9 +201,9 @@ class EulerFixedView:
                 ax.plot([0, end[0]], [0, end[1]], [0, end[2]], color="0.75", lw=1)
             self.steps.append([_FramePlot(ax, ("", "", ""), lw=1.4, alpha=0.45, ls="--") for _ in range(2)])
             self.frames.append(_FramePlot(ax))
-        self.note = self.fig.text(0.5, 0.03, "", ha="center", fontsize="small")
+        self.note = self.fig.text(0.5, 0.02, "", ha="center", fontsize=TEXT)
         self.fig.text(0.5, 0.09, "dashed: the frame after the first and after the second rotation", ha="center",
-                      fontsize="x-small", color="0.4")
+                      fontsize=TEXT, color="0.3")
         self.fig.subplots_adjust(left=0.0, right=1.0, top=0.86, bottom=0.1, wspace=0.0)
 
     def update(self, sequence: str = "zxy", t1: float = 30.0, t2: float = 40.0, t3: float = 20.0,
@@ -212,7 +225,7 @@ class EulerFixedView:
             self.frames[k].set(R)
             for plot, S in zip(self.steps[k], steps):
                 plot.set(S)
-            self.axes[k].set_title(title, fontsize="small")
+            self.axes[k].set_title(title, fontsize=TEXT)
             self.axes[k].set_visible(k < 2 or show_equivalence)
         same = np.abs(panels[0][0] - panels[2][0]).max()
         differ = np.abs(panels[0][0] - panels[1][0]).max()
@@ -220,13 +233,21 @@ class EulerFixedView:
             f"(t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg;  max |Euler - fixed '{sequence}'| = {differ:.3f}"
             + (f";  max |Euler '{sequence}' - fixed '{reverse}' reversed| = {same:.0e}" if show_equivalence else "")
         )
+        self.alt_text = (f"Frames rotated by (t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg, in 3-D: as Euler angles "
+                         f"'{sequence}' (about the rotating axes) and as fixed angles '{sequence}' (about the fixed "
+                         f"axes), which differ by up to {differ:.2f} in a matrix entry"
+                         + (f"; and as fixed angles '{reverse}' with the angles reversed, the same as the Euler view"
+                            if show_equivalence else "")
+                         + ". Dashed: the frame after the first and after the second rotation.")
         return self
 
 
 def draw_euler_vs_fixed(sequence: str = "zxy", t1: float = 30.0, t2: float = 40.0, t3: float = 20.0,
                         show_equivalence: bool = True) -> Figure:
-    """Figure of :class:`EulerFixedView` for one angle triple (degrees)."""
-    return EulerFixedView().update(sequence, t1, t2, t3, show_equivalence).fig
+    """Figure of :class:`EulerFixedView` for one angle triple (degrees); ``fig.alt_text`` describes it."""
+    view = EulerFixedView().update(sequence, t1, t2, t3, show_equivalence)
+    view.fig.alt_text = view.alt_text
+    return view.fig
 
 
 # --------------------------------------------------------------------------- the subject
@@ -247,7 +268,7 @@ class SubjectView:
     """
 
     def __init__(self, markers: Mapping, rate: float, cycle: tuple[int, int] | None = None,
-                 plates: Mapping | None = None, figsize=(9.0, 5.0), dpi=80, axis_length: float = 120.0):
+                 plates: Mapping | None = None, figsize=(6.8, 5.0), dpi=100, axis_length: float = 120.0):
         self.markers = {k: np.asarray(v, dtype=float) for k, v in markers.items()}
         self.n_frames = next(iter(self.markers.values())).shape[0]
         self.rate = rate
@@ -274,7 +295,7 @@ class SubjectView:
         for number, corners in (plates or {}).items():
             ring = np.vstack([corners, corners[:1]])
             self.ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], color="0.6", lw=1)
-            self.ax.text(*corners.mean(axis=0), f"plate {number}", color="0.5", fontsize="x-small")
+            self.ax.text(*corners.mean(axis=0), f"plate {number}", color="0.35", fontsize=TEXT)
         self.dots = self.ax.plot([], [], [], ls="none", marker=".", ms=4, color="0.35")[0]
         styles = {"pelvis": ("0.15", "-"), "L": ("0.15", "-"), "R": ("0.45", "--")}
         self.sticks = {key: self.ax.plot([], [], [], color=styles[key][0], ls=styles[key][1], lw=2)[0]
@@ -282,7 +303,7 @@ class SubjectView:
         self.axes_lines = [self.ax.plot([], [], [], color=c, lw=1.5)[0] for c in AXIS_COLORS]
         self.panel = self.fig.add_subplot(grid[1])
         self.panel.axis("off")
-        self.text = self.panel.text(0.0, 0.95, "", family="monospace", fontsize=9, va="top")
+        self.text = self.panel.text(0.0, 0.97, "", family="monospace", fontsize=TEXT, va="top")
         self.fig.subplots_adjust(left=0.0, right=0.99, top=0.99, bottom=0.01, wspace=0.0)
 
     def update(self, frame: int = 0) -> SubjectView:
@@ -313,12 +334,21 @@ class SubjectView:
             for k, label in enumerate(names[joint]):
                 left, right = self.angles["L", joint][frame, k], self.angles["R", joint][frame, k]
                 lines.append(f"{joint:5s} {label:13s}{left:7.1f} {right:7.1f}")
-        lines += ["", "segment axes: x red, y green, z blue", "left leg solid, right leg dashed"]
+        lines += ["", "segment axes: x vermillion,", "  y green, z blue", "left leg solid, right dashed"]
         self.text.set_text("\n".join(lines))
+        knee = [self.angles[s, "knee"][frame, 0] for s in "LR"]
+        hip = [self.angles[s, "hip"][frame, 0] for s in "LR"]
+        self.alt_text = (f"The subject in 3-D at {when}: markers, the stick figure (left leg solid, right leg dashed) "
+                         f"and the x, y, z axes of the pelvis, thighs, shanks and feet. Hip flexion left {hip[0]:.0f}, "
+                         f"right {hip[1]:.0f} deg; knee flexion left {knee[0]:.0f}, right {knee[1]:.0f} deg "
+                         "(all nine angles of both sides in the table beside it).")
         return self
 
 
 def draw_subject(markers: Mapping, rate: float, frame: int = 0, cycle: tuple[int, int] | None = None,
                  plates: Mapping | None = None) -> Figure:
-    """Figure of :class:`SubjectView` at one frame (``plates``: ``Trial.plate_corners``, drawn on the floor)."""
-    return SubjectView(markers, rate, cycle, plates).update(frame).fig
+    """Figure of :class:`SubjectView` at one frame (``plates``: ``Trial.plate_corners``, drawn on the floor);
+    ``fig.alt_text`` describes it."""
+    view = SubjectView(markers, rate, cycle, plates).update(frame)
+    view.fig.alt_text = view.alt_text
+    return view.fig

@@ -56,6 +56,7 @@ from lib.rotations import (
 )
 from lib.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player
 from lib.selfcheck import check
+from lib.plots import show
 from lib.views3d import draw_euler_vs_fixed, draw_gimbal
 
 rng = np.random.default_rng(2026)
@@ -140,7 +141,7 @@ print("fixed 'yxz' (u1, u2, u3) = Euler 'zxy' (u3, u2, u1): checked")
 # 右:固定角 `yxz`、角度反序——與左圖完全相同。虛線是第一次、第二次旋轉之後的座標系。
 
 # %% tags=["illustration"]
-draw_euler_vs_fixed("zxy", 30, 40, 20, show_equivalence=True)
+show(draw_euler_vs_fixed("zxy", 30, 40, 20, show_equivalence=True))
 
 # %% [markdown]
 # **自己動手**(在 JupyterLab 執行):選旋轉順序、拖動三個角度,並切換右圖的對照。
@@ -264,7 +265,7 @@ check("Ang2Rot")
 # * (c) $\tan$ 只決定角度到 $\pm 180^\circ$ 以內,象限要看分子、分母各自的正負號——而它們都乘著 $\cos t_2$。
 #   所以 $\cos t_2 < 0$ 時分子分母同時變號,角度差 $180^\circ$:
 #
-# | | $\cos t_2 > 0$(解 1,講義式 (七)–(九)) | $\cos t_2 < 0$(解 2,講義式 (十)–(十二)) |
+# | 角度 | $\cos t_2 > 0$(解 1,講義式 (七)–(九)) | $\cos t_2 < 0$(解 2,講義式 (十)–(十二)) |
 # |---|---|---|
 # | $t_2$ | $\sin^{-1} R(3,2)$ | $\pi - \sin^{-1} R(3,2)$ 或 $-\pi - \sin^{-1} R(3,2)$(規則見 (a)) |
 # | $t_1$ | $\operatorname{atan2}(-R(1,2),\ R(2,2))$ | $\operatorname{atan2}(R(1,2),\ -R(2,2))$ |
@@ -413,7 +414,10 @@ ax.set_title("zxy: rebuilding the matrix from its angles")
 ax.set_ylim(1e-16, 1e-4)
 ax.legend(loc="upper right", fontsize="small")
 fig.tight_layout()
-plt.show()
+show(fig, alt=f"Log-log plot of the largest error of the rebuilt zxy matrix against the distance of t2 from 90 deg "
+     f"(1e-12 to 10 deg): the handout formulas (circles) peak at {max(naive_err):.0e} near "
+     f"{deltas[int(np.argmax(naive_err))]:.0e} deg, Rot2Ang (squares) stays at or below {max(library_err):.0e}; "
+     "both are below the grading tolerance 1e-6 (dotted line).")
 
 # %% [markdown]
 # 講義的公式在 $t_2$ 離 $90^\circ$ 很遠時誤差在捨入等級;越靠近,$\sin^{-1}$ 在 1 附近的斜率趨於無窮,誤差變大,
@@ -501,12 +505,12 @@ assert len(caught) >= 1 and theta[0, 2] == 0 and np.isclose(theta[0, 0], 30 + 20
 assert np.allclose(Ang2Rot(theta, "zxy"), R, atol=1e-12, rtol=0)
 
 # %% [markdown]
-# 看得見的萬向鎖:黑色虛線是第一個旋轉軸(固定的 $z$),紫色虛線是第三個(轉過兩次之後的 $y$)。$t_2 = 90^\circ$ 時兩者重合,
+# 看得見的萬向鎖:黑色虛線是第一個旋轉軸(固定的 $z$),粉紅色點線是第三個(轉過兩次之後的 $y$)。$t_2 = 90^\circ$ 時兩者重合,
 # 轉 $t_1$ 與轉 $t_3$ 變成同一件事:三個角度只剩兩個能獨立改變姿勢。失去一個自由度的是這組參數(尤拉角),不是旋轉本身;
 # 圖中的文字顯示鎖定的判斷(`lock mask ... ON`)。
 
 # %% tags=["illustration"]
-draw_gimbal("zxy", 30, 90, 20)
+show(draw_gimbal("zxy", 30, 90, 20))
 
 # %% [markdown]
 # **自己動手**(在 JupyterLab 執行):把 $t_2$ 慢慢拉向 $\pm 90^\circ$(古典尤拉順序則是 $0^\circ$ 或 $180^\circ$),看兩條軸如何靠攏,

@@ -25,13 +25,12 @@
 # %% tags=["hide-input"]
 # %load_ext autoreload
 # %autoreload 2
-import matplotlib.pyplot as plt
 import numpy as np
 
 from lib.events import cycle_percent, foot_strikes
 from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations
 from lib.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
-from lib.plots import plot_gait_angles
+from lib.plots import plot_gait_angles, show
 from lib.rotations import RotAngConvert, RotAngConvFix
 from lib.interactive import subject_explorer, subject_player
 from lib.selfcheck import check
@@ -286,12 +285,13 @@ assert (start_frame, end_frame) == (1, 110)
 # %% [markdown]
 # ### 看見作業一的座標系統
 #
-# 把受試者在某一幀畫出來:灰點是標記點,實線是左腿、虛線是右腿,每個肢段畫出它的 x(紅)、y(綠)、z(藍)軸。
+# 把受試者在某一幀畫出來:灰點是標記點,實線是左腿、虛線是右腿(淺灰),每個肢段畫出它的 x(朱紅)、y(藍綠)、z(藍)軸。
 # 這一幀是右腳著地(左腳週期的約 48%),可以看到兩側的 z 軸都指向受試者的右方。
 
 # %% tags=["illustration"]
 subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=walk.plate_corners)
-subject.update(int(strikes["R"][0])).fig
+subject.update(int(strikes["R"][0]))
+show(subject.fig, subject.alt_text)
 
 # %% [markdown]
 # **自己動手**(在 JupyterLab 執行):拖動時間滑桿,或按播放鍵。
@@ -310,7 +310,8 @@ subject_player(subject, range(start, end + 1, 6))
 #
 # ZXY 角度的正負號由右手定則決定。因為兩側的 x(朝前)與 y(朝上)方向相同,左側繞 x 的正角其實是**外展**、繞 y 的正角是**外旋**;
 # 膝關節屈曲則是繞 z 的**負**角。`clinical_angles` 把它們換成臨床慣例(兩側相同):屈曲、內收、內旋為正(踝:背屈、內翻、內旋為正)。
-# 左側紅色、右側綠色;垂直實線為著地,虛線為離開力板。
+# 左側是藍色實線、右側是橘色虛線,每條曲線的末端標著 L 或 R;垂直線是步態事件(顏色與線型同一側:著地為實線、離開力板為虛線),
+# 事件的名稱寫在第一列的上方。
 
 # %% tags=["illustration"]
 clinical = {(side, joint): clinical_angles(RotAngConvert(joint_R[side][joint], "zxy"), joint, side)
@@ -319,7 +320,7 @@ off_plate = {side: contact[plate_of[side]][1] for side in "LR"}
 events = {f"{side} strike": (percent[strikes[side][0]], "-") for side in "LR"}
 events |= {f"{side} off plate": (percent[off_plate[side]], "--") for side in "LR"}
 fig = plot_gait_angles(percent, clinical, events, title="walking.c3d: joint angles over the left gait cycle")
-plt.show()
+show(fig)
 
 in_cycle = (percent >= 0) & (percent <= 100)
 for side in "LR":

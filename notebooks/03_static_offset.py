@@ -24,13 +24,12 @@
 # %% tags=["hide-input"]
 # %load_ext autoreload
 # %autoreload 2
-import matplotlib.pyplot as plt
 import numpy as np
 
 from lib.events import cycle_percent, foot_strikes
 from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations, static_joint_rotations
 from lib.mocap import course_file, load_trial
-from lib.plots import SIDE_NAMES, largest_difference, plot_offset
+from lib.plots import SIDE_NAMES, largest_difference, plot_offset, show
 from lib.rotations import JointAngOffset, RotAngConvert
 from lib.selfcheck import check
 
@@ -121,11 +120,10 @@ in_cycle = (percent >= 0) & (percent <= 100)
 
 # %%
 # BEGIN SOLUTION
-# starter: # plot_offset(percent, before[side, joint], after1[side, joint], joint, side) draws one joint
+# starter: # show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side)) draws one joint
 for joint in JOINTS:
     for side in SIDES:
-        fig = plot_offset(percent, before[side, joint], after1[side, joint], joint, side)
-        plt.show()
+        show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side))
 # END SOLUTION
 
 # %% [markdown] tags=["prompt", "ex-shift"]
@@ -174,9 +172,8 @@ for side in SIDES:
 print(f"largest difference: {SIDE_NAMES[side_w]} {joint_w}, {d_w:+.1f} deg")
 
 # the joint that differs most: its two curves in one figure (dashed Rc1, solid Rc2)
-fig = plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joint_w, side_w,
-                  labels=("Rc1 = Rs^T Rd", "Rc2 = Rd Rs^T"))
-plt.show()
+show(plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joint_w, side_w,
+                 labels=("Rc1 = Rs^T Rd", "Rc2 = Rd Rs^T")))
 
 # the leak of flexion theta about an axis tilted by phi: asin(sin theta sin phi)
 phi = abs(zxy_clinical(Rs["R"]["knee"][np.newaxis], "knee", "R")[0, 2])  # the right knee's standing rotation

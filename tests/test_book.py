@@ -131,7 +131,7 @@ def test_math_typesets_and_the_players_play(site):
         player = page.locator(".animation").first
         player.scroll_into_view_if_needed()
         before = sliders.first.input_value()
-        player.locator("button[title='Play']").click()
+        player.locator("button[title='播放']").click()
         page.wait_for_timeout(1500)
         assert sliders.first.input_value() != before, "the player did not move to another frame"
 
@@ -147,3 +147,106 @@ def test_search_finds_notebook_01_offline(site, query):
         hits = page.locator("#search-results li a").all_inner_texts()
         assert any(h.startswith("習題一") for h in hits), (query, hits)
         assert [u for u in seen if not u.startswith("file:")] == []
+
+
+# --------------------------------------------------------------------------- everyone can read it
+
+
+@pytest.fixture(scope="module")
+def student_site(student_edition, tmp_path_factory) -> Path:
+    """The student edition's site, built as make student builds it (not executed)."""
+    out = tmp_path_factory.mktemp("student-site") / "html"
+    run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(out), "--no-execute", "--edition",
+                          "student", *sorted(str(p) for p in (student_edition / "notebooks").glob("*.ipynb"))],
+                         cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return out
+
+
+def test_theme_words_are_traditional_chinese(site, student_site):
+    sys.path.insert(0, str(ROOT / "tools"))
+    from build_book import THEME_WORDS
+
+    for folder in (site, student_site):
+        for path in folder.glob("*.html"):
+            text = path.read_text(encoding="utf-8")
+            left = [w for w in THEME_WORDS if w in text]
+            assert not left, (path.name, left)
+            assert "Toggle hidden content" not in text and "Show code cell source" not in text, path.name
+            assert '<html lang="zh-TW"' in text or 'lang="zh-TW"' in text, path.name
+
+
+def test_every_figure_says_what_it_shows(site):
+    for name in NOTEBOOKS:
+        page = html(site, name)
+        alts = re.findall(r'<img alt="([^"]*)" src="_images/', page)
+        assert all(a and not a.startswith("_images/") and len(a) > 40 for a in alts), (name, alts)
+        assert len(alts) == page.count('class="figure-open"')  # each opens full size on a tap
+    assert any("knee flexion left" in a for a in re.findall(r'alt="([^"]*)"', html(site, "02_joint_angles")))
+
+
+@needs_chromium
+@pytest.mark.parametrize("edition", ["workbook", "student"])
+def test_no_serious_accessibility_violation(site, student_site, edition):
+    """axe-core (axe-playwright-python) on every page at 1280 and 390 px: no serious or critical violation."""
+    from axe_playwright_python.sync_playwright import Axe
+
+    folder = site if edition == "workbook" else student_site
+    axe, found = Axe(), []
+    with browser() as b:
+        for width in (1280, 390):
+            page = b.new_page(viewport={"width": width, "height": 900})
+            for name in PAGES:
+                page.goto((folder / f"{name}.html").as_uri())
+                page.wait_for_load_state("load")
+                page.wait_for_timeout(800)
+                for v in axe.run(page).response["violations"]:
+                    if v["impact"] in ("serious", "critical"):
+                        found.append((name, width, v["id"], v["impact"], [n["html"][:120] for n in v["nodes"][:2]]))
+            page.close()
+    assert found == []
+
+
+@needs_chromium
+def test_the_keyboard_reaches_the_first_player_soon_and_sees_where_it_is(site):
+    """Tab from the top of page 01 to its first Play button: every stop shows a focus ring; few stops."""
+    with browser() as b:
+        page = b.new_page(viewport={"width": 1280, "height": 900})
+        page.goto((site / f"{FIRST}.html").as_uri())
+        page.wait_for_function("document.querySelectorAll('mjx-container').length > 50", timeout=60000)
+        page.wait_for_timeout(500)
+        for tabs in range(1, 200):
+            page.keyboard.press("Tab")
+            stop = page.evaluate("""() => { const e = document.activeElement, s = getComputedStyle(e);
+                return {tag: e.tagName, name: e.getAttribute('aria-label') || e.getAttribute('alt') || '',
+                        ring: s.outlineStyle !== 'none' && parseFloat(s.outlineWidth) >= 2}; }""")
+            assert stop["ring"], (tabs, stop)
+            assert stop["tag"] != "MJX-CONTAINER" or stop["name"] == "可左右捲動的內容", (tabs, stop)
+            if stop["tag"] == "BUTTON" and stop["name"] == "播放":
+                break
+        print(f"Tab presses from the top of page 01 to its first Play button: {tabs}")
+        assert tabs <= 40, tabs
+
+
+@needs_chromium
+def test_figures_and_players_are_shown_at_a_readable_size(site):
+    """At 1280 px the figures and player frames are shown whole: 9-pt text stays 12.5 px (100 dpi)."""
+    with browser() as b:
+        page = b.new_page(viewport={"width": 1280, "height": 900})
+        for name in ("01_rotation_formulas", "02_joint_angles", "03_static_offset"):
+            page.goto((site / f"{name}.html").as_uri())
+            page.wait_for_timeout(800)
+            scales = page.evaluate("""() => [...document.querySelectorAll('.cell_output img, .animation img')]
+                .map(i => ({player: !!i.closest('.animation'), shown: i.clientWidth, natural: i.naturalWidth}))""")
+            assert scales, name
+            for s in scales:  # figures are 2x PNGs shown at half their pixels; frames at their own
+                full = s["natural"] if s["player"] else s["natural"] / 2
+                assert s["shown"] >= 0.95 * full, (name, s)
+        # a player's frame says what it shows, and says it again when the frame changes
+        page.goto((site / f"{FIRST}.html").as_uri())
+        player = page.locator(".animation").first
+        player.scroll_into_view_if_needed()
+        first = player.locator("img").get_attribute("alt")
+        player.locator("button[title='下一格']").click()
+        assert player.locator("img").get_attribute("alt") != first and first.startswith("1/")
+        assert player.locator(".anim-caption").inner_text() == player.locator("img").get_attribute("alt")

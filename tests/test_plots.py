@@ -6,7 +6,40 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from lib.plots import angle_label, largest_difference, plot_gait_angles, plot_offset
+from matplotlib.colors import to_rgb
+
+from lib.plots import SIDE_COLORS, SIDE_STYLES, angle_label, largest_difference, plot_gait_angles, plot_offset
+
+#: Machado, Oliveira & Fernandes (2009), "A physiologically-based model for simulation of color vision
+#: deficiency", IEEE TVCG 15(6): the matrices of severity 1.0, applied to linear RGB.
+CVD = {
+    "protanopia": [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216], [-0.003882, -0.048116, 1.051998]],
+    "deuteranopia": [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.011820, 0.042940, 0.968881]],
+    "tritanopia": [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602], [0.004733, 0.691367, 0.303900]],
+}
+
+
+def lab(rgb) -> np.ndarray:
+    """CIELAB (D65) of sRGB values in [0, 1]."""
+    rgb = np.asarray(rgb, float)
+    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    xyz = lin @ np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]).T
+    xyz = xyz / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.stack([116 * f[..., 1] - 16, 500 * (f[..., 0] - f[..., 1]), 200 * (f[..., 1] - f[..., 2])], axis=-1)
+
+
+def simulated(rgb, kind: str) -> np.ndarray:
+    """sRGB as seen with ``kind`` (Machado 2009, severity 1), back in [0, 1]."""
+    rgb = np.asarray(rgb, float)
+    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    seen = np.clip(lin @ np.array(CVD[kind]).T, 0, 1)
+    return np.where(seen <= 0.0031308, 12.92 * seen, 1.055 * seen ** (1 / 2.4) - 0.055)
+
+
+def delta_e(a, b) -> float:
+    """CIE76 colour difference (ΔE*ab): about 2.3 is just noticeable; 20 or more, clearly different colours."""
+    return float(np.linalg.norm(lab(a) - lab(b)))
 
 
 @pytest.fixture
@@ -48,6 +81,33 @@ def test_gait_figure_grid(cycle):
     assert len(fig.axes) == 9
     assert fig.axes[0].get_xlim() == (0.0, 100.0)
     assert "flexion (+)" in fig.axes[0].get_ylabel() and "dorsiflexion (+)" in fig.axes[6].get_ylabel()
-    colors = {line.get_color() for line in fig.axes[4].lines if line.get_label() in ("left", "right")}
-    assert colors == {"tab:red", "tab:green"}
+    lines = {line.get_label(): line for line in fig.axes[4].lines if line.get_label() in ("left", "right")}
+    assert {k: (v.get_color(), v.get_linestyle()) for k, v in lines.items()} == {
+        "left": (SIDE_COLORS["L"], "-"), "right": (SIDE_COLORS["R"], "--")}  # more than hue: a style each
+    assert {t.get_text() for t in fig.axes[4].texts} >= {"L", "R"}  # each curve labelled where it ends
+    assert "left (solid, blue) and right (dashed, orange)" in fig.alt_text and "knee flexion" in fig.alt_text
     plt.close(fig)
+
+
+def test_the_sides_stay_apart_for_every_colour_vision(cycle):
+    """The side colours as rendered, seen with protanopia, deuteranopia and tritanopia (Machado 2009):
+    at least ΔE*ab 20 apart (a clearly different colour); the old red/green pair was not (about 7)."""
+    percent, before, _ = cycle
+    angles = {(s, j): before + (0 if s == "L" else 20) for s in "LR" for j in ("hip", "knee", "ankle")}
+    fig = plot_gait_angles(percent, angles)
+    fig.canvas.draw()
+    pixels = np.asarray(fig.canvas.buffer_rgba())[..., :3].reshape(-1, 3) / 255.0
+    plt.close(fig)
+    rendered = {}
+    for side, colour in SIDE_COLORS.items():
+        near = np.linalg.norm(pixels - np.array(to_rgb(colour)), axis=1) < 0.02
+        assert near.sum() > 200, f"{side}: its colour is not in the rendered figure"
+        rendered[side] = pixels[near].mean(axis=0)
+    for kind in CVD:
+        gap = delta_e(simulated(rendered["L"], kind), simulated(rendered["R"], kind))
+        print(f"{kind}: left/right ΔE*ab = {gap:.0f}")
+        assert gap >= 20, (kind, gap)
+    assert delta_e(rendered["L"], rendered["R"]) >= 20
+    old = delta_e(simulated(to_rgb("tab:red"), "deuteranopia"), simulated(to_rgb("tab:green"), "deuteranopia"))
+    assert old < 10  # the measure sees what a deuteranope sees: red and green run together
+    assert SIDE_STYLES["L"] != SIDE_STYLES["R"]

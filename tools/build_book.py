@@ -18,7 +18,12 @@ toggles and the copy buttons.  What it cannot do is done here, before Sphinx
 sees the notebooks: a widget output (it needs a kernel) becomes a note pointing
 to the kernel-free player beside it, and the players' Font Awesome link to a
 CDN is dropped (``book.css`` draws their buttons with plain glyphs); MathJax 3
-is a local copy.  Nothing on any page asks the network for anything.
+is a local copy.  Nothing on any page asks the network for anything.  And after
+Sphinx, on every page (:func:`finish_page`): each figure gets the alt text its
+notebook output carries (``lib.plots.show``) and opens full size on a tap, and
+the theme's own words, which come out Simplified or English on a ``zh_TW`` page
+(pydata-sphinx-theme ships a ``zh`` locale only), are put in Traditional Chinese
+(:data:`THEME_WORDS`).
 Jupyter Book 2 (mystmd) is not used: it fetches its site template over the
 network when it builds (see the README).
 """
@@ -26,6 +31,9 @@ network when it builds (see the README).
 from __future__ import annotations
 
 import argparse
+import base64
+import hashlib
+import html as html_lib
 import json
 import re
 import shutil
@@ -42,6 +50,24 @@ from lib.nbrun import execute
 CONFIG = Path(__file__).resolve().parent / "book"
 SOURCES = Path(__file__).resolve().parents[1] / "build" / "book-src"  # the assembled Sphinx sources
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+#: The theme's words on a zh_TW page, as they come out, and in Traditional Chinese.
+THEME_WORDS = {
+    "跳转至主要内容": "跳至主要內容", "回到顶部": "回到頁首", "上一页": "上一頁", "下一页": "下一頁",
+    "当前页面": "目前頁面", 'aria-label="网页导航"': 'aria-label="網站導覽"',
+    'title="Color mode"': 'title="色彩模式"', 'aria-label="Color mode"': 'aria-label="色彩模式"',
+    'title="System Settings"': 'title="依系統設定"', ">System Settings<": ">依系統設定<",
+    'placeholder="Search..."': 'placeholder="搜尋…"', 'aria-label="Search..."': 'aria-label="搜尋…"',
+    'aria-label="Main"': 'aria-label="主要導覽"', 'aria-label="Page"': 'aria-label="本頁目錄"',
+    'aria-label="Toggle primary sidebar"': 'aria-label="切換主要側欄"',
+    'aria-label="Toggle secondary sidebar"': 'aria-label="切換本頁目錄"',
+    'title="Toggle primary sidebar"': 'title="切換主要側欄" aria-label="切換主要側欄"',
+    'title="Toggle secondary sidebar"': 'title="切換本頁目錄" aria-label="切換本頁目錄"',
+    # myst-nb's toggle: its name is what it shows (axe label-content-name-mismatch)
+    '<summary aria-label="Toggle hidden content">': "<summary>",
+}
+# a figure, with or without the link to its file that Sphinx puts around a scaled image
+FIGURE = re.compile(r'(?:<a class="reference internal image-reference" href="[^"]*">)?'
+                    r'<img alt="(_images/([0-9a-f]{64})\.[a-z]+)" src="\1"([^>]*)/>(?:</a>)?')
 WIDGET_NOTE = (
     '<p class="book-note">互動滑桿 (sliders) 需要 Python kernel:請在 JupyterLab 執行這本筆記本來使用它們。'
     "網頁上,下面不需要 kernel 的播放器可以直接播放。</p>"
@@ -70,6 +96,31 @@ def offline_outputs(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
             outputs.append(out)
         cell.outputs = outputs
     return nb
+
+
+def figure_alts(nb: nbformat.NotebookNode) -> dict[str, str]:
+    """sha256 of each figure's PNG (myst-nb's file name for it) -> the alt text its output carries."""
+    alts = {}
+    for cell in nb.cells:
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            png, alt = out.get("data", {}).get("image/png"), out.get("metadata", {}).get("image/png", {}).get("alt")
+            if png and alt:
+                alts[hashlib.sha256(base64.b64decode("".join(png))).hexdigest()] = alt
+    return alts
+
+
+def finish_page(page: str, alts: dict[str, str]) -> str:
+    """A built page with its figures described and opening full size, and the theme's words in zh-TW."""
+    for old, new in THEME_WORDS.items():
+        page = page.replace(old, new)
+
+    def figure(match):
+        path, digest, rest = match.groups()
+        alt = html_lib.escape(alts.get(digest, "圖:見上下文的說明"), quote=True)
+        return (f'<a class="figure-open" href="{path}" title="開啟原尺寸的圖">'
+                f'<img alt="{alt}" src="{path}"{rest}/></a>')
+
+    return FIGURE.sub(figure, page)
 
 
 def summary(nb: nbformat.NotebookNode) -> tuple[str, str]:
@@ -130,12 +181,13 @@ def assemble(notebooks: list[Path], src: Path, edition: str, run: bool) -> list[
     shutil.copytree(CONFIG, src)
     local_mathjax.copy_into(src)  # _static/mathjax/tex-svg-full.js
     (src / "_downloads_py").mkdir()
-    entries = []
+    entries, alts = [], {}
     for path in sorted(notebooks):
         nb = nbformat.read(path, as_version=4)
         if run:
             execute(nb, path.parent.resolve())
             print(f"executed {path}", flush=True)
+        alts |= figure_alts(nb)
         nbformat.write(offline_outputs(nb), src / path.name)
         twin = path.with_suffix(".py")
         if twin.is_file():
@@ -145,6 +197,7 @@ def assemble(notebooks: list[Path], src: Path, edition: str, run: bool) -> list[
             "footer": "Built offline from the course workbook (Sphinx + myst-nb + sphinx-book-theme)."}
     (src / "book.json").write_text(json.dumps(book, ensure_ascii=False), encoding="utf-8")
     (src / "index.md").write_text(index_page(EDITIONS[edition], entries), encoding="utf-8")
+    (src / "figure_alts.json").write_text(json.dumps(alts, ensure_ascii=False), encoding="utf-8")
     return entries
 
 
@@ -168,6 +221,9 @@ def main() -> None:
         raise SystemExit(f"sphinx-build failed:\n{build.stderr}")
     for line in problems:
         print(line)
+    alts = json.loads((src / "figure_alts.json").read_text(encoding="utf-8"))
+    for page in args.out.glob("*.html"):
+        page.write_text(finish_page(page.read_text(encoding="utf-8"), alts), encoding="utf-8")
     done = time.perf_counter()
     print(f"site: {args.out / 'index.html'}  ({len(args.notebooks)} notebooks; "
           f"{'execution' if not args.no_execute else 'assembly'} {executed - start:.1f} s, "

@@ -21,19 +21,24 @@ html_search_language = "zh"
 html_search_options = {"dict": str(Path(__file__).parent / "search_words.txt")}  # keep 萬向鎖 etc. whole
 
 extensions = ["myst_nb", "sphinx_copybutton"]
-exclude_patterns = ["_build", "**.ipynb_checkpoints", "book.json", "search_words.txt"]
+exclude_patterns = ["_build", "**.ipynb_checkpoints", "book.json", "search_words.txt", "figure_alts.json"]
 nb_execution_mode = "off"  # the builder executed the notebooks (or, for the student edition, did not on purpose)
 nb_ipywidgets_js = {}  # no widget manager from a CDN: widget outputs became a note pointing to the players
 nb_merge_streams = True
+nb_code_prompt_show = "顯示程式碼"  # the hide-input toggles, in zh-TW
+nb_code_prompt_hide = "隱藏程式碼"
 myst_enable_extensions = ["dollarmath", "amsmath"]
 mathjax_path = "mathjax/tex-svg-full.js"
 mathjax3_config = {"tex": {"inlineMath": [["\\(", "\\)"]], "displayMath": [["\\[", "\\]"]]},
-                   "svg": {"fontCache": "global"}}
+                   "svg": {"fontCache": "global"},
+                   # formulas out of the Tab order: a keyboard reaches the page's controls, not 166 formulas
+                   "options": {"menuOptions": {"settings": {"inTabOrder": False}}}}
 
 html_theme = "sphinx_book_theme"
 html_title = BOOK["title"]
 html_static_path = ["_static"]
 html_css_files = ["book.css"]
+html_js_files = ["book.js"]  # wide boxes reachable from the keyboard
 html_extra_path = ["_downloads_py"]  # the notebooks' py:percent twins, beside the pages
 html_last_updated_fmt = None
 html_copy_source = True  # the .ipynb downloads
@@ -58,7 +63,7 @@ def add_py_download(app, pagename, templatename, context, doctree):
         if group.get("label") == "download-buttons":
             group["buttons"].insert(1, {
                 "type": "link", "url": context["pathto"](f"{pagename}.py", 1), "text": ".py",
-                "tooltip": "Download the notebook as a py:percent script (jupytext)", "icon": "fas fa-file-code",
+                "tooltip": "下載 py:percent 格式的筆記本(jupytext)", "icon": "fas fa-file-code",
                 "label": "download-py-button"})
 
 
