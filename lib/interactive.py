@@ -194,3 +194,15 @@ def euler_fixed_player(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3
 def subject_player(view: SubjectView, frames: Sequence[int]) -> HTML:
     """The subject over the given frames (e.g. every 6th frame of the gait cycle)."""
     return player(view, [(int(f),) for f in frames], title="the subject over the gait cycle")
+
+
+def knee_axis_explorer(view, error: float = 0.0) -> widgets.VBox:
+    """A slider for the flexion-axis error (degrees) over a :class:`lib.sensitivity.KneeAxisView`."""
+    slider = widgets.IntSlider(value=int(error), min=-15, max=15, step=1, description="axis error (deg)",
+                               style={"description_width": "initial"})
+    return _explorer(view, {"error": slider}, view.update, [[slider]])
+
+
+def knee_axis_player(view, errors: Sequence[float]) -> HTML:
+    """The knee curves redrawn for each flexion-axis error in ``errors`` (works without a kernel)."""
+    return player(view, [(float(e),) for e in errors], interval=400, title="the knee with its flexion axis turned")

@@ -34,10 +34,11 @@ SIDE_NAMES = {"L": "left", "R": "right"}
 AXES = (("Z", "sagittal"), ("X", "frontal"), ("Y", "transverse"))
 
 
-def angle_label(joint: str, k: int) -> str:
-    """Y-axis label of ZXY angle ``k`` of ``joint`` with its clinical sign, e.g. 'flexion (+) / extension'."""
+def angle_label(joint: str, k: int, lines: int = 1) -> str:
+    """Y-axis label of ZXY angle ``k`` of ``joint`` with its clinical sign, e.g. 'flexion (+) / extension (deg)'
+    (``lines=2``: broken after the positive direction, for a panel that is wider than tall)."""
     pos, neg = CLINICAL_LABELS[joint][k]
-    return f"{pos} (+) / {neg} (deg)"
+    return f"{pos} (+)" + ("\n" if lines == 2 else " ") + f"/ {neg} (deg)"
 
 
 def _mark_events(ax, events, named: bool = False):
@@ -217,7 +218,7 @@ def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side
                         ha="right" if late else "left", fontsize=9)
             ax.axhline(0, color="0.75", lw=0.6)
             ax.set_title(f"{axis}: {plane}", fontsize=9)
-            ax.set_ylabel(angle_label(joint, col), fontsize=8)
+            ax.set_ylabel(angle_label(joint, col, lines=2), fontsize=8)
             ax.set_xlim(0, 100)
             notes.append(f"{axis} ({CLINICAL_LABELS[joint][col][0]}) {d:+.1f} deg at {percent[k]:.0f}%")
         axs[-1].set_xlabel("% gait cycle")
@@ -226,4 +227,53 @@ def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side
         fig.tight_layout()
     fig.alt_text = (f"{SIDE_NAMES[side]} {joint}: its three ZXY angles over the gait cycle, {labels[0]} (dashed) "
                     f"and {labels[1]} (solid); arrows mark the largest differences: " + ", ".join(notes) + ".")
+    return fig
+
+
+#: Curves of one figure told apart by colour (Okabe & Ito's palette) and line style together.
+PALETTE = ("#000000", "#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00")
+STYLES = ("-", "--", "-.", ":", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)))
+
+
+def plot_angle_sets(percent, sets: dict, joint: str, side: str, title: str | None = None):
+    """Several versions of one joint's three clinical ZXY angles over the gait cycle, one figure.
+
+    Parameters
+    ----------
+    percent : ndarray, shape (nframes,)
+    sets : dict
+        ``label -> ndarray [nframes, 3]`` (clinical angles), at most six; each gets
+        its own colour *and* line style.
+    joint : {'hip', 'knee', 'ankle'}
+    side : {'L', 'R'}
+    title : str, optional
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        Three axes (Z, X, Y); ``fig.alt_text`` names the curves and the largest
+        spread between them on each axis.
+    """
+    if not 1 <= len(sets) <= len(STYLES):
+        raise ValueError(f"sets: expected 1 to {len(STYLES)} curves, got {len(sets)}")
+    shown = (percent >= 0) & (percent <= 100)
+    stack = np.stack(list(sets.values()))[:, shown]  # [curves, frames, 3]
+    spread = np.nanmax(np.nanmax(stack, axis=0) - np.nanmin(stack, axis=0), axis=0)
+    with plt.rc_context(FONT):
+        fig, axs = plt.subplots(3, 1, figsize=(6.8, 7.0), sharex=True)
+        for col, (axis, plane) in enumerate(AXES):
+            ax = axs[col]
+            for k, (label, angles) in enumerate(sets.items()):
+                ax.plot(percent[shown], angles[shown, col], color=PALETTE[k], ls=STYLES[k], lw=1.7, label=label)
+            ax.axhline(0, color="0.8", lw=0.6)
+            ax.set_title(f"{axis}: {plane} (largest spread {spread[col]:.1f} deg)", fontsize=9)
+            ax.set_ylabel(angle_label(joint, col, lines=2), fontsize=8)
+            ax.set_xlim(0, 100)
+        axs[-1].set_xlabel("% gait cycle")
+        axs[0].legend(fontsize=8, handlelength=3.2, ncol=2)
+        fig.suptitle(title or f"{SIDE_NAMES[side]} {joint}")
+        fig.tight_layout()
+    fig.alt_text = (f"{title or SIDE_NAMES[side] + ' ' + joint}: the three ZXY angles of the {SIDE_NAMES[side]} {joint} "
+                    f"over the gait cycle, {len(sets)} versions ({', '.join(sets)}); the largest spread between them "
+                    f"is {spread[0]:.1f} deg in Z, {spread[1]:.1f} in X and {spread[2]:.1f} in Y.")
     return fig

@@ -352,3 +352,53 @@ def draw_subject(markers: Mapping, rate: float, frame: int = 0, cycle: tuple[int
     view = SubjectView(markers, rate, cycle, plates).update(frame)
     view.fig.alt_text = view.alt_text
     return view.fig
+
+
+# --------------------------------------------------------------------------- the joint coordinate system
+
+
+def draw_jcs(A: np.ndarray, B: np.ndarray, origin, title: str = "", length: float = 1.0) -> Figure:
+    """One frame's proximal and distal segment axes (faint) and the JCS axes e1, e2, e3 (bold), in 3-D.
+
+    Parameters
+    ----------
+    A, B : ndarray, shape (3, 3)
+        The proximal and distal segments' orientations at that frame.
+    origin : array_like, shape (3,)
+        Where the axes are drawn from (e.g. the knee's centre), in the lab.
+    title : str
+    length : float
+        Length of the drawn axes (lab units).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        With ``fig.alt_text``: the angle between e1 and e3 (90 deg minus the ab/adduction).
+    """
+    from lib.jcs import jcs_axes
+
+    e1, e2, e3 = (v[0] for v in jcs_axes(A[np.newaxis], B[np.newaxis]))
+    o = np.asarray(origin, dtype=float)
+    fig = _detached_figure((6.8, 5.0), 100)
+    ax = fig.add_subplot(projection="3d")
+    for R, name, ls in ((A, "proximal", ":"), (B, "distal", "--")):
+        plot = _FramePlot(ax, tuple(f"{n} {name}" for n in "xyz"), lw=1.2, alpha=0.6, ls=ls)
+        plot.set(R, o, 0.8 * length)
+    for v, name, color, ls in ((e1, "e1 = proximal z (flexion)", "black", "-"),
+                               (e2, "e2 = floating axis (ab/adduction)", "#CC79A7", "-."),
+                               (e3, "e3 = distal y (rotation)", "#0072B2", "--")):
+        tip = o + 1.25 * length * v
+        ax.plot(*zip(o, tip), color=color, lw=3.0, ls=ls, label=name)
+    between = np.degrees(np.arccos(np.clip(e1 @ e3, -1.0, 1.0)))
+    ax.legend(loc="upper left", fontsize=TEXT)
+    span = 1.4 * length
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), o):
+        setter(c - span, c + span)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_axis_off()
+    ax.view_init(elev=15, azim=30)
+    ax.set_title(title, fontsize=TEXT)
+    fig.alt_text = (f"{title}: in 3-D, the proximal segment's axes (dotted) and the distal segment's (dashed), and "
+                    f"the joint coordinate system: e1 the proximal z, e3 the distal y, and the floating axis e2 "
+                    f"normal to both; e1 and e3 are {between:.1f} deg apart (90 deg minus the ab/adduction).")
+    return fig

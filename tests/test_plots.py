@@ -68,7 +68,8 @@ def test_offset_figure_marks_the_largest_difference(cycle):
     assert any(t.startswith("+12.0 deg at 60%") for t in texts)
     arrow = [a for a in axes[1].texts if getattr(a, "arrow_patch", None) is not None][0]
     assert arrow.xy == pytest.approx((percent[70], after[70, 1]))
-    assert axes[1].get_ylabel() == angle_label("knee", 1) == "adduction (varus) (+) / abduction (valgus) (deg)"
+    assert angle_label("knee", 1) == "adduction (varus) (+) / abduction (valgus) (deg)"
+    assert axes[1].get_ylabel() == angle_label("knee", 1, lines=2) == "adduction (varus) (+)\n/ abduction (valgus) (deg)"
     assert all(line.get_xdata().min() >= 0 and line.get_xdata().max() <= 100 for line in axes[0].lines
                if len(line.get_xdata()) > 2)
     plt.close(fig)

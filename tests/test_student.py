@@ -47,7 +47,7 @@ def test_make_student_is_quiet(edition):
     """One line per notebook and the folder: no kernel noise (TCP warning, ZMQ traceback)."""
     log = (edition.parent / "make_student.log").read_text(encoding="utf-8")
     assert "encryption" not in log and "Traceback" not in log and "WARNING" not in log, log
-    assert len(log.splitlines()) == 5, log
+    assert len(log.splitlines()) == len(list((ROOT / "notebooks").glob("*.py"))) + 1, log
 
 
 def test_layout(edition):
@@ -148,7 +148,8 @@ def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(editio
             else:
                 other_out |= texts
         answer_out = {t for t in answer_out - other_out if len(t) > 12 and not t.startswith("<Figure size")}
-        assert answer_out, source.name  # the instructor's answers print something to look for
+        if "tags=[\"prompt\"" in source.read_text(encoding="utf-8"):  # a notebook with exercises
+            assert answer_out, source.name  # the instructor's answers print something to look for
         path = work / "notebooks" / f"{source.stem}.ipynb"
         nb = nbformat.read(path, as_version=4)
         NotebookClient(nb, kernel_name="python3", timeout=600, allow_errors=True,
