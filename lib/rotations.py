@@ -506,6 +506,22 @@ def RotAngConvFix(Input, sequence: str, *, kind: str | None = None, degrees: boo
 # --------------------------------------------------------------------------- exercise 3
 
 
+def wrap180(angle) -> np.ndarray:
+    """Angles in degrees folded into (-180, 180]: the way to compare two angles is ``wrap180(a - b)``.
+
+    Parameters
+    ----------
+    angle : array_like
+        Degrees, any shape (NaN stays NaN).
+
+    Returns
+    -------
+    ndarray
+        The same shape; ``wrap180(179.9 - (-179.9))`` is ``-0.2``, ``wrap180(-180)`` is ``180``.
+    """
+    return 180.0 - (180.0 - np.asarray(angle, dtype=float)) % 360.0
+
+
 def mean_rotation(Rot, *, name: str = "Rot") -> np.ndarray:
     """The rotation closest to the mean of a stack (chordal L2 mean).
 

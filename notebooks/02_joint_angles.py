@@ -31,16 +31,12 @@ from lib.events import cycle_percent, foot_strikes
 from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations
 from lib.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
 from lib.plots import plot_gait_angles, show
-from lib.rotations import RotAngConvert, RotAngConvFix
+from lib.rotations import RotAngConvert, RotAngConvFix, wrap180
 from lib.interactive import subject_explorer, subject_player
 from lib.selfcheck import check
 from lib.segments import SEGMENTS, segment_frames
 from lib.views3d import SubjectView
 
-
-def wrap180(angle):
-    """Angle differences folded into (-180, 180] degrees."""
-    return 180.0 - (180.0 - np.asarray(angle)) % 360.0
 
 
 # %% [markdown]
@@ -170,7 +166,7 @@ assert diff_i < 1e-12
 # 若不一致,兩者之間是什麼關係?從 $\big(R_z(a) R_x(b) R_y(c)\big)^{T}$ 推導說明為什麼。
 
 # %% [markdown] tags=["hint"]
-# 比較角度的差時先折回 $(-180^\circ, 180^\circ]$(這本筆記本開頭的 `wrap180`):$179.9^\circ$ 與 $-179.9^\circ$ 只差 $0.2^\circ$,
+# 比較角度的差時先折回 $(-180^\circ, 180^\circ]$(`lib.rotations.wrap180`):$179.9^\circ$ 與 $-179.9^\circ$ 只差 $0.2^\circ$,
 # 直接相減卻是 $359.8^\circ$。
 
 # %%

@@ -33,6 +33,7 @@ from lib.rotations import (
     Rot2Ang,
     RotFormula,
     gimbal_lock_mask,
+    wrap180,
 )
 from lib.segments import segment_frames
 
@@ -44,10 +45,6 @@ in_cycle = (percent >= 0) & (percent <= 100)
 Rd = {side: joint_rotations(walk.markers, side) for side in "LR"}
 Rs = {side: static_joint_rotations(static.markers, side) for side in "LR"}
 
-
-def wrap180(angle):
-    """Angles folded into (-180, 180] degrees."""
-    return 180.0 - (180.0 - np.asarray(angle)) % 360.0
 
 
 # %% [markdown]

@@ -34,7 +34,7 @@ from lib.jcs import jcs_angles, jcs_axes
 from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations, static_joint_rotations
 from lib.mocap import course_file, load_trial
 from lib.plots import plot_angle_sets, show
-from lib.rotations import JointAngOffset, Rot2Ang
+from lib.rotations import JointAngOffset, Rot2Ang, wrap180
 from lib.segments import segment_frames
 from lib.sensitivity import KneeAxisView, knee_angles, leak, noisy_knee_angles, turned_epicondyles
 from lib.views3d import draw_jcs
@@ -48,10 +48,6 @@ in_cycle = (percent >= 0) & (percent <= 100)
 frames = {side: segment_frames(walk.markers, side) for side in "LR"}
 Rd = {side: joint_rotations(walk.markers, side) for side in "LR"}
 
-
-def wrap180(angle):
-    """Angles folded into (-180, 180] degrees."""
-    return 180.0 - (180.0 - np.asarray(angle)) % 360.0
 
 
 def anatomical(R, sequence, joint, side):

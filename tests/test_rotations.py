@@ -415,3 +415,11 @@ def test_mean_rotation(rng):
     np.testing.assert_allclose(mean_rotation(R0), R0, atol=1e-14)
     with pytest.raises(ValueError, match="no valid frame"):
         mean_rotation(np.full((3, 3, 3), np.nan))
+
+
+def test_wrap180_folds_differences_into_the_half_open_turn():
+    from lib.rotations import wrap180
+
+    assert wrap180(179.9 - (-179.9)) == pytest.approx(-0.2)
+    assert wrap180(-180.0) == 180.0 and wrap180(180.0) == 180.0 and wrap180(540.0) == 180.0
+    assert np.isnan(wrap180([np.nan, 10.0])).tolist() == [True, False]
