@@ -86,7 +86,6 @@ NOTEBOOK_REPLY = 48 * 2**20  # bytes of an executed notebook
 ANSWER_LIMIT, IMAGE_LIMIT = 20_000, 4 * 2**20  # characters of a ✏️ answer's text; of one figure (base64)
 UNSANDBOXED = "graded UNSANDBOXED (--unsandboxed): the student's code ran with the grader's rights"
 ROTATION_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.rotations")
-SEGMENT_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.segments")
 
 
 # --------------------------------------------------------------------------- the worker
@@ -300,11 +299,6 @@ def _prepare(sub: Submission, folder: Path) -> tuple[str, dict]:
     return "lib", ro
 
 
-def graded(checks: list[Check]) -> list[Check]:
-    """The checks every submission is graded on: all given (a missing module fails its checks)."""
-    return list(checks)
-
-
 def _failed(check: Check, why: str, start: float) -> Result:
     return Result(check.id, check.function, check.exercise, check.what, check.points, False, clean(why), None, None,
                   round(time.perf_counter() - start, 3))
@@ -503,7 +497,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
             box = sandbox.Box(ro=ro | {"inputs": own.folder}, slot=slot, sandboxed=sandboxed)
             missing = tuple(m for m in set(FUNCTIONS.values()) if f"{m.replace('.', '/')}.py" not in sub.modules)
             try:
-                results = run_checks(graded(checks), box, mode, own, call_limit, missing, deadline)
+                results = run_checks(checks, box, mode, own, call_limit, missing, deadline)
             finally:
                 box.close()
             if notebooks and sub.notebooks:
@@ -521,7 +515,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
 def refused(submission: Path, error: str, checks: list[Check]) -> Report:
     """The report of a submission that could not be graded: every scored check failed with the reason."""
     error = clean(error)
-    scored = [c for c in graded(checks) if c.points > 0]
+    scored = [c for c in checks if c.points > 0]  # every submission is graded on all of them
     report = Report(submission=clean(str(submission)), name=name_of(Path(submission)), error=error)
     report.checks = [Result(c.id, c.function, c.exercise, c.what, c.points, False, error) for c in scored]
     _totals(report)

@@ -112,7 +112,8 @@ def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
         if "illustration" in cell.metadata.get("tags", []):
             cell.outputs, cell.execution_count = done.outputs, None
             for out in cell.outputs:
-                out.pop("execution_count", None) if out.get("output_type") == "execute_result" else None
+                if out.get("output_type") == "execute_result":
+                    out.pop("execution_count", None)
 
 
 def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:
