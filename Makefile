@@ -57,6 +57,7 @@ notebooks: $(STAMP)
 	$(BIN)/python tools/execute_notebooks.py notebooks/*.py
 
 student: $(STAMP)
+	$(BIN)/python tools/course_docs.py --write README.md
 	$(BIN)/python tools/make_student.py --out build/student
 	$(BIN)/python tools/build_book.py --out build/student/html --no-execute --edition student build/student/notebooks/*.ipynb
 

@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from lib import course
 from lib.checks import rotation_defects
 
 #: Largest accepted difference: matrix entries, or angles as the matrix they rebuild (radians).
@@ -58,20 +59,7 @@ DATA_DIR = Path(__file__).resolve().parent / "checkdata"
 PUBLIC = DATA_DIR / "public"
 
 #: The handout's functions in the order of the homework, and the module that defines each.
-FUNCTIONS = {
-    "RotFormula": "lib.rotations",
-    "Ang2Rot": "lib.rotations",
-    "Rot2Ang": "lib.rotations",
-    "RotAngConvert": "lib.rotations",
-    "RotAngConvFix": "lib.rotations",
-    "JointAngOffset": "lib.rotations",
-    "CoordPelvis": "lib.segments",
-    "CoordThigh": "lib.segments",
-    "CoordShank": "lib.segments",
-    "CoordFoot": "lib.segments",
-    "CoordG2L": "lib.segments",
-    "CoordL2G": "lib.segments",
-}
+FUNCTIONS = course.FUNCTIONS  # handout function -> its module (the spec, lib/course.py)
 
 #: Each diagnosis: one zh-TW sentence saying what to look at; printed with its tag in brackets.
 TAGS = {
@@ -158,6 +146,7 @@ class Call:
     data: dict = field(default_factory=dict)
     variants: dict = field(default_factory=dict)
     error_tag: str | None = None
+    hidden: bool = False  # a hidden call: nothing the submission says about it reaches the student
 
 
 @dataclass
@@ -167,7 +156,7 @@ class Check:
     id: str
     function: str
     exercise: str
-    points: int
+    points: float
     what: str
     calls: list
 
@@ -217,15 +206,16 @@ def save_checks(checks: list[Check], stem: Path) -> None:
                              for tag, vs in call.variants.items()},
             })
         entries.append({"id": check.id, "function": check.function, "exercise": check.exercise,
-                        "points": check.points, "what": check.what, "calls": calls})
+                        "what": check.what, "calls": calls})  # points: course.toml's, when read
     stem.parent.mkdir(parents=True, exist_ok=True)
     stem.with_suffix(".json").write_text(json.dumps({"atol": ATOL, "checks": entries}, indent=1, ensure_ascii=False)
                                          + "\n", encoding="utf-8")
     np.savez_compressed(stem.with_suffix(".npz"), **arrays)
 
 
-def load_checks(stem: Path = PUBLIC) -> list[Check]:
-    """The checks stored by :func:`save_checks` (the public ones by default)."""
+def load_checks(stem: Path = PUBLIC, spec: "course.Course | None" = None) -> list[Check]:
+    """The checks stored by :func:`save_checks` (the public ones by default), with the course's points."""
+    spec = spec or course.current()
     try:
         meta = json.loads(stem.with_suffix(".json").read_text(encoding="utf-8"))
         with np.load(stem.with_suffix(".npz"), allow_pickle=False) as npz:
@@ -240,7 +230,8 @@ def load_checks(stem: Path = PUBLIC) -> list[Check]:
                       data={n: _decode(v, arrays) for n, v in c["data"].items()},
                       variants={t: [_decode(v, arrays) for v in vs] for t, vs in c["variants"].items()})
                  for c in entry["calls"]]
-        checks.append(Check(entry["id"], entry["function"], entry["exercise"], entry["points"], entry["what"], calls))
+        checks.append(Check(entry["id"], entry["function"], entry["exercise"], spec.points_of(entry["id"]),
+                            entry["what"], calls))
     return checks
 
 
@@ -582,7 +573,7 @@ class Outcome:
     id: str
     function: str
     exercise: str
-    points: int
+    points: float
     what: str
     passed: bool
     why: str

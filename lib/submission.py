@@ -4,7 +4,7 @@
 edition's folder) does, in order:
 
 1. runs the public checks (``python -m lib.selfcheck``, in its own process);
-2. executes the four notebooks top to bottom, each in a fresh kernel that
+2. executes the notebooks of :data:`NOTEBOOKS` top to bottom, each in a fresh kernel that
    imports this folder's ``lib``, each within :data:`NOTEBOOK_LIMIT` seconds;
 3. writes ``build/hw2-<ID>.zip``: :data:`FILES`, the executed notebooks and
    :data:`MANIFEST` (student id, time, public score, which notebooks ran cleanly,
@@ -32,11 +32,11 @@ from pathlib import Path
 
 import nbformat
 
-FILES = ("lib/rotations.py", "lib/segments.py")
-NOTEBOOKS = ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")
-MANIFEST = "manifest.json"
-NOTEBOOK_LIMIT = 300.0  # seconds per notebook
-CHECK_LIMIT = 300.0  # seconds for all public checks
+from lib import course
+
+FILES, NOTEBOOKS, MANIFEST = course.FILES, course.NOTEBOOKS, course.MANIFEST  # the spec's (lib/course.py)
+NOTEBOOK_LIMIT = course.current().limits.notebook_seconds  # the grader's too: course.toml's [limits]
+CHECK_LIMIT = course.current().limits.public_checks_seconds
 STUDENT_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,31}$")
 
 #: The exercise cells of the student edition (``tools/exercises.py`` writes them): tagged ``exercise``, their

@@ -13,7 +13,7 @@ import pytest
 
 import lib.rotations as rotations
 import lib.segments as segments
-from lib import catalogue, selfcheck
+from lib import catalogue, course, selfcheck
 from lib.rotations import SEQUENCES, Ang2Rot
 from tests.planted import PLANTED, SAYS
 
@@ -53,7 +53,7 @@ def _flat(value, out, key=""):
 
 def test_the_stored_public_checks_are_what_check_cases_builds(built):
     stored = catalogue.load_checks()
-    assert [c.id for c in stored] == [c.id for c in built] == [row[0] for row in check_cases.TABLE]
+    assert [c.id for c in stored] == [c.id for c in built] == list(course.CHECK_IDS)
     for s, b in zip(stored, built):
         assert (s.function, s.exercise, s.points, s.what) == (b.function, b.exercise, b.points, b.what)
         assert len(s.calls) == len(b.calls), s.id
@@ -70,14 +70,78 @@ def test_the_stored_public_checks_are_what_check_cases_builds(built):
                     assert value_s == value_b, (s.id, k, key)
 
 
-def test_table_points_and_exercises():
-    ids = [row[0] for row in check_cases.TABLE]
+def test_the_spec_points_and_exercises():
+    ids = list(course.CHECK_IDS)
     assert len(ids) == len(set(ids))
-    assert {row[1] for row in check_cases.TABLE} == set(catalogue.FUNCTIONS)
-    assert {row[2] for row in check_cases.TABLE} == set(check_cases.EXERCISES)
-    rotation_rows = [r for r in check_cases.TABLE if catalogue.FUNCTIONS[r[1]] == "lib.rotations"]
-    assert sum(r[3] for r in rotation_rows) == 18  # the six rotation functions: the grader's 18 points
-    assert all(r[3] == 0 for r in check_cases.TABLE if r[0].endswith(("-gaps", "-branch")))
+    assert {c.function for c in course.CHECKS} == set(catalogue.FUNCTIONS)
+    assert {c.exercise for c in course.CHECKS} == set(course.EXERCISES)
+    assert set(check_cases.BUILDERS) == set(ids)  # every check has its builder, registered by id
+    spec = course.current()
+    for function, points in spec.points.items():  # a function's points are split over its graded checks
+        graded = [c.id for c in course.CHECKS if c.function == function and not c.advisory]
+        assert sum(spec.points_of(i) for i in graded) == pytest.approx(points), function
+    assert all(spec.points_of(c.id) == 0 for c in course.CHECKS if c.id.endswith(("-gaps", "-branch")))
+    built = {c.id: c.points for c in check_cases.build(hidden=False)}
+    assert sum(built.values()) == pytest.approx(spec.graded_total)
+
+
+def test_a_check_s_data_follows_its_id_not_its_position():
+    """Seeds are hashes of the check id: moving or dropping a check changes no other check's data."""
+    spec = course.current()
+    assert spec.public_seed_of("rot2ang-12") == course.seed_of(f"public:{spec.public_seed}", "rot2ang-12")
+    assert len({spec.public_seed_of(i) for i in course.CHECK_IDS}) == len(course.CHECK_IDS)
+    assert course.seed_of("a" * 32, "rot2ang-12") != course.seed_of("b" * 32, "rot2ang-12")
+
+
+def test_two_installations_grade_on_different_hidden_data():
+    one = {c.id: c for c in check_cases.build(hidden=True, secret="first-course-secret-0001")}
+    two = {c.id: c for c in check_cases.build(hidden=True, secret="second-course-secret-002")}
+    hidden_one = [c for c in one["rot2ang-12"].calls if c.hidden]
+    hidden_two = [c for c in two["rot2ang-12"].calls if c.hidden]
+    assert hidden_one and len(hidden_one) == len(hidden_two)
+    assert not np.allclose(hidden_one[0].args[0], hidden_two[0].args[0])
+    public_one = [c for c in one["rot2ang-12"].calls if not c.hidden]
+    public_two = [c for c in two["rot2ang-12"].calls if not c.hidden]
+    assert np.array_equal(public_one[0].args[0], public_two[0].args[0])  # the public part is the same
+
+
+def test_course_toml_errors_name_the_key(tmp_path):
+    bad = tmp_path / "course.toml"
+    bad.write_text("[points]\nRot2ang = 4\n", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"names no handout function: Rot2ang"):
+        course.load(bad)
+    bad.write_text("[deadline]\ndue = 2026-12-31T23:59:00\n", encoding="utf-8")
+    with pytest.raises(ValueError, match="time zone"):
+        course.load(bad)
+    bad.write_text("[limits]\nnotebook_seconds = -1\n", encoding="utf-8")
+    with pytest.raises(ValueError, match="notebook_seconds must be a positive number"):
+        course.load(bad)
+
+
+def test_points_are_one_edit_in_course_toml(tmp_path):
+    """Doubling Rot2Ang's points in course.toml: its checks and the total follow, nothing else changes."""
+    text = course.COURSE_FILE.read_text(encoding="utf-8").replace("Rot2Ang = 4", "Rot2Ang = 8")
+    edited = tmp_path / "course.toml"
+    edited.write_text(text, encoding="utf-8")
+    spec, before = course.load(edited), course.current()
+    assert spec.graded_total == before.graded_total + 4
+    assert spec.points_of("rot2ang-12") == 2 * before.points_of("rot2ang-12")
+    stored = catalogue.load_checks(spec=spec)
+    assert sum(c.points for c in stored) == pytest.approx(spec.graded_total)
+
+
+def test_late_policy():
+    from datetime import datetime, timedelta
+
+    late = course.LatePolicy(datetime.fromisoformat("2026-12-31T23:59:00+08:00"), 10, 10, 7)
+    on_time = datetime.fromisoformat("2026-12-31T16:05:00+00:00")  # 00:05 in Taipei: within the grace
+    assert late.late_by(on_time) is None and late.factor(None) == 1
+    two_hours = late.late_by(datetime.fromisoformat("2027-01-01T02:09:00+08:00"))
+    assert two_hours == timedelta(hours=2) and late.factor(two_hours) == pytest.approx(0.9)
+    assert late.late_by(datetime.fromisoformat("2027-01-01T02:09:00+08:00"), extension_hours=24) is None
+    assert late.factor(timedelta(days=8)) == 0
+    with pytest.raises(ValueError, match="time zone"):
+        late.late_by(datetime(2027, 1, 1))
 
 
 def test_every_function_has_public_checks():

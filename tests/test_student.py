@@ -309,13 +309,17 @@ def test_no_hidden_check_is_in_the_edition(edition):
 
     files = [p for p in edition.rglob("*") if p.is_file()]
     assert not [p for p in files if p.name == "check_cases.py"]
-    markers = [str(check_cases.HIDDEN_SEED), "hidden ·", "HIDDEN_SEED"]
+    import course_secret
+
+    markers = [course_secret.secret(), "hidden ·", "HIDDEN_SEED", "course_secret"]
     for path in files:
         data = path.read_bytes()
         assert not [m for m in markers if m.encode() in data], path
     public = {c.id: c for c in check_cases.build(hidden=False)}
     hidden_arrays = []
     for check in check_cases.build(hidden=True):
+        assert [c.hidden for c in check.calls[len(public[check.id].calls):]] == \
+            [True] * (len(check.calls) - len(public[check.id].calls))
         for call in check.calls[len(public[check.id].calls):]:
             hidden_arrays += [a for a in call.args if isinstance(a, np.ndarray) and a.size > 3]
             hidden_arrays.append(np.asarray(call.data.get("expected", [])))

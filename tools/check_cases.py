@@ -1,18 +1,22 @@
-"""Every check of the homework, defined once: the table of points, the inputs, the expected results.
+"""How every check of the homework builds its inputs and expected results: one builder per check id.
 
 Usage: ``python tools/check_cases.py`` (``make check-data``) rewrites the public part,
 ``lib/checkdata/public.json`` + ``.npz``, which the student edition carries and
 ``check(...)`` / ``make check`` read.  Commit both files; ``tests/test_catalogue.py``
 fails when they no longer match what this file builds.
 
-Each check has a *public* part (the inputs students' checks run, stored with the
+Which checks exist, what each checks and its points are the spec's
+(:data:`lib.course.CHECKS`, ``course.toml``); here each check id has its builder
+(registered with :func:`builds`).  Each check has a *public* part (the inputs students' checks run, stored with the
 results expected from the reference solution and from the usual mistakes) and a
 *hidden* part (other random inputs and extra cases, built here at grading time
 and never written to disk).  The grader runs both; the student edition holds
 neither this file nor anything of the hidden part.  How results are judged and
-diagnosed is :mod:`lib.catalogue`.  Checks worth 0 points are *advisory*: they
-test the workbook's conventions beyond the handout (NaN frames stay NaN, solution
-1 is the default branch); they are reported but never scored.
+diagnosed is :mod:`lib.catalogue`.  Advisory checks (0 points) test the
+workbook's conventions beyond the handout (NaN frames stay NaN, solution 1 is the
+default branch); they are reported but never scored, and have no hidden part.
+The hidden part is seeded by the course's secret (:mod:`course_secret`), which
+is never in git: two installations of the course grade on different hidden data.
 """
 
 from __future__ import annotations
@@ -23,53 +27,18 @@ from pathlib import Path
 
 import numpy as np
 
+import course_secret
 from lib import catalogue
+from lib import course as lib_course
 from lib.catalogue import Call, Check, ResultOf
 from lib.joints import joint_rotations, static_joint_rotations
 from lib.mocap import course_file, load_trial
 from lib.rotations import SEQUENCES, Ang2Rot, RotAngConvFix, RotFormula, Rot2Ang
 from lib.segments import CoordFoot, CoordG2L, CoordL2G, CoordPelvis, CoordShank, CoordThigh
 
-PUBLIC_SEED = 2026
 #: A mistake's result is stored for the first frames only: enough to recognise it, and the data stay small.
 VARIANT_FRAMES = 6
-HIDDEN_SEED = 91_824_317  # never shipped: the student edition holds no copy of this file
-
-EXERCISES = ("習題一", "習題二", "習題三", "作業一座標系統")
-
-# The table of checks: id, function, exercise, points, what the public part checks.
-# Points 0: advisory (reported, never scored).  The order is the order of every report.
-TABLE = [
-    ("formula-zxy", "RotFormula", "習題一", 1, "'zxy' as in the handout"),
-    ("formula-yxy", "RotFormula", "習題一", 1, "'yxy' as in the handout"),
-    ("formula-12", "RotFormula", "習題一", 1, "all 12 sequences"),
-    ("formula-any", "RotFormula", "習題一", 1, "any-length strings 'xyzx', 'zz', 'x'"),
-    ("ang2rot-12", "Ang2Rot", "習題二", 1, "12 sequences, [40, 3] degrees -> [40, 3, 3]"),
-    ("ang2rot-gaps", "Ang2Rot", "習題二", 0, "a NaN frame gives a NaN matrix, the other frames untouched"),
-    ("rot2ang-12", "Rot2Ang", "習題二", 1, "12 sequences, random rotations [60, 3, 3]"),
-    ("rot2ang-branch", "Rot2Ang", "習題二", 0, "solution 1 is the handout's branch (cos t2 > 0, sin t2 > 0)"),
-    ("rot2ang-near", "Rot2Ang", "習題二", 1, "zxy within 1e-7 to 0.1 deg of gimbal lock"),
-    ("rot2ang-lock", "Rot2Ang", "習題二", 1, "zxy at gimbal lock (t2 = +-90 deg)"),
-    ("rot2ang-course", "Rot2Ang", "習題二", 1, "walking.c3d: right hip, knee, ankle in zxy"),
-    ("rot2ang-gaps", "Rot2Ang", "習題二", 0, "a NaN frame gives NaN angles, the other frames untouched"),
-    ("convert-m2a", "RotAngConvert", "習題二", 1, "matrices [30, 3, 3] -> angles (rebuilt)"),
-    ("convert-a2m", "RotAngConvert", "習題二", 1, "angles [40, 3] -> matrices"),
-    ("convert-three", "RotAngConvert", "習題二", 1, "three frames of angles [3, 3] are angles, not a matrix"),
-    ("convert-twice", "RotAngConvert", "習題二", 1, "handout (i): convert twice gives rRt2s back"),
-    ("fix-a2m", "RotAngConvFix", "習題二", 1, "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)"),
-    ("fix-m2a", "RotAngConvFix", "習題二", 1, "12 sequences, matrices -> fixed angles (rebuilt)"),
-    ("fix-three", "RotAngConvFix", "習題二", 1, "three frames of fixed angles [3, 3] are angles"),
-    ("offset-rc1", "JointAngOffset", "習題三", 1, "Rc1 = Rs.T @ Rd (default), right knee of the course data"),
-    ("offset-rc2", "JointAngOffset", "習題三", 1, "Rc2 = Rd @ Rs.T (method=2)"),
-    ("offset-gaps", "JointAngOffset", "習題三", 0, "a NaN frame of Rd stays NaN"),
-    ("pelvis", "CoordPelvis", "作業一座標系統", 1, "both sides, 20 frames of walking.c3d"),
-    ("thigh", "CoordThigh", "作業一座標系統", 1, "both sides, 20 frames of walking.c3d"),
-    ("thigh-gaps", "CoordThigh", "作業一座標系統", 0, "a frame with a missing marker gives a NaN frame"),
-    ("shank", "CoordShank", "作業一座標系統", 1, "both sides, 20 frames of walking.c3d"),
-    ("foot", "CoordFoot", "作業一座標系統", 1, "both sides, 20 frames of walking.c3d"),
-    ("g2l", "CoordG2L", "作業一座標系統", 1, "global -> local, [25, 3] points in 25 frames"),
-    ("l2g", "CoordL2G", "作業一座標系統", 1, "local -> global, [25, 3] points in 25 frames"),
-]
+SPEC = {c.id: c for c in lib_course.CHECKS}
 
 SEGMENT_BUILDERS = {"CoordPelvis": CoordPelvis, "CoordThigh": CoordThigh, "CoordShank": CoordShank,
                     "CoordFoot": CoordFoot}
@@ -280,122 +249,195 @@ class Builder:
         expected = Rs.T @ Rd if method == 1 else Rd @ Rs.T
         return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected}, variants=variants)
 
-    # -- all calls of one check, public or hidden
-    def calls(self, check_id: str, rng, hidden: bool) -> list[Call]:
-        h = "hidden · " if hidden else ""
-        course, static = self.course, self.static_joints
-        if check_id == "formula-zxy":
-            return self.formula(rng, ["zxy"], hidden)
-        if check_id == "formula-yxy":
-            return self.formula(rng, ["yxy"], hidden)
-        if check_id == "formula-12":
-            return self.formula(rng, list(SEQUENCES), hidden)
-        if check_id == "formula-any":
-            return self.formula(rng, ["zyxzy", "yy", "xzxzxz", "z"] if hidden else ["xyzx", "zz", "x"], hidden)
-        if check_id == "ang2rot-12":
-            theta = rng.uniform(-180, 180, (40, 3))
-            calls = self.a2m(theta, SEQUENCES, h)
-            if hidden:  # angles beyond one turn are angles too
-                calls += self.a2m(rng.uniform(-720, 720, (20, 3)), ["zxy", "yzy"], "hidden · beyond ±180 deg, ")
-            return calls
-        if check_id == "ang2rot-gaps":
-            theta = self.with_gap(rng.uniform(-180, 180, (6, 3)))
-            return [Call([theta, s], {}, f"'{s}', frame 2 NaN", "matrices", data={"expected": Ang2Rot(theta, s)},
-                         variants=matrix_variants(theta, s), error_tag="nan-frames") for s in ("zxy", "xzx")]
-        if check_id == "rot2ang-12":
-            return self.m2a(random_rotations(rng, 60), SEQUENCES, h)
-        if check_id == "rot2ang-branch":
-            return self.m2a(random_rotations(rng, 40), SEQUENCES, h, judge="branch")
-        if check_id == "rot2ang-near":
-            if hidden:
-                return [c for s in ("yxy", "xyz", "zyz", "yzx") for c in self.m2a(self.near_lock(rng, s), [s], h)]
-            return self.m2a(self.near_lock(rng, "zxy"), ["zxy"])
-        if check_id == "rot2ang-lock":
-            if hidden:
-                return [c for s in SEQUENCES for c in self.m2a(self.at_lock(rng, s, n=2), [s], "hidden · at lock, ")]
-            combos = np.array([[30, 90, 20], [-40, -90, 10], [100, 90, -60]], float)
-            return self.m2a(self.at_lock(rng, "zxy", combos), ["zxy"])
-        if check_id == "rot2ang-course":
-            side = "L" if hidden else "R"
-            R = np.concatenate([course[side][j] for j in ("hip", "knee", "ankle")])
-            return self.m2a(R, ["zxy", "yxz"] if hidden else ["zxy"], h)
-        if check_id == "rot2ang-gaps":
-            R = self.with_gap(random_rotations(rng, 6))
-            return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s),
-                         variants=euler_angle_variants(R, s), error_tag="nan-frames") for s in ("zxy", "yxy")]
-        if check_id == "convert-m2a":
-            R = random_rotations(rng, 30)
-            return self.m2a(R, ["yzx", "xyx"] if hidden else ["zxy"], h)
-        if check_id == "convert-a2m":
-            return self.a2m(rng.uniform(-180, 180, (40, 3)), ["zxy", "zyz"] if hidden else ["yxy"], h)
-        if check_id in ("convert-three", "fix-three"):
-            three = rng.uniform(-60, 60, (3, 3))
-            inputs = [(three, "")]
-            if hidden:  # angles that also happen to form a rotation matrix
-                inputs = [(three, "hidden · "), (np.eye(3), "hidden · the identity as three frames of angles, ")]
-            build = self.a2m if check_id == "convert-three" else self.fix_a2m
-            seq = ["zxy"] if check_id == "convert-three" else ["yxz"]
-            calls = [c for a, lab in inputs for c in build(a, seq, lab)]
-            for c in calls:
-                c.error_tag = "three-frames"
-            return calls
-        if check_id == "convert-twice":
-            side, label = ("L", "hidden · lRt2s") if hidden else ("R", "rRt2s")
-            R = course[side]["knee"]
-            return [Call([R, "zxy"], {}, f"{label} -> angles", None),
-                    Call([ResultOf(0), "zxy"], {}, f"{label} -> angles -> matrices", "matrices", data={"expected": R})]
-        if check_id == "fix-a2m":
-            return self.fix_a2m(rng.uniform(-180, 180, (40, 3)), SEQUENCES, h)
-        if check_id == "fix-m2a":
-            return self.m2a(random_rotations(rng, 30), SEQUENCES, h, fixed=True)
-        if check_id in ("offset-rc1", "offset-rc2"):
-            method = 1 if check_id == "offset-rc1" else 2
-            side, joint = ("L", "hip") if hidden else ("R", "knee")
-            return [self.offset(static[side][joint], course[side][joint], method, f"{h}{side} {joint}")]
-        if check_id == "offset-gaps":
-            Rd = self.with_gap(course["R"]["ankle"][:8])
-            Rs = static["R"]["ankle"]
-            call = self.offset(Rs, Rd, 1, "right ankle, frame 2 NaN")
-            call.error_tag = "nan-frames"
-            return [call]
-        function = dict((t[0], t[1]) for t in TABLE)[check_id]
-        if function in SEGMENT_BUILDERS and not check_id.endswith("-gaps"):
-            if hidden:
-                markers = self.moved_frames(rng)
-                calls = [self.frames_call(function, markers, s, f"hidden · side {s}, moved frames") for s in "LR"]
-                return calls + [self.frames_call(function, self.static, s, f"hidden · side {s}, subcali.c3d")
-                                for s in "LR"]
-            markers = self.walking_frames(np.arange(0, 159, 8))
-            return [self.frames_call(function, markers, s, f"side {s}") for s in "LR"]
-        if check_id == "thigh-gaps":
-            markers = self.walking_frames(np.arange(0, 40, 8))
-            markers["LLFC"] = self.with_gap(markers["LLFC"])
-            return [self.frames_call("CoordThigh", markers, "L", "side L, LLFC missing in frame 2", gaps=True)]
-        if check_id == "g2l":
-            return self.coord_g2l(rng, label=h)
-        if check_id == "l2g":
-            return self.coord_l2g(rng, label=h)
-        raise KeyError(check_id)
 
 
-def build(hidden: bool = False) -> list[Check]:
-    """All checks of :data:`TABLE`; ``hidden=True`` appends each check's hidden calls to its public ones.
+# --------------------------------------------------------------------------- one builder per check id
 
-    Each check draws from its own generator (seeded with the public or hidden seed
-    and its position in the table), so adding a check leaves the others' data unchanged.
+#: check id -> ``builder(b, rng, hidden, h)``: the calls of that check (``b`` a :class:`Builder`, ``h`` the
+#: label prefix of a hidden call).  Every id of :data:`lib.course.CHECKS` has exactly one (a test says so).
+BUILDERS: dict = {}
+
+
+def builds(*check_ids: str):
+    """Register the decorated function as the builder of ``check_ids`` (beside the spec's id, never by position)."""
+    def register(func):
+        for check_id in check_ids:
+            if check_id in BUILDERS:
+                raise ValueError(f"two builders for check {check_id!r}")
+            BUILDERS[check_id] = func
+        return func
+    return register
+
+
+@builds("formula-zxy", "formula-yxy", "formula-12", "formula-any")
+def _formula(b, rng, hidden, h, check_id):
+    sequences = {"formula-zxy": ["zxy"], "formula-yxy": ["yxy"], "formula-12": list(SEQUENCES),
+                 "formula-any": ["zyxzy", "yy", "xzxzxz", "z"] if hidden else ["xyzx", "zz", "x"]}[check_id]
+    return b.formula(rng, sequences, hidden)
+
+
+@builds("ang2rot-12")
+def _ang2rot(b, rng, hidden, h, check_id):
+    calls = b.a2m(rng.uniform(-180, 180, (40, 3)), SEQUENCES, h)
+    if hidden:  # angles beyond one turn are angles too
+        calls += b.a2m(rng.uniform(-720, 720, (20, 3)), ["zxy", "yzy"], "hidden · beyond ±180 deg, ")
+    return calls
+
+
+@builds("ang2rot-gaps")
+def _ang2rot_gaps(b, rng, hidden, h, check_id):
+    theta = b.with_gap(rng.uniform(-180, 180, (6, 3)))
+    return [Call([theta, s], {}, f"'{s}', frame 2 NaN", "matrices", data={"expected": Ang2Rot(theta, s)},
+                 variants=matrix_variants(theta, s), error_tag="nan-frames") for s in ("zxy", "xzx")]
+
+
+@builds("rot2ang-12")
+def _rot2ang(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 60), SEQUENCES, h)
+
+
+@builds("rot2ang-branch")
+def _rot2ang_branch(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 40), SEQUENCES, h, judge="branch")
+
+
+@builds("rot2ang-near")
+def _rot2ang_near(b, rng, hidden, h, check_id):
+    if hidden:
+        return [c for s in ("yxy", "xyz", "zyz", "yzx") for c in b.m2a(b.near_lock(rng, s), [s], h)]
+    return b.m2a(b.near_lock(rng, "zxy"), ["zxy"])
+
+
+@builds("rot2ang-lock")
+def _rot2ang_lock(b, rng, hidden, h, check_id):
+    if hidden:
+        return [c for s in SEQUENCES for c in b.m2a(b.at_lock(rng, s, n=2), [s], "hidden · at lock, ")]
+    combos = np.array([[30, 90, 20], [-40, -90, 10], [100, 90, -60]], float)
+    return b.m2a(b.at_lock(rng, "zxy", combos), ["zxy"])
+
+
+@builds("rot2ang-course")
+def _rot2ang_course(b, rng, hidden, h, check_id):
+    side = "L" if hidden else "R"
+    R = np.concatenate([b.course[side][j] for j in ("hip", "knee", "ankle")])
+    return b.m2a(R, ["zxy", "yxz"] if hidden else ["zxy"], h)
+
+
+@builds("rot2ang-gaps")
+def _rot2ang_gaps(b, rng, hidden, h, check_id):
+    R = b.with_gap(random_rotations(rng, 6))
+    return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s),
+                 variants=euler_angle_variants(R, s), error_tag="nan-frames") for s in ("zxy", "yxy")]
+
+
+@builds("convert-m2a")
+def _convert_m2a(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 30), ["yzx", "xyx"] if hidden else ["zxy"], h)
+
+
+@builds("convert-a2m")
+def _convert_a2m(b, rng, hidden, h, check_id):
+    return b.a2m(rng.uniform(-180, 180, (40, 3)), ["zxy", "zyz"] if hidden else ["yxy"], h)
+
+
+@builds("convert-three", "fix-three")
+def _three(b, rng, hidden, h, check_id):
+    three = rng.uniform(-60, 60, (3, 3))
+    inputs = [(three, "")]
+    if hidden:  # angles that also happen to form a rotation matrix
+        inputs = [(three, "hidden · "), (np.eye(3), "hidden · the identity as three frames of angles, ")]
+    build, seq = (b.a2m, ["zxy"]) if check_id == "convert-three" else (b.fix_a2m, ["yxz"])
+    calls = [c for a, lab in inputs for c in build(a, seq, lab)]
+    for c in calls:
+        c.error_tag = "three-frames"
+    return calls
+
+
+@builds("convert-twice")
+def _convert_twice(b, rng, hidden, h, check_id):
+    side, label = ("L", "hidden · lRt2s") if hidden else ("R", "rRt2s")
+    R = b.course[side]["knee"]
+    return [Call([R, "zxy"], {}, f"{label} -> angles", None),
+            Call([ResultOf(0), "zxy"], {}, f"{label} -> angles -> matrices", "matrices", data={"expected": R})]
+
+
+@builds("fix-a2m")
+def _fix_a2m(b, rng, hidden, h, check_id):
+    return b.fix_a2m(rng.uniform(-180, 180, (40, 3)), SEQUENCES, h)
+
+
+@builds("fix-m2a")
+def _fix_m2a(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 30), SEQUENCES, h, fixed=True)
+
+
+@builds("offset-rc1", "offset-rc2")
+def _offset(b, rng, hidden, h, check_id):
+    method = 1 if check_id == "offset-rc1" else 2
+    side, joint = ("L", "hip") if hidden else ("R", "knee")
+    return [b.offset(b.static_joints[side][joint], b.course[side][joint], method, f"{h}{side} {joint}")]
+
+
+@builds("offset-gaps")
+def _offset_gaps(b, rng, hidden, h, check_id):
+    Rd = b.with_gap(b.course["R"]["ankle"][:8])
+    call = b.offset(b.static_joints["R"]["ankle"], Rd, 1, "right ankle, frame 2 NaN")
+    call.error_tag = "nan-frames"
+    return [call]
+
+
+@builds("pelvis", "thigh", "shank", "foot")
+def _segment(b, rng, hidden, h, check_id):
+    function = SPEC[check_id].function
+    if hidden:
+        markers = b.moved_frames(rng)
+        calls = [b.frames_call(function, markers, s, f"hidden · side {s}, moved frames") for s in "LR"]
+        return calls + [b.frames_call(function, b.static, s, f"hidden · side {s}, subcali.c3d") for s in "LR"]
+    markers = b.walking_frames(np.arange(0, 159, 8))
+    return [b.frames_call(function, markers, s, f"side {s}") for s in "LR"]
+
+
+@builds("thigh-gaps")
+def _thigh_gaps(b, rng, hidden, h, check_id):
+    markers = b.walking_frames(np.arange(0, 40, 8))
+    markers["LLFC"] = b.with_gap(markers["LLFC"])
+    return [b.frames_call("CoordThigh", markers, "L", "side L, LLFC missing in frame 2", gaps=True)]
+
+
+@builds("g2l")
+def _g2l(b, rng, hidden, h, check_id):
+    return b.coord_g2l(rng, label=h)
+
+
+@builds("l2g")
+def _l2g(b, rng, hidden, h, check_id):
+    return b.coord_l2g(rng, label=h)
+
+
+def build(hidden: bool = False, course=None, secret: str | None = None) -> list[Check]:
+    """Every check of :data:`lib.course.CHECKS`; ``hidden=True`` appends each graded check's hidden calls.
+
+    Each check draws from its own generator, seeded by a hash of its id and the
+    public seed (``course.toml``) or the course's secret (:mod:`course_secret`;
+    ``secret`` overrides it), never by its position: adding, removing or moving a
+    check leaves every other check's data unchanged.  Points come from the course.
     """
+    course = course or lib_course.current()
     builder = Builder()
     checks = []
-    for k, (check_id, function, exercise, points, what) in enumerate(TABLE):
-        calls = builder.calls(check_id, np.random.default_rng([PUBLIC_SEED, k]), hidden=False)
-        if hidden and points > 0:  # advisory checks have no hidden part
-            extra = builder.calls(check_id, np.random.default_rng([HIDDEN_SEED, k]), hidden=True)
+    for spec in lib_course.CHECKS:
+        make = BUILDERS[spec.id]
+        calls = make(builder, np.random.default_rng(course.public_seed_of(spec.id)), False, "", spec.id)
+        if hidden and not spec.advisory:  # advisory checks have no hidden part
+            seed = lib_course.seed_of(secret if secret is not None else course_secret.secret(), spec.id)
+            extra = make(builder, np.random.default_rng(seed), True, "hidden · ", spec.id)
             for call in extra:  # a hidden call's ResultOf counts from the first hidden call
                 call.args = [ResultOf(a.call + len(calls)) if isinstance(a, ResultOf) else a for a in call.args]
+                call.hidden = True
             calls += extra
         for call in calls:  # a mistake is recognised from its first frames (see VARIANT_FRAMES)
             call.variants = {tag: [v[:VARIANT_FRAMES] for v in vs] for tag, vs in call.variants.items()}
-        checks.append(Check(check_id, function, exercise, points, what, calls))
+        checks.append(Check(spec.id, spec.function, spec.exercise, course.points_of(spec.id), spec.what, calls))
     return checks
 
 

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import argparse
 import base64
+import builtins
 import binascii
 import functools
 import io
@@ -66,24 +67,29 @@ import numpy as np
 import check_cases
 import sandbox
 from lib import catalogue
+from lib import course as lib_course
 from lib.catalogue import FUNCTIONS, Check, ResultOf
 from lib.submission import NOTEBOOKS, sha256
 from make_student import write_student_lib
-from submissions import Submission, SubmissionError, name_of, open_submission, rotation_imports
+from submissions import (ROTATION_LIBRARIES, Submission, SubmissionError, name_of, open_submission, rotation_imports,
+                         source_text)
 from untrusted import clean
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKER = Path(__file__).resolve().parent / "grade_worker.py"
 NOTEBOOK_RUNNER = Path(__file__).resolve().parent / "sandbox_notebook.py"
 OUT = ROOT / "build" / "grades"
-CALL_LIMIT = 5.0  # seconds per call; RotFormula calls get twice that
-IMPORT_LIMIT = 30.0
-NOTEBOOK_LIMIT = 120.0  # seconds per notebook
+LIMITS = lib_course.current().limits  # course.toml's [limits]: the same for make submit and the grader
+CALL_LIMIT = LIMITS.call_seconds  # seconds per call; RotFormula calls get twice that
+IMPORT_LIMIT = LIMITS.import_seconds  # importing the student's modules, once per submission
+TIMEOUTS = LIMITS.timeouts_per_submission  # calls that time out before the rest of a submission is skipped
+NOTEBOOK_LIMIT = LIMITS.notebook_seconds  # seconds per notebook
 NOTEBOOK_STARTUP = 30.0  # seconds for a notebook's sandbox to start its kernel, beyond its limit
-SUBMISSION_LIMIT = 900.0  # seconds for everything of one submission
+SUBMISSION_LIMIT = LIMITS.submission_seconds  # seconds for everything of one submission
 NOTEBOOK_LIMITS = sandbox.Limits(memory=6 * 2**30, cpu=int(NOTEBOOK_LIMIT) + 120)
 NOTEBOOK_REPLY = 48 * 2**20  # bytes of an executed notebook
 ANSWER_LIMIT, IMAGE_LIMIT = 20_000, 4 * 2**20  # characters of a ✏️ answer's text; of one figure (base64)
+ANSWER_CELLS = 100  # ✏️ cells read per notebook (the edition has a few dozen in all)
 UNSANDBOXED = "graded UNSANDBOXED (--unsandboxed): the student's code ran with the grader's rights"
 ROTATION_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.rotations")
 
@@ -103,28 +109,49 @@ class Worker:
         self.reader = sandbox.Reader(self.proc)
         self.sent = 0  # requests answered (or lost) by this process: the index a later {"result": k} names
         self.lost = False  # timed out, died or misbehaved: replaced before the next check
+        self.loaded: list = []  # modules the student's code had loaded (asked before the worker stops)
         self.ready = self._reply(limit)
+        if not self.lost:
+            self.loaded = self._names(self.ready.get("loaded"))
+
+    @staticmethod
+    def _names(value) -> list:
+        """The rotation libraries among the module names the worker sent (no other name is kept: after the
+        hidden calls, free text from the submission could carry their inputs out)."""
+        if not isinstance(value, list):
+            return []
+        return sorted({lib for v in value[:5000] if isinstance(v, str) for lib in ROTATION_LIBRARIES
+                       if v == lib or v.startswith(lib + ".")})
+
+    def modules_loaded(self) -> list:
+        """The modules loaded in the worker after its checks (``{"loaded": true}``), as it says."""
+        if self.lost or self.proc.poll() is not None:
+            return self.loaded
+        reply = self.call({"loaded": True}, 5.0)
+        return sorted(set(self.loaded) | set(self._names(reply.get("loaded"))))
 
     def _reply(self, limit: float, nominal: float | None = None) -> dict:
         line, why = self.reader.line(limit)
         if why is not None:
             self.lost = True
             self.stop()
-            return {"ok": False, "error": {"timeout": f"timed out after {nominal or limit:.3g} s",
-                                           "closed": "the submission's process died",
-                                           "too long": "a reply larger than the limit"}[why]}
+            return {"ok": False, "grader": True,
+                    "error": {"timeout": f"timed out after {nominal or limit:.3g} s",
+                              "closed": "the submission's process died",
+                              "too long": "a reply larger than the limit"}[why]}
         try:
             reply = json.loads(line)
         except (json.JSONDecodeError, UnicodeDecodeError):
             reply = None
         if not isinstance(reply, dict) or not isinstance(reply.get("ok"), bool):
-            return {"ok": False, "error": "unreadable reply from the submission's process"}
+            return {"ok": False, "grader": True, "error": "unreadable reply from the submission's process"}
+        reply.pop("grader", None)  # only the grader's own words are marked so
         return reply
 
     def call(self, request: dict, limit: float) -> dict:
         if self.lost or self.proc.poll() is not None:
             self.lost = True
-            return {"ok": False, "error": "the submission's process died"}
+            return {"ok": False, "grader": True, "error": "the submission's process died"}
         data = (json.dumps(request) + "\n").encode()
         fd = self.proc.stdin.fileno()
         os.set_blocking(fd, False)
@@ -138,7 +165,7 @@ class Worker:
         except (BrokenPipeError, TimeoutError, OSError):
             self.lost = True
             self.stop()
-            return {"ok": False, "error": "the submission's process stopped reading its requests"}
+            return {"ok": False, "grader": True, "error": "the submission's process stopped reading its requests"}
         self.sent += 1
         return self._reply(max(0.1, deadline - time.monotonic()), limit)
 
@@ -199,49 +226,45 @@ class Report:
 
 
 class Inputs:
-    """The arrays of every call, written once per grading run into a folder every sandbox sees read-only.
+    """The arrays of every call, encoded once per grading run, sent to a worker only with the call that needs them.
 
-    :meth:`request` gives a call's request with its arrays as ``{"npy": name}``;
-    an argument that is an earlier call's result stays a :class:`ResultOf`, filled
-    in when it is sent (:func:`_resolve`).
+    :meth:`request` gives a call's request with its arrays inline as
+    ``{"b64": <.npy bytes, base64>}`` (each array encoded once, then reused for every
+    submission).  Nothing of a call's inputs is in a sandbox before that call is
+    made: a hidden call's inputs cannot be read by the submission's code earlier
+    (at import, or in a public call whose message it controls).  An argument that
+    is an earlier call's result is ``{"result": k}`` (the worker's k-th request).
     """
 
-    def __init__(self, folder: Path):
-        self.folder = folder
-        self.folder.mkdir(parents=True, exist_ok=True)
-        self.folder.chmod(0o755)  # read by the sandboxes' own user ids
-        self.names: dict[int, str] = {}
-        self.kept: list = []  # the arrays named, so that their ids stay unique
+    def __init__(self):
+        self.encoded: dict[int, str] = {}
+        self.kept: list = []  # the arrays encoded, so that their ids stay unique
         self.lock = threading.Lock()
 
-    def _encode(self, value):
+    def _encode(self, value, results: dict):
+        if isinstance(value, ResultOf):
+            if value.call not in results:
+                raise LookupError("the earlier call this one needs was not answered by the same process")
+            return {"result": results[value.call]}
         if isinstance(value, np.ndarray):
             with self.lock:
-                if id(value) not in self.names:
-                    name = f"input_{len(self.names)}.npy"
-                    np.save(self.folder / name, value, allow_pickle=False)
-                    self.names[id(value)], _ = name, self.kept.append(value)
-                return {"npy": self.names[id(value)]}
+                if id(value) not in self.encoded:
+                    buffer = io.BytesIO()
+                    np.save(buffer, value, allow_pickle=False)
+                    self.encoded[id(value)] = base64.b64encode(buffer.getvalue()).decode("ascii")
+                    self.kept.append(value)
+                return {"b64": self.encoded[id(value)]}
         if isinstance(value, dict):
-            return {"mapping": {k: self._encode(v) for k, v in value.items()}}
+            return {"mapping": {k: self._encode(v, results) for k, v in value.items()}}
         return value
 
-    def request(self, check: Check, call) -> dict:
+    def request(self, check: Check, call, results: dict | None = None) -> dict:
+        """The request of ``call``; ``results`` maps a call index of the check to the worker's request index."""
+        results = results or {}
         return {"call": check.function, "output": call.output,
-                "args": [self._encode(a) for a in call.args],
-                "kwargs": {k: self._encode(v) for k, v in call.kwargs.items()},
-                "data": {"points": self._encode(call.data["points"])} if call.output == "formula" else {}}
-
-
-def _resolve(value, first: int):
-    """A request's ``ResultOf(k)`` as ``{"result": first + k}``: the worker's k-th request of this check."""
-    if isinstance(value, ResultOf):
-        return {"result": first + value.call}
-    if isinstance(value, list):
-        return [_resolve(v, first) for v in value]
-    if isinstance(value, dict):
-        return {k: _resolve(v, first) for k, v in value.items()}
-    return value
+                "args": [self._encode(a, results) for a in call.args],
+                "kwargs": {k: self._encode(v, results) for k, v in call.kwargs.items()},
+                "data": {"points": self._encode(call.data["points"], results)} if call.output == "formula" else {}}
 
 
 MAX_ARRAYS, MAX_VALUES = 4, 10_000_000  # per reply: arrays, and numbers in each
@@ -290,7 +313,7 @@ def _prepare(sub: Submission, folder: Path) -> tuple[str, dict]:
     over it (and the one ``.py``); returns the worker's mode and the box's read-only binds."""
     lib = folder / "lib"
     write_student_lib(lib)  # imports of lib find stubs, never the solution
-    ro = {"lib": lib, "grader/grade_worker.py": WORKER}
+    ro = {"lib": lib, "course.toml": lib_course.COURSE_FILE, "grader/grade_worker.py": WORKER}
     if "file" in sub.modules:
         shutil.copyfile(sub.modules["file"], folder / "submission.py")
         return "file", ro | {"submission.py": folder / "submission.py"}
@@ -299,68 +322,167 @@ def _prepare(sub: Submission, folder: Path) -> tuple[str, dict]:
     return "lib", ro
 
 
-def _failed(check: Check, why: str, start: float) -> Result:
-    return Result(check.id, check.function, check.exercise, check.what, check.points, False, clean(why), None, None,
-                  round(time.perf_counter() - start, 3))
+#: Exception class names a hidden call's failure may show: Python's own and a few of numpy's and sympy's.
+#: Any other name (a class the submission made up could spell out data) is shown as "an exception".
+KNOWN_EXCEPTIONS = frozenset(
+    {n for n, v in vars(builtins).items() if isinstance(v, type) and issubclass(v, BaseException)}
+    | {"LinAlgError", "AxisError", "SympifyError", "ShapeError", "NonSquareMatrixError", "PolynomialError"})
+
+
+def _exception_name(kind, hidden: bool) -> str:
+    """An exception's class name as the submission reported it: any identifier for a public call, one of
+    :data:`KNOWN_EXCEPTIONS` for a hidden one (else a neutral word)."""
+    kind = kind if isinstance(kind, str) else ""
+    if hidden:
+        return kind if kind in KNOWN_EXCEPTIONS else "an exception"
+    return kind if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.]{0,60}", kind) else "an exception"
+
+
+def _error_verdict(call, reply: dict) -> catalogue.Verdict:
+    """The verdict of a call that raised or failed.  A hidden call's verdict never carries text the submission
+    produced (it could carry the hidden inputs out): only its exception's class name, and the grader's words."""
+    kind = _exception_name(reply.get("kind"), call.hidden)
+    if call.hidden:
+        if reply.get("kind"):
+            return catalogue.error_verdict(call, kind, "(the message of a hidden check is not shown)")
+        return catalogue.Verdict(False, None, clean(str(reply.get("error", "failed")), 120) if reply.get("grader")
+                                 else "failed (the message of a hidden check is not shown)", call.error_tag)
+    return catalogue.error_verdict(call, clean(kind, 80) if reply.get("kind") else "",
+                                   clean(str(reply.get("error", "failed"))))
+
+
+@dataclass
+class Checked:
+    """What :func:`run_checks` found: the results, and the rotation libraries the student's code had loaded."""
+
+    results: list
+    loaded: list = field(default_factory=list)
+
+
+class _State:
+    """One check while it runs: its verdicts, where each of its calls went, whether it is over."""
+
+    def __init__(self, check: Check):
+        self.check, self.verdicts, self.seconds = check, [], 0.0
+        self.sent: dict = {}  # call index -> (worker generation, the worker's request index)
+        self.result: Result | None = None  # set when it failed before a call was judged
+        self.stopped = False  # a call failed: no further call of this check is made
 
 
 def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs, call_limit: float | None,
-               missing: tuple = (), deadline: float | None = None) -> list[Result]:
+               missing: tuple = (), deadline: float | None = None, timeouts: int = TIMEOUTS) -> Checked:
     """The results of ``checks`` on the submission in ``box``, each call in the sandboxed worker.
 
-    ``missing``: modules not submitted, whose functions' checks fail saying so;
-    ``deadline`` (``time.monotonic()``): the submission's whole time, after which
-    the remaining checks fail.
+    Every public call of every check is made first, then every hidden call: the
+    submission meets a hidden input only after the last call whose message it
+    may show (:func:`_error_verdict`).  ``missing``: modules not submitted, whose
+    functions' checks fail saying so; ``deadline`` (``time.monotonic()``): the
+    submission's whole time, after which the remaining checks fail.  A module
+    that fails to import (or whose import runs out of time) fails all of its
+    checks at once: it is imported once per submission, not once per check.
+    A function whose call ran out of time is not called again (its other checks
+    fail, saying so), and after ``timeouts`` calls ran out of time every remaining
+    check fails: a submission that sleeps costs the class at most that many call limits.
     """
-    worker = None
-    results = []
-    for check in checks:
-        start = time.perf_counter()
-        module = FUNCTIONS[check.function]
-        if mode == "lib" and module in missing:
-            results.append(_failed(check, f"not submitted: the submission holds no {module.replace('.', '/')}.py",
-                                   start))
-            continue
-        left = None if deadline is None else deadline - time.monotonic()
-        if left is not None and left <= 0:
-            results.append(_failed(check, "not run: the submission's time limit ran out", start))
-            continue
-        if worker is None or worker.lost:
-            if worker is not None:
-                worker.stop()
-            worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left))
-        ready = worker.ready
-        modules = ready.get("modules") if isinstance(ready.get("modules"), dict) else {}
-        failure = None if ready.get("ok") else str(ready.get("error") or "the submission did not import")
-        failure = failure or modules.get("submission" if mode == "file" else module)
-        if failure is not None:
-            results.append(_failed(check, str(failure), start))
-            continue
-        first, verdicts = worker.sent, []
-        for call in check.calls:
-            limit = _limit(check, call_limit)
-            if deadline is not None:
-                limit = min(limit, max(0.1, deadline - time.monotonic()))
-            reply = worker.call(_resolve(inputs.request(check, call), first), limit)
-            if not reply["ok"]:
-                kind = reply.get("kind") if isinstance(reply.get("kind"), str) else ""
-                message = clean(str(reply.get("error", "failed")))
-                verdicts.append((call, catalogue.error_verdict(call, clean(kind, 80), message)))
-                break
-            if call.judge is not None:
+    worker, generation = None, 0
+    loaded: set = set()
+    broken: dict = {}  # module (or "*": all of them) -> why it cannot be called: set once, for every later check
+    timed_out = 0
+    hung: set = set()  # functions one of whose calls ran out of time: their other checks are not run
+    states = [_State(check) for check in checks]
+
+    def skip(state: _State, why: str) -> None:
+        state.result = Result(state.check.id, state.check.function, state.check.exercise, state.check.what,
+                              state.check.points, False, clean(why), None, None, round(state.seconds, 3))
+
+    for hidden_phase in (False, True):
+        for state in states:
+            check = state.check
+            calls = [(k, c) for k, c in enumerate(check.calls) if c.hidden == hidden_phase]
+            if state.result is not None or state.stopped or not calls:
+                continue
+            start = time.perf_counter()
+            module = FUNCTIONS[check.function]
+            key = "submission" if mode == "file" else module
+            left = None if deadline is None else deadline - time.monotonic()
+            if mode == "lib" and module in missing:
+                skip(state, f"not submitted: the submission holds no {module.replace('.', '/')}.py")
+                continue
+            if left is not None and left <= 0:
+                skip(state, "not run: the submission's time limit ran out")
+                continue
+            if check.function in hung:
+                skip(state, f"not run: an earlier call of {check.function} timed out")
+                continue
+            if timed_out >= timeouts:
+                skip(state, f"not run: {timed_out} calls of this submission timed out "
+                            f"(the limit per submission is {timeouts})")
+                continue
+            if key not in broken and "*" not in broken and (worker is None or worker.lost):
+                if worker is not None:
+                    loaded |= set(worker.loaded)
+                    worker.stop()
+                worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left))
+                generation += 1
+                ready = worker.ready
+                if worker.lost:  # the import itself ran out of time or died: every check fails at once
+                    broken["*"] = f"import: {ready.get('error', 'failed')}"
+                    timed_out += "timed out" in broken["*"]
+                else:
+                    modules = ready.get("modules") if isinstance(ready.get("modules"), dict) else {}
+                    broken |= {name: clean(str(why)) for name, why in modules.items()
+                               if why is not None and isinstance(name, str)}
+                    if not ready.get("ok") and not broken:
+                        broken["*"] = clean(str(ready.get("error") or "the submission did not import"))
+            if key in broken or "*" in broken:
+                skip(state, broken.get(key) or broken["*"])
+                continue
+            for k, call in calls:
+                limit = _limit(check, call_limit)
+                if deadline is not None:
+                    limit = min(limit, max(0.1, deadline - time.monotonic()))
+                here = {j: index for j, (gen, index) in state.sent.items() if gen == generation}
                 try:
-                    verdicts.append((call, catalogue.judge(call, _received(reply, call.output))))
-                except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
-                    why = f"unusable result ({type(exc).__name__}: {clean(str(exc))})"
-                    verdicts.append((call, catalogue.Verdict(False, None, why)))
-                if not verdicts[-1][1].passed:
+                    request = inputs.request(check, call, here)
+                except LookupError as exc:  # the process that had the earlier result was replaced
+                    state.verdicts.append((call, catalogue.Verdict(False, None, str(exc))))
+                    state.stopped = True
                     break
-        o = catalogue.outcome(check, verdicts)
-        results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, clean(o.why), o.tag, o.hint,
-                              round(time.perf_counter() - start, 3)))
+                state.sent[k] = (generation, worker.sent)
+                reply = worker.call(request, limit)
+                if not reply["ok"]:
+                    if worker.lost and "timed out" in str(reply.get("error")):
+                        timed_out += 1
+                        hung.add(check.function)
+                    state.verdicts.append((call, _error_verdict(call, reply)))
+                    state.stopped = True
+                    break
+                if call.judge is not None:
+                    try:
+                        verdict = catalogue.judge(call, _received(reply, call.output))
+                    except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
+                        verdict = catalogue.Verdict(False, None, f"unusable result ({type(exc).__name__}: "
+                                                                 f"{clean(str(exc))})")
+                    if call.hidden and not verdict.passed:  # the grader's words only, and no number
+                        verdict = catalogue.Verdict(False, None, "the result does not match (a hidden case: "
+                                                                 "the difference is not shown)", verdict.tag)
+                    state.verdicts.append((call, verdict))
+                    if not verdict.passed:
+                        state.stopped = True
+                        break
+            state.seconds += time.perf_counter() - start
     if worker is not None:
+        loaded |= set(worker.modules_loaded())
         worker.stop()
-    return results
+    results = []
+    for state in states:
+        if state.result is not None:
+            results.append(state.result)
+            continue
+        o = catalogue.outcome(state.check, state.verdicts)
+        results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, clean(o.why), o.tag, o.hint,
+                              round(state.seconds, 3)))
+    return Checked(results, sorted(loaded))
 
 
 def _answers(nb, stem: str) -> list[dict]:
@@ -369,7 +491,8 @@ def _answers(nb, stem: str) -> list[dict]:
 
     blank = set(untouched(nb))
     found = []
-    for number, k in enumerate(answer_cells(nb), start=1):
+    cells = answer_cells(nb)
+    for number, k in enumerate(cells[:ANSWER_CELLS], start=1):
         cell = nb.cells[k]
         ids = [t for t in cell.metadata.get("tags", []) if re.fullmatch(r"ex-\d\d-[\w-]{1,40}", t)]
         outputs = []
@@ -386,6 +509,10 @@ def _answers(nb, stem: str) -> list[dict]:
         found.append({"id": ids[0] if ids else f"ex-{stem[:2]}-{number}", "notebook": stem, "cell": k,
                       "cell_type": cell.cell_type, "source": clean(str(cell.source), ANSWER_LIMIT, lines=True),
                       "outputs": outputs, "blank": k in blank})
+    if len(cells) > ANSWER_CELLS:
+        found.append({"id": f"ex-{stem[:2]}-cut", "notebook": stem, "cell": -1, "cell_type": "markdown",
+                      "source": f"(cut: this notebook has {len(cells)} ✏️ cells; the first {ANSWER_CELLS} are shown)",
+                      "outputs": [], "blank": False})
     return found
 
 
@@ -425,7 +552,8 @@ def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandb
             statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
                               "failure": "not run: the submission's time limit ran out"}
             continue
-        box = sandbox.Box(ro={"lib": lib, "data": ROOT / "data", "grader/sandbox_notebook.py": NOTEBOOK_RUNNER,
+        box = sandbox.Box(ro={"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
+                              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER,
                               f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot, sandboxed=sandboxed)
         try:
             nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left)
@@ -436,8 +564,11 @@ def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandb
     return statuses, answers
 
 
-def _flags(sub: Submission, report: Report) -> list[str]:
-    flags = [f"imports a rotation library ({f})" for f in rotation_imports(sub)]
+def _flags(sub: Submission, report: Report, loaded: list = ()) -> list[str]:
+    scanned = rotation_imports(sub)
+    flags = [f"imports a rotation library ({f})" if not f.endswith("was scanned") else f for f in scanned]
+    named = {f.rsplit(": ", 1)[-1] for f in scanned}
+    flags += [f"loaded a rotation library while graded ({m})" for m in loaded if m not in named]
     if sub.kind != "file":
         missing = [n for n in NOTEBOOKS if n not in sub.notebooks]
         if missing:
@@ -487,26 +618,28 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     sub = open_submission(submission)
     sub.sandboxed = sandboxed
     report = Report(submission=clean(str(submission)), name=sub.name, kind=sub.kind)
-    report.sources = {("lib/rotations.py" if key == "file" else key): path.read_text(encoding="utf-8", errors="replace")
+    # the grader's own reading is capped too: a 30 MiB module costs it no more than a 1 MiB one
+    report.sources = {("lib/rotations.py" if key == "file" else key): source_text(path)[0]
                       for key, path in sub.modules.items()}
     try:
         with tempfile.TemporaryDirectory(prefix="grade-") as tmp, sandbox.SLOTS.take() as slot:
             report.uid = sandbox.UID_BASE + slot if os.geteuid() == 0 and sandboxed else None
-            own = inputs or Inputs(Path(tmp) / "inputs")
+            own = inputs or Inputs()
             mode, ro = _prepare(sub, Path(tmp))
-            box = sandbox.Box(ro=ro | {"inputs": own.folder}, slot=slot, sandboxed=sandboxed)
+            box = sandbox.Box(ro=ro, slot=slot, sandboxed=sandboxed)
             missing = tuple(m for m in set(FUNCTIONS.values()) if f"{m.replace('.', '/')}.py" not in sub.modules)
             try:
-                results = run_checks(checks, box, mode, own, call_limit, missing, deadline)
+                checked = run_checks(checks, box, mode, own, call_limit, missing, deadline)
             finally:
                 box.close()
+            results = checked.results
             if notebooks and sub.notebooks:
                 report.notebooks, report.answers = run_notebooks(sub, Path(tmp) / "lib", notebook_limit, slot,
                                                                  sandboxed, deadline)
         report.checks = [r for r in results if r.points > 0]
         report.notes = [r for r in results if r.points == 0]
         _totals(report)
-        report.flags = _flags(sub, report)
+        report.flags = _flags(sub, report, checked.loaded)
     finally:
         sub.close()
     return report
@@ -525,12 +658,12 @@ def refused(submission: Path, error: str, checks: list[Check]) -> Report:
 
 def _totals(report: Report) -> None:
     """The score, the total and the points per exercise of ``report.checks``."""
-    report.score = sum(r.earned for r in report.checks)
-    report.total = sum(r.points for r in report.checks)
+    report.score = lib_course.tidy(sum(r.earned for r in report.checks))
+    report.total = lib_course.tidy(sum(r.points for r in report.checks))
     report.exercises = {}
     for r in report.checks:
         earned, total = report.exercises.get(r.exercise, [0, 0])
-        report.exercises[r.exercise] = [earned + r.earned, total + r.points]
+        report.exercises[r.exercise] = [lib_course.tidy(earned + r.earned), lib_course.tidy(total + r.points)]
 
 
 def write_report(report: Report, name: str, out: Path = OUT) -> Path:
@@ -586,34 +719,33 @@ def main() -> None:
     checks = build_checks(FUNCTIONS, advisory=True)
     options = {"notebooks": not args.no_notebooks, "notebook_limit": args.notebook_limit,
                "submission_limit": args.submission_limit, "sandboxed": not args.unsandboxed}
-    with tempfile.TemporaryDirectory(prefix="grade-inputs-") as tmp:
-        inputs = Inputs(Path(tmp))
-        if args.all is None:
-            try:
-                report = grade(args.submission, checks, inputs=inputs, **options)
-            except SubmissionError as exc:
-                print(f"refused: {clean(str(exc))}")
-                raise SystemExit(2)
-            name = name_of(args.submission)  # never the manifest's id: a submission cannot name another's report
-            print("\n".join(report_lines(report)))
-            print(f"report: {write_report(report, name, args.out)}")
-            print(f"feedback: {grade_reports.write_feedback(report, name, args.out)}")
-            print(f"score: {report.score}/{report.total}")
-            return
-        found = grade_reports.submissions_in(args.all)
-        if not found:
-            parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
+    inputs = Inputs()
+    if args.all is None:
+        try:
+            report = grade(args.submission, checks, inputs=inputs, **options)
+        except SubmissionError as exc:
+            print(f"refused: {clean(str(exc))}")
+            raise SystemExit(2)
+        name = name_of(args.submission)  # never the manifest's id: a submission cannot name another's report
+        print("\n".join(report_lines(report)))
+        print(f"report: {write_report(report, name, args.out)}")
+        print(f"feedback: {grade_reports.write_feedback(report, name, args.out)}")
+        print(f"score: {report.score}/{report.total}")
+        return
+    found = grade_reports.submissions_in(args.all)
+    if not found:
+        parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
 
-        def one(path):
-            try:
-                return grade(path, checks, inputs=inputs, **options)
-            except SubmissionError as exc:
-                return refused(path, str(exc), checks)
-            except Exception as exc:  # noqa: BLE001 - one broken submission never stops the others
-                return refused(path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
+    def one(path):
+        try:
+            return grade(path, checks, inputs=inputs, **options)
+        except SubmissionError as exc:
+            return refused(path, str(exc), checks)
+        except Exception as exc:  # noqa: BLE001 - one broken submission never stops the others
+            return refused(path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
 
-        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            reports = list(pool.map(one, found.values()))
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        reports = list(pool.map(one, found.values()))
     # every submission's processes have ended: only now is anything written
     named = grade_reports.unique_names([(key, r) for key, r in zip(found, reports)])
     for name, report in named.items():

@@ -9,25 +9,29 @@
 * ``answers.html``: for each ✏️ cell of the notebooks, every student's answer one
   after another (Markdown and math rendered, code and its outputs), with jump
   lists by question and by student; offline (a local MathJax, no network), and
-  students' HTML is never rendered: Markdown is rendered with raw HTML escaped and
-  images from the web left out, code outputs as text and PNG only.
+  inert: students' HTML is never rendered (Markdown with raw HTML escaped, images
+  from the web left out, code outputs as text and PNG only), math goes through
+  MathJax's safe set (:data:`local_mathjax.SAFE_CONFIG_TEXT`: no ``\\href``,
+  ``\\style``, ``\\class``, ``\\unicode``), and a Content-Security-Policy
+  (:data:`CSP`) lets the page run only its own local scripts and show only
+  ``data:`` images; at most 1 MiB of each student's answers is shown.
 * ``similar.csv``: pairs of near-identical ``lib/rotations.py`` / ``lib/segments.py``
   across the class (:mod:`similarity`), to look at, not a verdict.
 """
 
 from __future__ import annotations
 
-import csv
 import html
 import json
 import re
 from pathlib import Path
 
-import check_cases
 import local_mathjax
 import similarity
+from lib import course as lib_course
 from make_student import ROOT, stub_module, student_notebook
-from submissions import name_of
+from submissions import name_of, special
+from untrusted import SafeWriter
 
 PASS, FAIL = "✅ PASS", "❌ FAIL"
 
@@ -38,7 +42,8 @@ PASS, FAIL = "✅ PASS", "❌ FAIL"
 def submissions_in(folder: Path) -> dict[str, Path]:
     """name -> path of every submission in ``folder``.
 
-    Each ``*.zip`` (``hw2-<id>.zip`` is named ``<id>``) and ``*.py``; each subfolder
+    Each ``*.zip`` (``hw2-<id>.zip`` is named ``<id>``) and ``*.py``; a symbolic link or special file is
+    listed too, never followed (grading refuses it, naming it); each subfolder
     that is an unpacked submission (it has ``lib/`` or ``manifest.json``), or that
     holds one zip, or one ``.py`` (else its ``rotations.py`` or ``Function.py``).
     """
@@ -46,12 +51,21 @@ def submissions_in(folder: Path) -> dict[str, Path]:
     for path in sorted(folder.iterdir()):
         if path.name.startswith("."):
             continue
+        if special(path) is not None:  # a link or a FIFO is listed, to be refused with its name: never followed
+            found[name_of(path)] = path
+            continue
         if path.is_file() and path.suffix.lower() == ".zip":
             found[name_of(path)] = path
         elif path.is_file() and path.suffix == ".py":
             found[path.stem] = path
         elif path.is_dir():
-            zips, files = sorted(path.glob("*.zip")), sorted(path.glob("*.py"))
+            inside = [p for p in sorted(path.iterdir()) if p.suffix.lower() in (".zip", ".py")]
+            odd = [p for p in inside if special(p) is not None]
+            if odd:
+                found[name_of(path)] = odd[0]
+                continue
+            zips = [p for p in inside if p.suffix.lower() == ".zip"]
+            files = [p for p in inside if p.suffix == ".py"]
             if (path / "lib").is_dir() or (path / "manifest.json").is_file():
                 found[name_of(path)] = path
             elif len(zips) == 1:
@@ -135,12 +149,13 @@ def write_feedback(report, name: str, out: Path) -> Path:
 
 def write_summary(named: dict, out: Path) -> Path:
     """``summary.csv``: a row per student (see the module docstring)."""
-    check_ids = [row[0] for row in check_cases.TABLE if row[3] > 0]
-    exercises = list(check_cases.EXERCISES)
+    spec = lib_course.current()
+    check_ids = [c.id for c in spec.checks if spec.points_of(c.id) > 0]
+    exercises = list(lib_course.EXERCISES)
     path = out / "summary.csv"
     out.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
+        writer = SafeWriter(fh)
         writer.writerow(["submission", "file", "score", "total", *exercises, *check_ids, "notebooks ran", "flags",
                          "failed checks"])
         for name, report in named.items():
@@ -160,7 +175,7 @@ def write_similar(named: dict, out: Path) -> Path:
     """``similar.csv``: near-identical submitted modules across the class, most alike first."""
     path = out / "similar.csv"
     with path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
+        writer = SafeWriter(fh)
         writer.writerow(["file", "similarity", "student a", "student b", "note"])
         for module in ("lib/rotations.py", "lib/segments.py"):
             files = {name: r.sources[module] for name, r in named.items() if module in r.sources}
@@ -229,9 +244,17 @@ pre{background:#f5f5f5;padding:.5em;overflow-x:auto;white-space:pre-wrap}pre.err
 img{max-width:100%}.md{overflow-x:auto}"""
 
 
+#: What the answers page may load: its own scripts (MathJax and its config, beside it), inline styles (MathJax
+#: writes some) and data: images (the students' figures); no request leaves the page, no inline script runs.
+CSP = ("default-src 'none'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src data:; font-src data:; "
+       "connect-src 'none'; frame-src 'none'; object-src 'none'; base-uri 'none'; form-action 'none'")
+ANSWERS_PER_STUDENT = 2**20  # bytes of one student's answers in answers.html; the rest is cut, saying so
+
+
 def write_answers(named: dict, out: Path) -> Path:
     """``answers.html``: every student's answer to each ✏️ cell (see the module docstring)."""
     md = _markdown()
+    budget = {name: ANSWERS_PER_STUDENT for name in named}
     by_id = {name: {a["id"]: a for a in r.answers} for name, r in named.items()}
     qs = questions()
     known = {q["id"] for q in qs}
@@ -261,8 +284,13 @@ def write_answers(named: dict, out: Path) -> Path:
                 continue
             blank = " blank" if answer.get("blank") else ""
             note = " (left as given)" if blank else ""
+            shown = _answer_html(answer, md) if budget[s] > 0 else ""
+            budget[s] -= len(shown)
+            if budget[s] < 0:
+                shown = (f'<p class="cut">(cut: this student\'s answers passed {ANSWERS_PER_STUDENT // 2**20} MiB '
+                         'on this page; the notebook in the submission holds them all)</p>')
             body.append(f'<article class="answer{blank}" id="{anchor}"><h3>{html.escape(s)}{note}</h3>'
-                        f'{_answer_html(answer, md)}</article>')
+                        f'{shown}</article>')
         body.append("</section>")
     body.append('<section class="q"><h2>By student</h2>')
     for s in students:
@@ -270,12 +298,14 @@ def write_answers(named: dict, out: Path) -> Path:
                          if q["id"] in by_id[s])
         body.append(f'<p id="student-{html.escape(s)}"><b>{html.escape(s)}</b>: {links or "(no notebooks)"}</p>')
     body.append("</section>")
-    local_mathjax.copy_into(out)
-    page = ('<!DOCTYPE html>\n<html lang="zh-Hant"><head><meta charset="utf-8"><title>HW2 answers</title>'
+    local_mathjax.copy_safe_into(out)
+    page = ('<!DOCTYPE html>\n<html lang="zh-Hant"><head><meta charset="utf-8">'
+            f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
+            '<meta name="referrer" content="no-referrer"><title>HW2 answers</title>'
             '<meta name="viewport" content="width=device-width, initial-scale=1">'
             f"<style>{STYLE}</style>"
-            "<script>window.MathJax = {tex: {inlineMath: [['\\\\(', '\\\\)']]}, svg: {fontCache: 'global'}};</script>"
-            f'<script id="MathJax-script" src="{local_mathjax.RELATIVE}"></script></head><body>\n'
+            f'<script src="{local_mathjax.SAFE_CONFIG}"></script>'
+            f'<script id="MathJax-script" src="{local_mathjax.SAFE_RELATIVE}"></script></head><body>\n'
             + "\n".join(body) + "\n</body></html>\n")
     path = out / "answers.html"
     path.write_text(page, encoding="utf-8")

@@ -2,16 +2,16 @@
 
 ``grade.py`` starts ``python grade_worker.py MODE BOX [SUBMISSION]`` in the
 submission's box: ``BOX`` holds ``lib/`` (the student edition's modules, the
-student's ``rotations.py`` / ``segments.py`` over them) and ``inputs/`` (the
-arrays of every call, written by the grader before the sandbox started, read
-only here).  Mode ``file``: ``SUBMISSION`` is one ``.py`` defining the
+student's ``rotations.py`` / ``segments.py`` over them); a call's arrays come
+with its request, never before.  Mode ``file``: ``SUBMISSION`` is one ``.py`` defining the
 functions; mode ``lib``: the functions are imported from ``lib``.
 
 Protocol, one JSON object per line: requests on standard input; replies on a
 private copy of the original standard output (the submission's own prints go
-to /dev/null).  The first reply says what imported and which handout functions
-are defined.  Each request ``{"call", "args", "kwargs", "output", "data"}``
-(arrays as ``{"npy": name}`` in ``inputs/``, marker mappings as
+to /dev/null).  The first reply says what imported, which handout functions
+are defined and which modules are loaded; ``{"loaded": true}`` asks for the
+loaded modules again (after the checks).  Each request ``{"call", "args", "kwargs", "output", "data"}``
+(arrays inline as ``{"b64": <.npy bytes>}``, marker mappings as
 ``{"mapping": {name: value}}``, an earlier reply's first result as
 ``{"result": k}``) gets ``{"ok": true, "arrays": [base64 .npy], "meta": {...}}``
 or ``{"ok": false, "error", "kind"}``.  The result is normalised here with
@@ -37,9 +37,8 @@ import warnings
 def _load(value, inputs, results):
     import numpy as np
 
-    if isinstance(value, dict) and "npy" in value:
-        name = os.path.basename(value["npy"])
-        return np.load(os.path.join(inputs, name), allow_pickle=False)
+    if isinstance(value, dict) and "b64" in value:
+        return np.load(io.BytesIO(base64.b64decode(value["b64"])), allow_pickle=False)
     if isinstance(value, dict) and "result" in value:
         return np.array(results[int(value["result"])], dtype=float)
     if isinstance(value, dict) and "mapping" in value:
@@ -108,6 +107,11 @@ def _call(functions, request, inputs, results):
     return {"ok": True, "arrays": [_npy(a) for a in arrays], "meta": meta}
 
 
+def loaded_modules() -> list:
+    """Every module loaded in this process so far (the grader keeps the rotation libraries among them)."""
+    return sorted(name for name in list(sys.modules) if isinstance(name, str))
+
+
 def serve(mode: str, box: str, submission: str | None) -> None:
     """Import the submission, then answer each request line of standard input (see the module docstring)."""
     channel = os.fdopen(os.dup(1), "w", buffering=1, encoding="utf-8")
@@ -123,12 +127,16 @@ def serve(mode: str, box: str, submission: str | None) -> None:
 
     functions, status = _load_modules(mode, submission)
     reply({"ok": any(v is None for v in status.values()), "modules": status, "defined": sorted(functions),
-           "error": next((v for v in status.values() if v), None)})
+           "error": next((v for v in status.values() if v), None), "loaded": loaded_modules()})
     results = []
     for line in sys.stdin:
         results.append(None)  # request k's first result, for a later {"result": k}
         try:
-            reply(_call(functions, json.loads(line), inputs, results))
+            request = json.loads(line)
+            if request.get("loaded"):
+                reply({"ok": True, "loaded": loaded_modules()})
+                continue
+            reply(_call(functions, request, inputs, results))
         except BaseException as exc:  # noqa: BLE001
             last = traceback.extract_tb(exc.__traceback__)[-1:]
             where = f" (line {last[0].lineno})" if last else ""

@@ -38,10 +38,11 @@ import nbformat
 
 from lib.catalogue import DATA_DIR
 from lib.nbrun import execute
+import course_docs
 from exercises import ExerciseError, student_cells
 
 ROOT = Path(__file__).resolve().parents[1]
-COPIED = ["data", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
+COPIED = ["data", "course.toml", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
 STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_checks.py", "test_rotations.py", "test_segments.py"]
 TEMPLATES = Path(__file__).resolve().parent / "student_template"
 
@@ -160,7 +161,11 @@ def build(out: Path) -> None:
     for name in STUDENT_TESTS:
         shutil.copy2(ROOT / "tests" / name, out / "tests" / name)
     for template in TEMPLATES.iterdir():
-        shutil.copy2(template, out / template.name)
+        if template.suffix == ".md":  # the course's facts (points, notebooks, limits) from course.toml
+            (out / template.name).write_text(course_docs.render(template.read_text(encoding="utf-8")),
+                                             encoding="utf-8")
+        else:
+            shutil.copy2(template, out / template.name)
     (out / "notebooks").mkdir()
     prompts = {}
     for source in sorted((ROOT / "notebooks").glob("*.py")):

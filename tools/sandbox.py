@@ -22,7 +22,15 @@ each notebook with its kernel (``sandbox_notebook.py``) -- runs through
   grader is root; the grader's own id otherwise), so a process-count limit of
   one submission is not shared with another;
 * rlimits (:class:`Limits`): address space, CPU seconds, file size, open files,
-  processes, no core files.
+  processes, no core files;
+* a fresh, empty session keyring (joined before ``bwrap`` starts) and a seccomp
+  filter (:func:`seccomp_program`, given to ``bwrap --seccomp``) that makes the
+  kernel-keyring calls (``keyctl``, ``add_key``, ``request_key``), ``ptrace``,
+  ``pidfd_getfd``, ``process_vm_readv/writev``, ``kcmp``, ``perf_event_open``,
+  ``bpf``, ``userfaultfd`` and ``io_uring`` fail with ``EPERM``: bwrap's
+  namespaces do not isolate keyrings, so without it code inside could read the
+  grader's session keyring, or leave a key in the slot user's keyring for the
+  next submission (:func:`clear_user_keyrings` empties it around each one).
 
 What crosses back is data only: the process's standard output, read by the
 grader with a size cap (:func:`read_reply`), and its exit.  Nothing of the
@@ -98,25 +106,136 @@ def python() -> str:
     raise SandboxUnavailable(f"no interpreter found under {sys.base_prefix}/bin")
 
 
+# --------------------------------------------------------------------------- seccomp and keyrings
+
+#: Calls denied in every sandbox (EPERM), by name: keyrings, looking into other processes, and kernel
+#: interfaces a graded function never needs.
+DENIED = ("keyctl", "add_key", "request_key", "ptrace", "pidfd_getfd", "process_vm_readv", "process_vm_writev",
+          "kcmp", "perf_event_open", "bpf", "userfaultfd", "io_uring_setup", "io_uring_enter", "io_uring_register")
+#: machine -> (AUDIT_ARCH_*, syscall numbers of :data:`DENIED`); from the kernel's syscall tables
+_SYSCALLS = {
+    "x86_64": (0xC000003E, {"keyctl": 250, "add_key": 248, "request_key": 249, "ptrace": 101, "pidfd_getfd": 438,
+                            "process_vm_readv": 310, "process_vm_writev": 311, "kcmp": 312, "perf_event_open": 298,
+                            "bpf": 321, "userfaultfd": 323, "io_uring_setup": 425, "io_uring_enter": 426,
+                            "io_uring_register": 427}),
+    "aarch64": (0xC00000B7, {"keyctl": 219, "add_key": 217, "request_key": 218, "ptrace": 117, "pidfd_getfd": 438,
+                             "process_vm_readv": 270, "process_vm_writev": 271, "kcmp": 272, "perf_event_open": 241,
+                             "bpf": 280, "userfaultfd": 282, "io_uring_setup": 425, "io_uring_enter": 426,
+                             "io_uring_register": 427}),
+}
+_X32_BIT = 0x40000000  # x86_64's x32 ABI: same calls, numbers with this bit (denied whole)
+KEYCTL_JOIN_SESSION_KEYRING, KEYCTL_CLEAR = 1, 7
+KEY_SPEC_USER_KEYRING, KEY_SPEC_USER_SESSION_KEYRING = -4, -5
+
+
+def seccomp_program(machine: str | None = None) -> bytes:
+    """A classic-BPF seccomp filter (``struct sock_filter[]``, as ``bwrap --seccomp FD`` reads it).
+
+    Another architecture's calls (a 32-bit ``int 0x80``) and the x32 ABI fail
+    whole; each call of :data:`DENIED` fails with ``EPERM``; every other call is allowed.
+    """
+    import struct
+
+    machine = machine or os.uname().machine
+    if machine not in _SYSCALLS:
+        raise SandboxUnavailable(f"no seccomp table for this machine ({machine}); known: {', '.join(_SYSCALLS)}")
+    arch, numbers = _SYSCALLS[machine]
+    ld_abs, jeq, jge, ret = 0x20, 0x15, 0x35, 0x06  # BPF_LD|W|ABS, BPF_JMP|JEQ|K, BPF_JMP|JGE|K, BPF_RET|K
+    allow, deny = 0x7FFF0000, 0x00050000 | 1  # SECCOMP_RET_ALLOW; SECCOMP_RET_ERRNO | EPERM
+    nrs = [numbers[name] for name in DENIED]
+    # layout: 0 ld arch; 1 jeq arch; 2 ld nr; 3 jge x32; 4.. jeq each; then ret allow; ret deny
+    n = len(nrs)
+    deny_at = 4 + n + 1
+    prog = [(ld_abs, 0, 0, 4), (jeq, 0, deny_at - 2, arch), (ld_abs, 0, 0, 0)]
+    prog.append((jge, deny_at - 4, 0, _X32_BIT) if machine == "x86_64" else (jge, 0, 0, 0xFFFFFFFF))
+    for k, nr in enumerate(nrs):
+        prog.append((jeq, deny_at - (4 + k) - 1, 0, nr))
+    prog += [(ret, 0, 0, allow), (ret, 0, 0, deny)]
+    return b"".join(struct.pack("=HBBI", *ins) for ins in prog)
+
+
+def _keyctl(*args: int) -> int:
+    """``keyctl(2)`` through libc (no keyutils needed); -1 on failure."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    number = _SYSCALLS.get(os.uname().machine, (0, {}))[1].get("keyctl")
+    if number is None:
+        return -1
+    return libc.syscall(ctypes.c_long(number), *[ctypes.c_long(a) for a in args])
+
+
+def join_fresh_session_keyring() -> None:
+    """Leave the caller's session keyring for a new, empty, anonymous one (before a sandbox starts)."""
+    _keyctl(KEYCTL_JOIN_SESSION_KEYRING, 0)
+
+
+def clear_user_keyrings(uid: int) -> None:
+    """Empty the user and user-session keyrings of ``uid`` (a slot's user id, as root): nothing left by one
+    submission is there for the next.  Runs ``/bin/true`` as that user, clearing them on the way."""
+    def as_uid():
+        _keyctl(KEYCTL_CLEAR, KEY_SPEC_USER_KEYRING)
+        _keyctl(KEYCTL_CLEAR, KEY_SPEC_USER_SESSION_KEYRING)
+
+    with contextlib.suppress(OSError, subprocess.SubprocessError):
+        subprocess.run(["/bin/true"], user=uid, group=uid, extra_groups=[], preexec_fn=as_uid, timeout=30,
+                       stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def lock_dir() -> Path:
+    """A folder of this user's own for the slot locks: ``$XDG_RUNTIME_DIR/hma-sandbox``, else
+    ``~/.cache/hma-sandbox``, else ``<tmp>/hma-sandbox-<uid>`` -- never a name shared with other users
+    (a lock file another user made first would stop this one: ``PermissionError``)."""
+    import tempfile
+
+    uid = os.geteuid()
+    candidates = []
+    runtime = os.environ.get("XDG_RUNTIME_DIR")
+    if runtime:
+        candidates.append(Path(runtime) / "hma-sandbox")
+    home = os.environ.get("HOME")
+    if home:
+        candidates.append(Path(home) / ".cache" / "hma-sandbox")
+    candidates.append(Path(tempfile.gettempdir()) / f"hma-sandbox-{uid}")
+    for folder in candidates:
+        try:
+            folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+            info = os.lstat(folder)
+        except OSError:
+            continue
+        import stat as _stat
+
+        if _stat.S_ISDIR(info.st_mode) and info.st_uid == uid and os.access(folder, os.W_OK):
+            return folder
+    raise SandboxUnavailable(f"no folder of this user's own for the sandbox's locks (tried "
+                             f"{', '.join(map(str, candidates))})")
+
+
 class _Slots:
-    """Which sandbox user ids are in use, machine-wide: slot ``k`` is held by an exclusive lock on
-    ``/tmp/hma-sandbox-slot-<k>.lock`` for as long as one submission is graded (other grading processes,
-    pytest workers included, take other slots)."""
+    """Which sandbox user ids are in use: slot ``k`` is held by an exclusive lock on
+    ``<lock_dir>/slot-<k>.lock`` for as long as one submission is graded (other grading processes of the same
+    user, pytest workers included, take other slots).  As root the folder is root's, so the slots (and their
+    user ids) are shared by every grader root runs; another user's graders have their own."""
 
     @contextlib.contextmanager
     def take(self):
         import fcntl
 
+        folder = lock_dir()
         for slot in range(1000):
-            fd = os.open(f"/tmp/hma-sandbox-slot-{slot}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+            fd = os.open(folder / f"slot-{slot}.lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 os.close(fd)
                 continue
             try:
+                if os.geteuid() == 0:
+                    clear_user_keyrings(UID_BASE + slot)
                 yield slot
             finally:
+                if os.geteuid() == 0:
+                    clear_user_keyrings(UID_BASE + slot)
                 os.close(fd)
             return
         raise SandboxUnavailable("all 1000 sandbox slots are taken")
@@ -245,17 +364,29 @@ class Box:
         """
         processes = self._processes()
         info_read, info_write = os.pipe()
+        passed = [info_write]
         if self.sandboxed:
+            program = seccomp_program()
+            filter_read, filter_write = os.pipe()  # the filter (a few hundred bytes) fits in the pipe's buffer
+            os.write(filter_write, program)
+            os.close(filter_write)
+            passed.append(filter_read)
             cmd, env, cwd = self.command(argv), {}, None
-            cmd[1:1] = ["--info-fd", str(info_write)]
+            cmd[1:1] = ["--info-fd", str(info_write), "--seccomp", str(filter_read)]
         else:
             cmd, env, cwd = list(argv), self.environment(), self.path("work")
+
+        def before_exec():
+            join_fresh_session_keyring()
+            self.limits.apply(processes)
+
         try:
             proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                    env=env, cwd=cwd, start_new_session=True, pass_fds=(info_write,),
-                                    preexec_fn=lambda: self.limits.apply(processes))
+                                    env=env, cwd=cwd, start_new_session=True, pass_fds=tuple(passed),
+                                    preexec_fn=before_exec)
         finally:
-            os.close(info_write)
+            for fd in passed:
+                os.close(fd)
         with os.fdopen(info_read, "rb") as info:  # bwrap writes it, then closes it, before the command starts
             text = info.read(4096) if self.sandboxed else b""
         try:

@@ -9,7 +9,10 @@ absolute path, a ``..`` component, a backslash, a control character, the same
 name twice (after normalising ``./`` and ``//``) or a symbolic link, has more
 than :data:`MAX_ENTRIES` entries, or would unpack to more than :data:`MAX_BYTES`
 (counted while reading, not taken from the headers, so a zip bomb stops at the
-limit).  Nothing is ever written outside the temporary folder.  A submission's
+limit).  A submission that is, or whose folder holds on the layout's paths, a
+symbolic link, a FIFO, a device or a socket is refused the same way (``lstat``,
+``O_NOFOLLOW``: nothing is followed); a ``manifest.json`` that is not the JSON
+object ``make submit`` writes is refused (:func:`read_manifest`).  Nothing is ever written outside the temporary folder.  A submission's
 name is always its file's (:func:`name_of`), never what its manifest says.
 
 :func:`rotation_imports` finds the rotation libraries a submission's code imports
@@ -21,6 +24,7 @@ from __future__ import annotations
 
 import ast
 import json
+import os
 import re
 import shutil
 import stat
@@ -35,6 +39,8 @@ from untrusted import clean
 MAX_ENTRIES = 200
 MAX_BYTES = 64 * 1024 * 1024  # everything unpacked
 MAX_FILE_BYTES = 32 * 1024 * 1024  # one file unpacked
+MAX_SCANNED = 1024 * 1024  # bytes of one source file the grader itself parses (imports, similarity)
+MAX_MANIFEST = 256 * 1024  # bytes of manifest.json
 
 #: Packages that do the homework's work: a submission importing one is flagged (its score is unchanged).
 ROTATION_LIBRARIES = ("scipy.spatial.transform", "transforms3d", "pytransform3d", "kineticstoolkit",
@@ -148,19 +154,59 @@ def _unzip(path: Path, dest: Path, sub: Submission) -> None:
                                       f"({clean(str(exc))})") from None
 
 
+def special(path: Path) -> str | None:
+    """What a path is when it is not a plain file or folder (``lstat``: a link is never followed), else None."""
+    try:
+        mode = os.lstat(path).st_mode
+    except OSError as exc:
+        return f"unreadable ({exc.strerror})"
+    if stat.S_ISLNK(mode):
+        return "a symbolic link"
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    return {stat.S_IFIFO: "a FIFO", stat.S_IFCHR: "a device", stat.S_IFBLK: "a device",
+            stat.S_IFSOCK: "a socket"}.get(stat.S_IFMT(mode), "a special file")
+
+
+def copy_regular(src: Path, dest: Path, limit: int = MAX_FILE_BYTES) -> None:
+    """Copy a plain file, opened without following a link and without blocking on a FIFO; raises OSError
+    (``ELOOP``, or ``EINVAL`` for anything that is not a regular file) or SubmissionError when too large."""
+    fd = os.open(src, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fh.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise OSError(22, "not a regular file")
+        if info.st_size > limit:
+            raise SubmissionError(f"{src.name}: refused: larger than {limit // 2**20} MiB")
+        with open(dest, "wb") as out:
+            shutil.copyfileobj(fh, out)
+
+
 def _copy_folder(path: Path, dest: Path, sub: Submission) -> None:
-    for item in sorted(path.rglob("*")):
-        rel = item.relative_to(path).as_posix()
-        if item.is_symlink():
+    """Copy the layout's files of an unpacked folder; a symbolic link or a special file anywhere on the
+    layout's paths is refused (never followed), one elsewhere is listed as not graded."""
+    for dirpath, dirs, files in os.walk(path, followlinks=False):
+        for entry in sorted(dirs + files):
+            item = Path(dirpath) / entry
+            rel = item.relative_to(path).as_posix()
+            kind = special(item)
+            on_layout = _wanted(rel) or any(f.startswith(rel + "/") for f in (*FILES, "notebooks/"))
+            if kind is not None:
+                if on_layout:
+                    raise SubmissionError(f"{clean(path.name, 120)}: refused: {clean(rel, 120)} is {kind}")
+                sub.ignored.append(f"{rel} ({kind}, not followed)")
+                if entry in dirs:
+                    dirs.remove(entry)
+                continue
+            if entry in dirs:
+                continue
             if _wanted(rel):
-                raise SubmissionError(f"{path.name}: refused: {rel} is a symbolic link")
-            continue
-        if item.is_file():
-            if _wanted(rel):
-                if item.stat().st_size > MAX_FILE_BYTES:
-                    raise SubmissionError(f"{path.name}: refused: {rel} is larger than {MAX_FILE_BYTES // 2**20} MiB")
                 (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(item, dest / rel)
+                try:
+                    copy_regular(item, dest / rel)
+                except OSError as exc:
+                    raise SubmissionError(f"{clean(path.name, 120)}: refused: {clean(rel, 120)} cannot be read "
+                                          f"({exc.strerror or exc})") from None
             elif not any(part.startswith(".") or part in ("__pycache__", "build") for part in Path(rel).parts):
                 sub.ignored.append(rel)
 
@@ -168,8 +214,12 @@ def _copy_folder(path: Path, dest: Path, sub: Submission) -> None:
 def open_submission(path: Path) -> Submission:
     """Copy the submission at ``path`` into a fresh temporary folder (see the module docstring)."""
     path = Path(path)
-    if not path.exists():
-        raise SubmissionError(f"{path}: no such file or folder")
+    if not os.path.lexists(path):
+        raise SubmissionError(f"{clean(str(path), 200)}: no such file or folder")
+    kind = special(path)
+    if kind is not None:
+        raise SubmissionError(f"{clean(path.name, 120)}: refused: it is {kind} (never followed: hand in the file "
+                              "itself)")
     folder = Path(tempfile.mkdtemp(prefix="submission-"))
     kind = "folder" if path.is_dir() else "zip" if path.suffix.lower() == ".zip" else "file"
     sub = Submission(path, kind, folder)
@@ -177,24 +227,56 @@ def open_submission(path: Path) -> Submission:
         if kind == "file":
             if path.suffix != ".py":
                 raise SubmissionError(f"{path.name}: refused: expected a .zip from make submit, a folder, or a .py file")
-            shutil.copyfile(path, folder / "submission.py")
+            try:
+                copy_regular(path, folder / "submission.py")
+            except OSError as exc:
+                raise SubmissionError(f"{clean(path.name, 120)}: refused: cannot be read ({exc.strerror or exc})") \
+                    from None
             sub.modules["file"] = folder / "submission.py"
             return sub
         (_unzip if kind == "zip" else _copy_folder)(path, folder, sub)
         sub.modules = {name: folder / name for name in FILES if (folder / name).is_file()}
         sub.notebooks = {p.stem: p for p in sorted((folder / "notebooks").glob("*.ipynb"))}
         if (folder / MANIFEST).is_file():
-            try:
-                sub.manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
-            except (ValueError, UnicodeDecodeError):
-                sub.manifest = None
-                sub.ignored.append(f"{MANIFEST} (unreadable)")
+            sub.manifest = read_manifest(folder / MANIFEST, path.name)
         if not sub.modules:
             raise SubmissionError(f"{path.name}: refused: it holds neither {' nor '.join(FILES)}")
         return sub
     except BaseException:
         sub.close()
         raise
+
+
+#: manifest key -> the JSON types it may have (written by lib.submission.pack)
+MANIFEST_KEYS = {"student_id": (str,), "created": (str,), "public_checks": (dict, type(None)),
+                 "notebooks": (dict,), "files": (dict,), "untouched": (dict, list)}
+
+
+def read_manifest(path: Path, shown: str) -> dict:
+    """``manifest.json`` as a dict of the expected shape, or a SubmissionError naming it and saying what is wrong."""
+    where = f"{clean(shown, 120)}: refused: {MANIFEST}"
+    if path.stat().st_size > MAX_MANIFEST:
+        raise SubmissionError(f"{where} is larger than {MAX_MANIFEST // 1024} KiB (make submit writes about 1 KiB)")
+    try:
+        text = path.read_text(encoding="utf-8")
+        if max((len(m) for m in re.findall(r"[\[{]+", text)), default=0) > 20:
+            raise RecursionError
+        data = json.loads(text)
+    except RecursionError:
+        raise SubmissionError(f"{where} is nested too deeply to be the manifest make submit writes") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise SubmissionError(f"{where} is not valid JSON ({clean(str(exc), 120)})") from None
+    if not isinstance(data, dict):
+        raise SubmissionError(f"{where} should be a JSON object (as make submit writes it), got a "
+                              f"{type(data).__name__}")
+    for key, kinds in MANIFEST_KEYS.items():
+        if key in data and not isinstance(data[key], kinds):
+            raise SubmissionError(f"{where}: {key!r} should be {' or '.join(k.__name__ for k in kinds)}, got "
+                                  f"{type(data[key]).__name__}")
+    files = data.get("files", {})
+    if not all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
+        raise SubmissionError(f"{where}: 'files' should map file names to SHA-256 digests (text)")
+    return data
 
 
 def imported_modules(source: str) -> set[str]:
@@ -210,6 +292,15 @@ def imported_modules(source: str) -> set[str]:
         elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
             found.add(node.module)
             found |= {f"{node.module}.{alias.name}" for alias in node.names}
+        elif isinstance(node, ast.Attribute):  # scipy.spatial.transform.Rotation after `import scipy`
+            chain, part = [node.attr], node.value
+            while isinstance(part, ast.Attribute):
+                chain.append(part.attr)
+                part = part.value
+            if isinstance(part, ast.Name):
+                found.add(".".join([part.id, *reversed(chain)]))
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and len(node.value) <= 200:
+            found.add(node.value.strip())  # __import__("..."), importlib.import_module("...")
     return found
 
 
@@ -217,25 +308,47 @@ def notebook_code(path: Path) -> str:
     """The code cells of a notebook, IPython magics and shell lines removed."""
     try:
         cells = json.loads(path.read_text(encoding="utf-8")).get("cells", [])
-    except (ValueError, UnicodeDecodeError):
+    except (ValueError, UnicodeDecodeError, RecursionError, AttributeError):
+        return ""
+    if not isinstance(cells, list):
         return ""
     lines = []
     for cell in cells:
-        if cell.get("cell_type") == "code":
+        if isinstance(cell, dict) and cell.get("cell_type") == "code":
             source = cell.get("source", "")
             source = "".join(source) if isinstance(source, list) else source
             lines += [ln for ln in source.splitlines() if not ln.lstrip().startswith(("%", "!"))]
     return "\n".join(lines)
 
 
+def source_text(path: Path, limit: int = MAX_SCANNED) -> tuple[str, bool]:
+    """The first ``limit`` bytes of a file as text, and whether the file is longer (the grader's own scans
+    never parse more than that)."""
+    with open(path, "rb") as fh:
+        data = fh.read(limit + 1)
+    return data[:limit].decode("utf-8", errors="replace"), len(data) > limit
+
+
+def uses_library(module: str, library: str) -> bool:
+    """Whether an imported or named ``module`` is ``library``, inside it, or a package on its way
+    (``scipy.spatial`` for ``scipy.spatial.transform``; a top-level name like ``scipy`` alone is not)."""
+    return module == library or module.startswith(library + ".") or (
+        "." in module and library.startswith(module + "."))
+
+
 def rotation_imports(sub: Submission) -> list[str]:
-    """The rotation libraries imported by the submission's code: ``'<file>: <module>'`` each."""
+    """The rotation libraries the submission's code imports or names: ``'<file>: <module>'`` each; a source
+    longer than :data:`MAX_SCANNED` is scanned in its first part only, and said so."""
     flags = []
-    sources = {(sub.source.name if key == "file" else key): p.read_text(encoding="utf-8", errors="replace")
-               for key, p in sub.modules.items()}
-    sources |= {f"notebooks/{stem}.ipynb": notebook_code(p) for stem, p in sub.notebooks.items()}
+    sources = {}
+    for key, p in sub.modules.items():
+        text, cut = source_text(p)
+        name = sub.source.name if key == "file" else key
+        sources[name] = text
+        if cut:
+            flags.append(f"{name}: larger than {MAX_SCANNED // 2**20} MiB, only its first MiB was scanned")
+    sources |= {f"notebooks/{stem}.ipynb": notebook_code(p)[:MAX_SCANNED] for stem, p in sub.notebooks.items()}
     for name, source in sources.items():
         imported = imported_modules(source)
-        flags += [f"{name}: {lib}" for lib in ROTATION_LIBRARIES
-                  if any(m == lib or m.startswith(lib + ".") for m in imported)]
+        flags += [f"{name}: {lib}" for lib in ROTATION_LIBRARIES if any(uses_library(m, lib) for m in imported)]
     return flags

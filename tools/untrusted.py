@@ -39,3 +39,28 @@ def clean(text: str, limit: int = LIMIT, lines: bool = False) -> str:
     else:
         text = _CONTROL.sub(_escape, text)
     return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
+#: First characters that make a spreadsheet read a cell as a formula (OWASP's CSV-injection list).
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r", "\uff1d", "\uff0b", "\uff0d", "\uff20")
+
+
+def cell(value):
+    """A CSV cell that no spreadsheet runs: text starting with ``= + - @``, a tab or a carriage return
+    (or their full-width forms) gets a leading ``'``; numbers stay numbers."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return value
+    text = "" if value is None else str(value)
+    return "'" + text if text.startswith(FORMULA_START) else text
+
+
+class SafeWriter:
+    """A ``csv.writer`` whose every row goes through :func:`cell` (the grader's CSV files all use it)."""
+
+    def __init__(self, fh):
+        import csv
+
+        self._writer = csv.writer(fh)
+
+    def writerow(self, row) -> None:
+        self._writer.writerow([cell(v) for v in row])

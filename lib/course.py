@@ -1,0 +1,264 @@
+"""The assignment, defined once: its checks, its exercises, the files handed in, and ``course.toml``.
+
+Everything that says *what* the homework is lives here as data (dataclasses);
+everything an instructor changes without editing Python lives in
+``course.toml`` at the workbook's root (course name, deadline and late policy,
+points per graded function, the written answers' points, limits).  The
+self-check (``check()``, ``make check``), ``make submit``, ``make student``, the
+grader, its reports and the READMEs' tables are all derived from :func:`load`.
+
+How each check's *inputs* are built is not here: the instructor's
+``tools/check_cases.py`` registers one builder per check id of :data:`CHECKS`
+(the builders use the reference solution, which never ships).  The hidden
+checks' seed is not here either: it is the course's secret (the grader's
+:func:`tools.course_secret.hidden_seed`), never in git.
+
+Points: ``[points] Rot2Ang = 4`` gives the function 4 points, split evenly over
+its graded checks (a check's ``advisory=True`` makes it a 0-point note: a
+workbook convention beyond the handout).  A function at 0 points is not graded;
+its checks are still reported, as notes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import tomllib
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COURSE_FILE = ROOT / "course.toml"
+
+#: handout function -> the module a student writes it in
+FUNCTIONS = {
+    "RotFormula": "lib.rotations", "Ang2Rot": "lib.rotations", "Rot2Ang": "lib.rotations",
+    "RotAngConvert": "lib.rotations", "RotAngConvFix": "lib.rotations", "JointAngOffset": "lib.rotations",
+    "CoordPelvis": "lib.segments", "CoordThigh": "lib.segments", "CoordShank": "lib.segments",
+    "CoordFoot": "lib.segments", "CoordG2L": "lib.segments", "CoordL2G": "lib.segments",
+}
+#: the exercises of the handout whose functions are checked, in report order
+EXERCISES = ("習題一", "習題二", "習題三", "作業一座標系統")
+#: what a student hands in (``make submit`` packs them; the grader reads them)
+FILES = ("lib/rotations.py", "lib/segments.py")
+#: the notebooks a submission holds, executed by ``make submit`` and again at grading
+NOTEBOOKS = ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")
+MANIFEST = "manifest.json"
+
+
+@dataclass(frozen=True)
+class CheckSpec:
+    """One check: a property of one handout function (its inputs are built by ``tools/check_cases.py``)."""
+
+    id: str
+    function: str
+    exercise: str
+    what: str
+    advisory: bool = False  # a workbook convention: reported, never scored
+
+
+#: Every check, in the order of every report.  Its points come from ``course.toml`` (:meth:`Course.points_of`).
+CHECKS = (
+    CheckSpec("formula-zxy", "RotFormula", "習題一", "'zxy' as in the handout"),
+    CheckSpec("formula-yxy", "RotFormula", "習題一", "'yxy' as in the handout"),
+    CheckSpec("formula-12", "RotFormula", "習題一", "all 12 sequences"),
+    CheckSpec("formula-any", "RotFormula", "習題一", "any-length strings 'xyzx', 'zz', 'x'"),
+    CheckSpec("ang2rot-12", "Ang2Rot", "習題二", "12 sequences, [40, 3] degrees -> [40, 3, 3]"),
+    CheckSpec("ang2rot-gaps", "Ang2Rot", "習題二", "a NaN frame gives a NaN matrix, the other frames untouched",
+              advisory=True),
+    CheckSpec("rot2ang-12", "Rot2Ang", "習題二", "12 sequences, random rotations [60, 3, 3]"),
+    CheckSpec("rot2ang-branch", "Rot2Ang", "習題二", "solution 1 is the handout's branch (cos t2 > 0, sin t2 > 0)",
+              advisory=True),
+    CheckSpec("rot2ang-near", "Rot2Ang", "習題二", "zxy within 1e-7 to 0.1 deg of gimbal lock"),
+    CheckSpec("rot2ang-lock", "Rot2Ang", "習題二", "zxy at gimbal lock (t2 = +-90 deg)"),
+    CheckSpec("rot2ang-course", "Rot2Ang", "習題二", "walking.c3d: right hip, knee, ankle in zxy"),
+    CheckSpec("rot2ang-gaps", "Rot2Ang", "習題二", "a NaN frame gives NaN angles, the other frames untouched",
+              advisory=True),
+    CheckSpec("convert-m2a", "RotAngConvert", "習題二", "matrices [30, 3, 3] -> angles (rebuilt)"),
+    CheckSpec("convert-a2m", "RotAngConvert", "習題二", "angles [40, 3] -> matrices"),
+    CheckSpec("convert-three", "RotAngConvert", "習題二", "three frames of angles [3, 3] are angles, not a matrix"),
+    CheckSpec("convert-twice", "RotAngConvert", "習題二", "handout (i): convert twice gives rRt2s back"),
+    CheckSpec("fix-a2m", "RotAngConvFix", "習題二", "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)"),
+    CheckSpec("fix-m2a", "RotAngConvFix", "習題二", "12 sequences, matrices -> fixed angles (rebuilt)"),
+    CheckSpec("fix-three", "RotAngConvFix", "習題二", "three frames of fixed angles [3, 3] are angles"),
+    CheckSpec("offset-rc1", "JointAngOffset", "習題三", "Rc1 = Rs.T @ Rd (default), right knee of the course data"),
+    CheckSpec("offset-rc2", "JointAngOffset", "習題三", "Rc2 = Rd @ Rs.T (method=2)"),
+    CheckSpec("offset-gaps", "JointAngOffset", "習題三", "a NaN frame of Rd stays NaN", advisory=True),
+    CheckSpec("pelvis", "CoordPelvis", "作業一座標系統", "both sides, 20 frames of walking.c3d"),
+    CheckSpec("thigh", "CoordThigh", "作業一座標系統", "both sides, 20 frames of walking.c3d"),
+    CheckSpec("thigh-gaps", "CoordThigh", "作業一座標系統", "a frame with a missing marker gives a NaN frame",
+              advisory=True),
+    CheckSpec("shank", "CoordShank", "作業一座標系統", "both sides, 20 frames of walking.c3d"),
+    CheckSpec("foot", "CoordFoot", "作業一座標系統", "both sides, 20 frames of walking.c3d"),
+    CheckSpec("g2l", "CoordG2L", "作業一座標系統", "global -> local, [25, 3] points in 25 frames"),
+    CheckSpec("l2g", "CoordL2G", "作業一座標系統", "local -> global, [25, 3] points in 25 frames"),
+)
+CHECK_IDS = tuple(c.id for c in CHECKS)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Time limits (seconds) of the self-check, ``make submit`` and the grader (``[limits]``)."""
+
+    call_seconds: float = 5.0
+    import_seconds: float = 10.0
+    timeouts_per_submission: int = 3
+    notebook_seconds: float = 180.0
+    submission_seconds: float = 900.0
+    public_checks_seconds: float = 300.0
+
+
+@dataclass(frozen=True)
+class LatePolicy:
+    """The deadline (aware datetime or None) and what lateness costs (``[deadline]``)."""
+
+    due: datetime | None = None
+    grace_minutes: float = 0.0
+    penalty_per_day: float = 0.0  # percent of the total per started day late
+    max_days: float | None = None  # later than this: no points
+
+    def late_by(self, when: datetime | None, extension_hours: float = 0.0) -> timedelta | None:
+        """How late ``when`` is (a positive timedelta), None when on time or when either time is unknown."""
+        if self.due is None or when is None:
+            return None
+        if when.tzinfo is None:
+            raise ValueError(f"a submission time needs its time zone, got {when.isoformat()}")
+        due = self.due + timedelta(hours=extension_hours, minutes=self.grace_minutes)
+        return when - due if when > due else None
+
+    def factor(self, late: timedelta | None) -> float:
+        """The fraction of the points kept when ``late`` (1 on time; 0 past ``max_days``)."""
+        if late is None:
+            return 1.0
+        days = -(-late.total_seconds() // 86400)  # started days
+        if self.max_days is not None and late.total_seconds() > self.max_days * 86400:
+            return 0.0
+        return max(0.0, 1.0 - days * self.penalty_per_day / 100.0)
+
+
+@dataclass(frozen=True)
+class Course:
+    """``course.toml`` read and checked: what an instructor changes (see the module docstring)."""
+
+    name: str
+    name_en: str
+    assignment: str
+    assignment_en: str
+    term: str
+    language: str
+    points: dict  # function -> points
+    written: dict  # exercise id -> points
+    limits: Limits
+    late: LatePolicy
+    public_seed: int
+    checks: tuple = CHECKS
+    source: Path = COURSE_FILE
+    _split: dict = field(default_factory=dict, repr=False)
+
+    def points_of(self, check_id: str) -> float:
+        """A check's points: its function's points over that function's graded checks (0 for a note)."""
+        if not self._split:
+            for function, total in self.points.items():
+                graded = [c for c in self.checks if c.function == function and not c.advisory]
+                for c in graded:
+                    self._split[c.id] = total / len(graded) if graded else 0.0
+        return tidy(self._split.get(check_id, 0.0))
+
+    @property
+    def graded_total(self) -> float:
+        """The points of the checked functions (the written answers' points are :attr:`written_total`)."""
+        return float(sum(self.points.values()))
+
+    @property
+    def written_total(self) -> float:
+        return float(sum(self.written.values()))
+
+    def exercise_points(self) -> dict:
+        """exercise -> its checked functions' points, in :data:`EXERCISES` order (exercises with points only)."""
+        out = {}
+        for ex in EXERCISES:
+            total = sum(self.points_of(c.id) for c in self.checks if c.exercise == ex)
+            if total:
+                out[ex] = total
+        return out
+
+    def public_seed_of(self, check_id: str) -> int:
+        """The public data's seed of a check: a hash of its id and ``[checks] public_seed`` (never its position)."""
+        return seed_of(f"public:{self.public_seed}", check_id)
+
+
+def seed_of(secret: str, check_id: str) -> int:
+    """A 64-bit seed from a secret (or the public seed) and a check's id."""
+    return int.from_bytes(hashlib.sha256(f"{secret}\x00{check_id}".encode()).digest()[:8], "big")
+
+
+def tidy(x: float):
+    """Points as a number to store and print: an int when whole (``4``), else rounded to 4 places."""
+    x = round(float(x), 4)
+    return int(x) if x.is_integer() else x
+
+
+def number(x: float) -> str:
+    """Points as people write them: ``4``, ``1.5``, ``1.33``."""
+    return f"{round(x, 2):g}"
+
+
+def _positive(table: dict, section: str, path: Path) -> dict:
+    out = {}
+    for key, value in table.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
+            raise ValueError(f"{path}: [{section}] {key} must be a number of points >= 0, got {value!r}")
+        out[key] = float(value)
+    return out
+
+
+def load(path: Path | str = COURSE_FILE) -> Course:
+    """Read and check ``course.toml``; raises ValueError naming the file, the key, what was expected and got."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"{path}: the course file is missing (the workbook's root has course.toml)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML ({exc})") from None
+    course = data.get("course", {})
+    points = _positive(data.get("points", {}), "points", path)
+    unknown = sorted(set(points) - set(FUNCTIONS))
+    if unknown:
+        raise ValueError(f"{path}: [points] names no handout function: {', '.join(unknown)} "
+                         f"(expected some of {', '.join(FUNCTIONS)})")
+    points = {f: points.get(f, 0.0) for f in FUNCTIONS}
+    written = _positive(data.get("written", {}), "written", path)
+    limits_table = data.get("limits", {})
+    known = Limits.__dataclass_fields__
+    bad = sorted(set(limits_table) - set(known))
+    if bad:
+        raise ValueError(f"{path}: [limits] has unknown key(s) {', '.join(bad)}; expected {', '.join(known)}")
+    for key, value in limits_table.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+            raise ValueError(f"{path}: [limits] {key} must be a positive number, got {value!r}")
+    limits = Limits(**limits_table)
+    deadline = data.get("deadline", {})
+    due = deadline.get("due")
+    if isinstance(due, str):
+        due = datetime.fromisoformat(due)
+    if due is not None and (not isinstance(due, datetime) or due.tzinfo is None):
+        raise ValueError(f"{path}: [deadline] due must be an ISO 8601 date and time with its time zone "
+                         f"(e.g. 2026-12-31T23:59:00+08:00), got {due!r}")
+    late = LatePolicy(due, float(deadline.get("grace_minutes", 0)), float(deadline.get("late_penalty_per_day", 0)),
+                      float(deadline["late_max_days"]) if "late_max_days" in deadline else None)
+    return Course(name=str(course.get("name", "")), name_en=str(course.get("name_en", "")),
+                  assignment=str(course.get("assignment", "")), assignment_en=str(course.get("assignment_en", "")),
+                  term=str(course.get("term", "")), language=str(course.get("language", "zh-TW")),
+                  points=points, written=written, limits=limits, late=late,
+                  public_seed=int(data.get("checks", {}).get("public_seed", 0)), source=path)
+
+
+_loaded: dict = {}
+
+
+def current() -> Course:
+    """The workbook's own ``course.toml`` (read once per process)."""
+    if "course" not in _loaded:
+        _loaded["course"] = load()
+    return _loaded["course"]

@@ -1,0 +1,97 @@
+"""The READMEs' course facts, generated from the spec (``lib/course.py``, ``course.toml``).
+
+A README holds generated blocks between ``<!-- course:NAME -->`` and
+``<!-- /course:NAME -->``; :func:`render` fills each from the course:
+
+* ``points``: a table of the graded functions with their exercise and points,
+  the written answers' points, and the totals (English, for the instructor);
+* ``points-zh``: the same in one zh-TW paragraph (the student edition's README);
+* ``limits-zh``: the notebooks handed in and the time each may take (zh-TW).
+
+``make student`` writes the student README filled in, and refreshes the
+workbook's own ``README.md`` (``python tools/course_docs.py --write README.md``),
+so that one edit of ``course.toml`` reaches both; ``tests/test_course_docs.py``
+checks that ``README.md`` is in sync.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+from lib import course as lib_course
+from lib.course import number
+
+BLOCK = re.compile(r"(<!-- course:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /course:(?P=name) -->)", re.S)
+
+
+def _functions_by_exercise(spec) -> dict:
+    out: dict = {}
+    for check in spec.checks:
+        if spec.points.get(check.function, 0) > 0:
+            out.setdefault(check.exercise, [])
+            if check.function not in out[check.exercise]:
+                out[check.exercise].append(check.function)
+    return out
+
+
+def points_table(spec) -> str:
+    rows = ["| exercise | function | points |", "|---|---|---:|"]
+    for exercise, functions in _functions_by_exercise(spec).items():
+        rows += [f"| {exercise} | `{f}` | {number(spec.points[f])} |" for f in functions]
+    rows.append(f"| **checked functions** | | **{number(spec.graded_total)}** |")
+    if spec.written:
+        rows.append(f"| ✏️ written answers (marked by the TA, `[written]`) | {len(spec.written)} exercises | "
+                    f"{number(spec.written_total)} |")
+        rows.append(f"| **total** | | **{number(spec.graded_total + spec.written_total)}** |")
+    return "\n".join(rows) + "\n"
+
+
+def points_zh(spec) -> str:
+    parts = "、".join(f"{ex} {number(p)} 分" for ex, p in spec.exercise_points().items())
+    text = (f"**評分方式**:每個人的函式部分都是 {number(spec.graded_total)} 分——{parts},"
+            "由公開檢查與不公開的檢查 (hidden checks) 決定")
+    if spec.written:
+        text += f";✏️ 的文字與計算由助教閱讀並給分(共 {number(spec.written_total)} 分)"
+    return text + "。\n"
+
+
+def limits_zh(spec) -> str:
+    minutes = spec.limits.notebook_seconds / 60
+    return (f"繳交的筆記本:{'、'.join(f'`{n}`' for n in lib_course.NOTEBOOKS)}"
+            f"(共 {len(lib_course.NOTEBOOKS)} 本,`make submit` 與評分時每本最多 {number(minutes)} 分鐘)。\n")
+
+
+RENDERERS = {"points": points_table, "points-zh": points_zh, "limits-zh": limits_zh}
+
+
+def render(text: str, spec=None) -> str:
+    """``text`` with every generated block filled from the course (unknown block names are an error)."""
+    spec = spec or lib_course.current()
+
+    def fill(match: re.Match) -> str:
+        name = match.group("name")
+        if name not in RENDERERS:
+            raise ValueError(f"unknown generated block course:{name}; known: {', '.join(RENDERERS)}")
+        return match.group(1) + RENDERERS[name](spec) + match.group(4)
+
+    return BLOCK.sub(fill, text)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--write", type=Path, nargs="+", metavar="README", help="refresh these files in place")
+    args = parser.parse_args(argv)
+    for path in args.write or []:
+        text = path.read_text(encoding="utf-8")
+        new = render(text)
+        if new != text:
+            path.write_text(new, encoding="utf-8")
+            print(f"{path}: refreshed from course.toml")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
