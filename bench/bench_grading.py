@@ -11,7 +11,9 @@ printed per submission.  The goals: <= 1 s of CPU
 per submission without notebooks, 300 submissions in under 3 minutes on 2
 cores.  The sandbox's overhead: the same small class graded with and without
 bubblewrap (``--unsandboxed``), the difference per submission.  With notebooks:
-whole ``make submit`` zips of the solution, time per submission.
+whole ``make submit`` zips of the solution, time per submission.  A hostile
+class (``--hostile``): the same 300 with 10 that spin at import, 10 whose
+functions sleep forever and 10 of 30 MiB; the goal is under 6 minutes.
 A script, not a test: it prints figures.
 """
 
@@ -64,6 +66,21 @@ def one_file_class(folder: Path, n: int) -> None:
         (folder / f"s{k:03d}.py").write_text(variants[k % len(variants)], encoding="utf-8")
 
 
+def hostile_class(folder: Path, n: int, each: int) -> None:
+    """``n`` one-file submissions of which ``each`` spin at import, ``each`` have functions that all sleep
+    forever and ``each`` are 30 MiB (the reference padded): the class of issue 20's stall goal."""
+    one_file_class(folder, n)
+    reference = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
+    names = "RotFormula Ang2Rot Rot2Ang RotAngConvert RotAngConvFix JointAngOffset".split()
+    sleeper = "import time\n" + "".join(f"def {f}(*a, **k):\n    time.sleep(3600)\n" for f in names)
+    pad = "_pad = " + repr("x" * 1000) + "\n"
+    big = reference + pad * (30 * 2**20 // len(pad))
+    for k in range(each):
+        (folder / f"s{k:03d}.py").write_text("while True:\n    pass\n", encoding="utf-8")
+        (folder / f"s{each + k:03d}.py").write_text(sleeper, encoding="utf-8")
+        (folder / f"s{2 * each + k:03d}.py").write_text(big, encoding="utf-8")
+
+
 def zips(folder: Path, n: int, tmp: Path) -> None:
     edition = tmp / "edition"
     subprocess.run([sys.executable, "tools/make_student.py", "--out", str(edition)], cwd=ROOT, check=True,
@@ -81,6 +98,8 @@ def main() -> None:
     parser.add_argument("--n", type=int, default=300, help="one-file submissions, graded without notebooks")
     parser.add_argument("--with-notebooks", type=int, default=3, help="make-submit zips, graded with notebooks")
     parser.add_argument("--overhead", type=int, default=40, help="one-file submissions, with and without sandbox")
+    parser.add_argument("--hostile", type=int, default=10,
+                        help="of the --n, this many spin at import, as many sleep forever, as many are 30 MiB")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench-grading-"))
     try:
@@ -89,6 +108,13 @@ def main() -> None:
         cpu, wall = grade_all(tmp / "class", tmp / "out")
         print(f"grade-all, {args.n} one-file submissions, no notebooks, 2 jobs: "
               f"{cpu / args.n:.2f} s CPU per submission (goal <= 1), {wall:.0f} s wall (goal < 180 for 300)")
+        if args.hostile:
+            (tmp / "hostile").mkdir()
+            hostile_class(tmp / "hostile", args.n, args.hostile)
+            cpu, wall = grade_all(tmp / "hostile", tmp / "out-hostile")
+            print(f"grade-all, {args.n} one-file submissions of which {args.hostile} spin at import, {args.hostile} "
+                  f"sleep in every function, {args.hostile} are 30 MiB: {wall:.0f} s wall (goal < 360), "
+                  f"{cpu / args.n:.2f} s CPU per submission")
         if args.overhead:
             (tmp / "small").mkdir()
             one_file_class(tmp / "small", args.overhead)

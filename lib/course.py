@@ -10,8 +10,8 @@ grader, its reports and the READMEs' tables are all derived from :func:`load`.
 How each check's *inputs* are built is not here: the instructor's
 ``tools/check_cases.py`` registers one builder per check id of :data:`CHECKS`
 (the builders use the reference solution, which never ships).  The hidden
-checks' seed is not here either: it is the course's secret (the grader's
-:func:`tools.course_secret.hidden_seed`), never in git.
+checks' seed is not here either: it is the course's secret, which only the
+instructor's workbook holds, never in git.
 
 Points: ``[points] Rot2Ang = 4`` gives the function 4 points, split evenly over
 its graded checks (a check's ``advisory=True`` makes it a 0-point note: a

@@ -455,3 +455,20 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
     finally:
         kc.stop_channels()
         km.shutdown_kernel(now=True)
+
+
+def test_every_student_notebook_is_valid_nbformat(edition):
+    for path in sorted((edition / "notebooks").glob("*.ipynb")):
+        nb = nbformat.read(path, as_version=4)
+        nbformat.validate(nb)  # raises ValidationError, naming the cell
+
+
+def test_the_edition_runs_with_nbconvert_once_the_solution_is_in(edition, tmp_path):
+    """The students' own tool: jupyter nbconvert --execute, on each notebook, with the reference lib copied in."""
+    work = _working_copy(edition, tmp_path)
+    for path in sorted((work / "notebooks").glob("*.ipynb")):
+        run = subprocess.run([sys.executable, "-m", "jupyter", "nbconvert", "--to", "notebook", "--execute",
+                              "--output", f"{path.stem}.out", str(path)], cwd=work / "notebooks",
+                             capture_output=True, text=True, timeout=600,
+                             env={**os.environ, "PYTHONPATH": str(work)})
+        assert run.returncode == 0, f"{path.name}: {run.stderr[-1500:]}"

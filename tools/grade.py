@@ -110,6 +110,7 @@ class Worker:
         self.sent = 0  # requests answered (or lost) by this process: the index a later {"result": k} names
         self.lost = False  # timed out, died or misbehaved: replaced before the next check
         self.loaded: list = []  # modules the student's code had loaded (asked before the worker stops)
+        self.arrays: set = set()  # the inputs this worker holds (later calls name them: {"ref": key})
         self.ready = self._reply(limit)
         if not self.lost:
             self.loaded = self._names(self.ready.get("loaded"))
@@ -170,8 +171,8 @@ class Worker:
         return self._reply(max(0.1, deadline - time.monotonic()), limit)
 
     def stop(self):
-        # a worker that is not lost ends by itself when its input closes (so its CPU time is counted)
-        sandbox.stop(self.proc, grace=0.0 if self.lost else 2.0)
+        # its replies are all read: ending it now saves the interpreter's own teardown (~0.2 s a submission)
+        sandbox.stop(self.proc, grace=0.0)
 
 
 # --------------------------------------------------------------------------- checks and reports
@@ -240,6 +241,7 @@ class Inputs:
         self.encoded: dict[int, str] = {}
         self.kept: list = []  # the arrays encoded, so that their ids stay unique
         self.lock = threading.Lock()
+        self._sent = None
 
     def _encode(self, value, results: dict):
         if isinstance(value, ResultOf):
@@ -247,24 +249,35 @@ class Inputs:
                 raise LookupError("the earlier call this one needs was not answered by the same process")
             return {"result": results[value.call]}
         if isinstance(value, np.ndarray):
+            key = id(value)
             with self.lock:
-                if id(value) not in self.encoded:
+                if key not in self.encoded:
                     buffer = io.BytesIO()
                     np.save(buffer, value, allow_pickle=False)
-                    self.encoded[id(value)] = base64.b64encode(buffer.getvalue()).decode("ascii")
+                    self.encoded[key] = base64.b64encode(buffer.getvalue()).decode("ascii")
                     self.kept.append(value)
-                return {"b64": self.encoded[id(value)]}
+            if self._sent is not None and key in self._sent:  # this worker has it already (12 sequences, one input)
+                return {"ref": key}
+            if self._sent is not None:
+                self._sent.add(key)
+            return {"b64": self.encoded[key], "key": key}
         if isinstance(value, dict):
             return {"mapping": {k: self._encode(v, results) for k, v in value.items()}}
         return value
 
-    def request(self, check: Check, call, results: dict | None = None) -> dict:
-        """The request of ``call``; ``results`` maps a call index of the check to the worker's request index."""
+    def request(self, check: Check, call, results: dict | None = None, sent: set | None = None) -> dict:
+        """The request of ``call``; ``results`` maps a call index of the check to the worker's request index;
+        ``sent``: the arrays the worker already holds (sent as ``{"ref": key}``; updated)."""
         results = results or {}
-        return {"call": check.function, "output": call.output,
-                "args": [self._encode(a, results) for a in call.args],
-                "kwargs": {k: self._encode(v, results) for k, v in call.kwargs.items()},
-                "data": {"points": self._encode(call.data["points"], results)} if call.output == "formula" else {}}
+        self._sent = sent
+        try:
+            return {"call": check.function, "output": call.output,
+                    "args": [self._encode(a, results) for a in call.args],
+                    "kwargs": {k: self._encode(v, results) for k, v in call.kwargs.items()},
+                    "data": {"points": self._encode(call.data["points"], results)} if call.output == "formula"
+                    else {}}
+        finally:
+            self._sent = None
 
 
 MAX_ARRAYS, MAX_VALUES = 4, 10_000_000  # per reply: arrays, and numbers in each
@@ -443,7 +456,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                     limit = min(limit, max(0.1, deadline - time.monotonic()))
                 here = {j: index for j, (gen, index) in state.sent.items() if gen == generation}
                 try:
-                    request = inputs.request(check, call, here)
+                    request = inputs.request(check, call, here, worker.arrays)
                 except LookupError as exc:  # the process that had the earlier result was replaced
                     state.verdicts.append((call, catalogue.Verdict(False, None, str(exc))))
                     state.stopped = True

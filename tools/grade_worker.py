@@ -11,7 +11,9 @@ private copy of the original standard output (the submission's own prints go
 to /dev/null).  The first reply says what imported, which handout functions
 are defined and which modules are loaded; ``{"loaded": true}`` asks for the
 loaded modules again (after the checks).  Each request ``{"call", "args", "kwargs", "output", "data"}``
-(arrays inline as ``{"b64": <.npy bytes>}``, marker mappings as
+(arrays inline as ``{"b64": <.npy bytes>, "key": k}``, or ``{"ref": k}`` for one
+sent before -- a copy each time, so a function that changes its input in place
+changes no later call's; marker mappings as
 ``{"mapping": {name: value}}``, an earlier reply's first result as
 ``{"result": k}``) gets ``{"ok": true, "arrays": [base64 .npy], "meta": {...}}``
 or ``{"ok": false, "error", "kind"}``.  The result is normalised here with
@@ -34,11 +36,19 @@ import traceback
 import warnings
 
 
+ARRAYS: dict = {}  # inputs sent with a key, kept for later requests that name them ({"ref": key})
+
+
 def _load(value, inputs, results):
     import numpy as np
 
     if isinstance(value, dict) and "b64" in value:
-        return np.load(io.BytesIO(base64.b64decode(value["b64"])), allow_pickle=False)
+        array = np.load(io.BytesIO(base64.b64decode(value["b64"])), allow_pickle=False)
+        if "key" in value:
+            ARRAYS[value["key"]] = array
+        return array.copy() if "key" in value else array
+    if isinstance(value, dict) and "ref" in value:  # an input this worker was sent before
+        return ARRAYS[value["ref"]].copy()
     if isinstance(value, dict) and "result" in value:
         return np.array(results[int(value["result"])], dtype=float)
     if isinstance(value, dict) and "mapping" in value:

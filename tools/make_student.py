@@ -114,7 +114,7 @@ def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
             cell.outputs, cell.execution_count = done.outputs, None
             for out in cell.outputs:
                 if out.get("output_type") == "execute_result":
-                    out.pop("execution_count", None)
+                    out["execution_count"] = None  # nbformat: an execute_result keeps the key (null)
 
 
 def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:

@@ -329,7 +329,11 @@ class Box:
         cmd += ["--ro-bind", str(purelib), SITE]
         for editable in sorted(purelib.glob("__editable__*")):  # the workbook's editable install: masked
             cmd += ["--ro-bind", "/dev/null", f"{SITE}/{editable.name}"]
-        cmd += ["--dev", "/dev", "--proc", "/proc",
+        cmd += ["--dev", "/dev", "--proc", "/proc"]
+        for listing in ("/proc/keys", "/proc/key-users"):  # keys are not namespaced: their names stay unseen
+            if Path(listing).exists():
+                cmd += ["--ro-bind", "/dev/null", listing]
+        cmd += [
                 "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", "/tmp",
                 "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", BOX]
         for name in ("work", "home"):
