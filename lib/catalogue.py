@@ -104,9 +104,9 @@ SENTENCES = {
     ("RotAngConvert", "fixed-vs-euler"): "你算出的是固定角 (fixed angles),不是尤拉角:尤拉角 `'abc'` 是 "
                                          "R = Ra(t1)·Rb(t2)·Rc(t3)(繞移動軸、依序右乘,notebook 01 §2)。",
     ("RotAngConvFix", "fixed-vs-euler"): "你算出的是尤拉角,不是固定角:固定角 `'abc'` 是 R = Rc(t3)·Rb(t2)·Ra(t1)"
-                                         "(每次都繞全局的固定軸、依序左乘),等於尤拉角 `'cba'` 的 (t3, t2, t1)(notebook 01 §2)。",
-    ("RotAngConvFix", "column-order"): "三個固定角的欄位順序不對:第 k 欄是繞 `sequence` 第 k 個字母(第 k 次、繞固定軸)的角度,"
-                                       "借用尤拉角 `'cba'` 的結果時要把欄位倒過來。",
+                                         "(每次都繞全局的固定軸、依序左乘,notebook 01 §2)。",
+    ("RotAngConvFix", "column-order"): "三個固定角的欄位順序不對:你的第 k 欄不是繞 `sequence` 第 k 個字母"
+                                       "(第 k 次、繞固定軸)的角度。",
     ("CoordG2L", "transposed"): "旋轉矩陣用反了:全局→局部要乘 R 的轉置,P_local = Rᵀ·(P − V),不是 R·(P − V)。",
     ("CoordL2G", "transposed"): "旋轉矩陣用反了:局部→全局要乘 R 本身,P = R·P_local + V,不是 Rᵀ·P_local + V。",
 }

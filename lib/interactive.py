@@ -28,7 +28,7 @@ from IPython.display import HTML
 from matplotlib.animation import FuncAnimation
 
 from lib.plots import light_png
-from lib.rotations import SEQUENCES
+from lib.rotation_tools import SEQUENCES
 from lib.views3d import EulerFixedView, GimbalView, SubjectView
 
 PLAYER_DPI = 100  # the views are 6.8 in wide: frames of 680 px, shown whole in a page column
@@ -74,11 +74,12 @@ def gimbal_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 60, t3: f
 
 
 def euler_fixed_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3: float = 20) -> widgets.VBox:
-    """Sequence, sliders and the Euler = reversed-fixed toggle over :class:`lib.views3d.EulerFixedView`."""
+    """Sequence, sliders and a toggle for a third panel (fixed angles of the reversed sequence, angles reversed)
+    over :class:`lib.views3d.EulerFixedView`: off at first, so the student tests comparison (iii) themselves."""
     view = EulerFixedView()
     controls = {
         "sequence": widgets.Dropdown(options=SEQUENCES, value=sequence, description="sequence"),
-        "show_equivalence": widgets.Checkbox(value=True, description="show Euler 'abc' = fixed 'cba'"),
+        "show_equivalence": widgets.Checkbox(value=False, description="3rd panel: fixed, reversed"),
         "t1": _angle_slider("t1", t1),
         "t2": _angle_slider("t2", t2),
         "t3": _angle_slider("t3", t3),
@@ -179,15 +180,16 @@ def gimbal_player(sequence: str = "zxy", t1: float = 30, t3: float = 20, t2_valu
 
 
 def euler_fixed_player(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3: float = 20,
-                       steps: int = 5) -> HTML:
-    """The three rotations applied one after the other, Euler and fixed side by side."""
+                       steps: int = 5, show_equivalence: bool = False) -> HTML:
+    """The three rotations applied one after the other, Euler and fixed side by side (and, with
+    ``show_equivalence``, the fixed angles of the reversed sequence: comparison (iii)'s answer, off by default)."""
     targets = np.array([t1, t2, t3], dtype=float)
-    values = [(sequence, 0.0, 0.0, 0.0, True)]
+    values = [(sequence, 0.0, 0.0, 0.0, show_equivalence)]
     for k in range(3):
         for s in np.linspace(0, 1, steps + 1)[1:]:
             angles = np.where(np.arange(3) < k, targets, 0.0)
             angles[k] = s * targets[k]
-            values.append((sequence, *angles, True))
+            values.append((sequence, *angles, show_equivalence))
     return player(EulerFixedView(), values, title=f"Euler and fixed '{sequence}', one rotation after another")
 
 

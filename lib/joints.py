@@ -15,7 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from lib.rotations import mean_rotation
+from lib.rotation_tools import mean_rotation
 from lib.segments import segment_frames, side_prefix
 
 #: joint -> (proximal segment, distal segment)

@@ -31,7 +31,8 @@ in every frame, next to gimbal lock too.  At gimbal lock (``cos t2 = 0`` for
 Cardan, ``sin t2 = 0`` for proper Euler) only ``t1 ± t3`` is determined: the
 convention here is **t3 = 0 and the whole rotation about the locked axis goes
 into t1**, with one :class:`GimbalLockWarning` per call saying how many frames.
-See :func:`gimbal_lock_mask`.
+The 12 sequences, the tolerance and the helpers this module uses are the given
+:mod:`lib.rotation_tools` (this file holds the handout's functions only).
 """
 
 from __future__ import annotations
@@ -52,68 +53,25 @@ from lib.checks import (
     matrix_stack,
     raise_for_defects,
 )
+from lib.rotation_tools import (  # noqa: F401 - the given names, re-exported for the notebooks
+    CARDAN_SEQUENCES,
+    LOCK_TOL,
+    PROPER_EULER_SEQUENCES,
+    SEQUENCES,
+    GimbalLockWarning,
+    mean_rotation,
+    parse_axes,
+    wrap180,
+)
 from lib.trig import atan2
 
-__all__ = [
-    "RotFormula",
-    "Ang2Rot",
-    "Rot2Ang",
-    "RotAngConvert",
-    "RotAngConvFix",
-    "JointAngOffset",
-    "gimbal_lock_mask",
-    "mean_rotation",
-    "GimbalLockWarning",
-    "SEQUENCES",
-    "CARDAN_SEQUENCES",
-    "PROPER_EULER_SEQUENCES",
-    "LOCK_TOL",
-]
+__all__ = ["RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset"]
 
 #: The student edition (``make student``) keeps these functions' signatures and
-#: docstrings and replaces their bodies; it drops the helpers of ``__solution_only__``.
+#: docstrings and replaces their bodies; it drops the helpers of ``__solution_only__`` (and that list).
 __exercises__ = ("RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset")
-__solution_only__ = ("_elemental_symbolic", "_mix", "_compose", "_rot2ang_block", "_input_kind")
-
-CARDAN_SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
-PROPER_EULER_SEQUENCES = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
-#: The 12 three-angle sequences, Cardan first.
-SEQUENCES = CARDAN_SEQUENCES + PROPER_EULER_SEQUENCES
-
-#: Default gimbal-lock tolerance on ``|cos t2|`` (Cardan) or ``|sin t2|`` (proper Euler).
-#: Inside it the t3 = 0 convention applies; its rebuild error is at most about this value.
-LOCK_TOL = 1e-12
-
-_AXES = "xyz"
-
-
-class GimbalLockWarning(UserWarning):
-    """Some frames are at gimbal lock: only the sum or difference of t1 and t3 is defined."""
-
-
-# --------------------------------------------------------------------------- sequences
-
-
-def _parse_axes(sequence, *, three: bool) -> tuple[int, ...]:
-    """Axis indices (x=0, y=1, z=2) of ``sequence``; ValueError when it is not valid."""
-    if not isinstance(sequence, str):
-        raise ValueError(
-            f"sequence: expected a string of the letters x, y, z such as 'zxy', "
-            f"got {type(sequence).__name__} {sequence!r}"
-        )
-    seq = sequence.lower()
-    if not seq or any(ch not in _AXES for ch in seq):
-        raise ValueError(
-            f"sequence: expected a non-empty string of the letters x, y, z such as 'zxy', "
-            f"got {sequence!r}"
-        )
-    if three and seq not in SEQUENCES:
-        raise ValueError(
-            f"sequence: expected one of the 12 Euler sequences (three letters, no axis "
-            f"twice in a row): {', '.join(SEQUENCES)}; got {sequence!r}"
-        )
-    return tuple(_AXES.index(ch) for ch in seq)
-
+__solution_only__ = ("_levi_civita", "_elemental_symbolic", "_mix", "_compose", "_locked", "gimbal_lock_mask",
+                     "_rot2ang_block", "_input_kind")
 
 def _levi_civita(a: int, b: int, c: int) -> int:
     """ε_abc for axis indices in {0, 1, 2}: +1 cyclic, -1 anticyclic, 0 repeated."""
@@ -154,10 +112,13 @@ def RotFormula(sequence: str) -> sp.Matrix:
 
     Examples
     --------
-    >>> RotFormula('zxy')[2, 1]
-    sin(t2)
+    >>> RotFormula('x')  # one letter: the handout's elemental Rx
+    Matrix([
+    [1,       0,        0],
+    [0, cos(t1), -sin(t1)],
+    [0, sin(t1),  cos(t1)]])
     """
-    axes = _parse_axes(sequence, three=False)
+    axes = parse_axes(sequence, three=False)
     symbols = sp.symbols(f"t1:{len(axes) + 1}")
     R = sp.eye(3)
     for axis, t in zip(axes, symbols):
@@ -224,7 +185,7 @@ def Ang2Rot(theta, sequence: str, *, degrees: bool = True) -> np.ndarray:
     ValueError
         Invalid sequence, wrong shape, or infinite angles.
     """
-    axes = _parse_axes(sequence, three=True)
+    axes = parse_axes(sequence, three=True)
     t, single = angle_stack(theta, "theta")
     R = np.empty((t.shape[0], 3, 3))
     flat = R.reshape(-1, 9)
@@ -268,7 +229,7 @@ def gimbal_lock_mask(Rot, sequence: str, tol: float = LOCK_TOL) -> np.ndarray:
     mask : ndarray of bool, shape (nframes,) or ()
         False for NaN frames.
     """
-    i, j, c = _parse_axes(sequence, three=True)
+    i, j, c = parse_axes(sequence, three=True)
     R, single = matrix_stack(Rot, "Rot")
     mask = _locked(R[:, j, c], R[:, 3 - i - j, c], tol)
     return mask[0] if single else mask
@@ -300,7 +261,7 @@ def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, scale: fl
        ``sin t2 = 0`` for proper Euler) only ``t1 ± t3`` is determined.  The
        convention here: **t3 = 0 and the whole rotation about the locked axis goes
        into t1**, read from column ``j`` of ``R``; one :class:`GimbalLockWarning`
-       per call says how many frames.  See :func:`gimbal_lock_mask`.
+       per call says how many frames.
     """
     i, j, c = axes
     n = 3 - i - j
@@ -364,7 +325,7 @@ def Rot2Ang(
     degrees : bool, default True
         Return degrees (False: radians).
     lock_tol : float, default :data:`LOCK_TOL`
-        Gimbal-lock tolerance, see :func:`gimbal_lock_mask`.  At lock t3 = 0 and
+        Gimbal-lock tolerance (``|cos t2|`` Cardan, ``|sin t2|`` proper Euler).  At lock t3 = 0 and
         t1 carries the rotation about the locked axis (both solutions), and one
         :class:`GimbalLockWarning` is issued.
     ortho_tol : float, default :data:`lib.checks.ORTHO_TOL`
@@ -384,7 +345,7 @@ def Rot2Ang(
         Invalid sequence or solution; not ``[..., 3, 3]``; a frame not orthonormal
         within ``ortho_tol``; a frame with det = -1.
     """
-    axes = _parse_axes(sequence, three=True)
+    axes = parse_axes(sequence, three=True)
     if solution not in (1, 2):
         raise ValueError(f"solution: expected 1 or 2, got {solution!r}")
     if not 0 <= lock_tol < 1:
@@ -478,8 +439,8 @@ def RotAngConvFix(Input, sequence: str, *, kind: str | None = None, degrees: boo
     """Convert rotation matrices to fixed angles, or fixed angles to matrices.
 
     Fixed (extrinsic) angles for ``sequence = 'abc'`` mean
-    ``R = R_c(t3) R_b(t2) R_a(t1)``: equal to the Euler angles of the reversed
-    sequence ``'cba'`` with the columns reversed.
+    ``R = R_c(t3) R_b(t2) R_a(t1)`` (first about the fixed axis ``a`` by ``t1``,
+    then ``b``, then ``c``).
 
     Parameters
     ----------
@@ -494,7 +455,7 @@ def RotAngConvFix(Input, sequence: str, *, kind: str | None = None, degrees: boo
     -------
     Output : ndarray, shape (nframes, 3) or (nframes, 3, 3)
     """
-    _parse_axes(sequence, three=True)
+    parse_axes(sequence, three=True)
     reverse = sequence[::-1]
     if _input_kind(Input, kind, "RotAngConvFix") == "matrix":
         return Rot2Ang(Input, reverse, degrees=degrees)[..., ::-1]
@@ -504,54 +465,6 @@ def RotAngConvFix(Input, sequence: str, *, kind: str | None = None, degrees: boo
 
 
 # --------------------------------------------------------------------------- exercise 3
-
-
-def wrap180(angle) -> np.ndarray:
-    """Angles in degrees folded into (-180, 180]: the way to compare two angles is ``wrap180(a - b)``.
-
-    Parameters
-    ----------
-    angle : array_like
-        Degrees, any shape (NaN stays NaN).
-
-    Returns
-    -------
-    ndarray
-        The same shape; ``wrap180(179.9 - (-179.9))`` is ``-0.2``, ``wrap180(-180)`` is ``180``.
-    """
-    return 180.0 - (180.0 - np.asarray(angle, dtype=float)) % 360.0
-
-
-def mean_rotation(Rot, *, name: str = "Rot") -> np.ndarray:
-    """The rotation closest to the mean of a stack (chordal L2 mean).
-
-    The element-wise mean of the frames without NaN is projected back onto the
-    rotations with an SVD, ``U diag(1, 1, det(U Vᵀ)) Vᵀ``.
-
-    Parameters
-    ----------
-    Rot : array_like, shape (nframes, 3, 3) or (3, 3)
-    name : str
-        Used in error messages.
-
-    Returns
-    -------
-    R : ndarray, shape (3, 3)
-
-    Raises
-    ------
-    ValueError
-        No frame without NaN; a frame that is not a rotation.
-    """
-    R, _ = matrix_stack(Rot, name)
-    valid = ~np.isnan(R).any(axis=(1, 2))
-    if not valid.any():
-        raise ValueError(f"{name}: no valid frame to average ({R.shape[0]} frame(s), all holding NaN)")
-    check_rotations(R[valid], name)
-    U, _, Vt = np.linalg.svd(R[valid].mean(axis=0))
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
-    return U @ D @ Vt
-
 
 
 def JointAngOffset(Rs, Rd, method: int = 1) -> np.ndarray:

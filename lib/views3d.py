@@ -20,14 +20,8 @@ from matplotlib.figure import Figure
 
 from lib.events import cycle_percent
 from lib.joints import JOINTS, clinical_angles, joints_from_frames
-from lib.rotations import (
-    LOCK_TOL,
-    GimbalLockWarning,
-    Ang2Rot,
-    Rot2Ang,
-    RotAngConvFix,
-    gimbal_lock_mask,
-)
+from lib.rotation_tools import LOCK_TOL, GimbalLockWarning
+from lib.rotations import Ang2Rot, Rot2Ang, RotAngConvFix
 from lib.segments import SEGMENTS, segment_frames
 
 #: x, y, z: Okabe & Ito's vermillion, bluish green and blue, apart for every colour vision (and labelled).
@@ -135,8 +129,7 @@ class GimbalView:
             sol2 = Rot2Ang(R, sequence, solution=2)
         proper = a == c
         key = abs(np.sin(np.deg2rad(t2))) if proper else abs(np.cos(np.deg2rad(t2)))
-        locked = bool(gimbal_lock_mask(R, sequence))
-        near = bool(gimbal_lock_mask(R, sequence, tol=NEAR_LOCK))
+        locked, near = key <= LOCK_TOL, key <= NEAR_LOCK  # from the angle drawn, not from the matrix
         between = np.degrees(np.arccos(np.clip(abs(axis1 @ axis3), 0.0, 1.0)))
         sign = "+" if axis1 @ axis3 > 0 else "-"
         shown = np.round(R, 3) + 0.0  # + 0.0 turns -0.0 into 0.0
@@ -227,6 +220,8 @@ class EulerFixedView:
                 plot.set(S)
             self.axes[k].set_title(title, fontsize=TEXT)
             self.axes[k].set_visible(k < 2 or show_equivalence)
+            width = 1 / 3 if show_equivalence else 1 / 2  # two panels share the width when the third is off
+            self.axes[k].set_position([k * width, 0.1, width, 0.76])
         same = np.abs(panels[0][0] - panels[2][0]).max()
         differ = np.abs(panels[0][0] - panels[1][0]).max()
         self.note.set_text(

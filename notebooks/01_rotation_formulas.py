@@ -114,8 +114,7 @@ for axis in "xyz":
 #
 # $$ R^{\text{fix}}_{abc} = R_c(t_3)\,R_b(t_2)\,R_a(t_1) \qquad\text{(固定角,fixed axes)} $$
 #
-# 比較兩式可知:**尤拉角 `'abc'` 的 $(t_1, t_2, t_3)$ 與固定角 `'cba'` 的 $(t_3, t_2, t_1)$ 描述同一個矩陣**——這就是習題二第三個比較
-# (`zxy` 尤拉角 vs. `yxz` 固定角)背後的道理。下面用 sympy 驗證這兩件事。
+# 下面用 sympy 驗證第一件事:繞移動軸的下一次旋轉,等於右乘。(兩式之間有什麼關係,是習題二比較 (iii) 要你回答的。)
 
 # %%
 def rodrigues(n, theta):
@@ -130,6 +129,11 @@ new_x_axis = Rz1 * sp.Matrix([1, 0, 0])     # the x axis after the first rotatio
 assert is_zero(rodrigues(new_x_axis, t2) * Rz1 - Rz1 * Rx2)
 print("rotating about the moved axis = multiplying on the right: checked")
 
+# %% [markdown] tags=["instructor-only"]
+# 比較兩式可知:**尤拉角 `'abc'` 的 $(t_1, t_2, t_3)$ 與固定角 `'cba'` 的 $(t_3, t_2, t_1)$ 描述同一個矩陣**——這就是習題二第三個比較
+# (`zxy` 尤拉角 vs. `yxz` 固定角)背後的道理。
+
+# %% tags=["instructor-only"]
 # fixed 'yxz' with angles (u1, u2, u3) is Rz(u3) Rx(u2) Ry(u1): the same as Euler 'zxy' with (u3, u2, u1)
 u1, u2, u3 = sp.symbols("u1 u2 u3")
 fixed_yxz = RotFormula("z").subs(t1, u3) * RotFormula("x").subs(t1, u2) * RotFormula("y").subs(t1, u1)
@@ -137,14 +141,20 @@ assert is_zero(fixed_yxz - RotFormula("zxy").subs({t1: u3, t2: u2, t3: u1}, simu
 print("fixed 'yxz' (u1, u2, u3) = Euler 'zxy' (u3, u2, u1): checked")
 
 # %% [markdown]
-# 用圖看同一組角度 $(30^\circ, 40^\circ, 20^\circ)$ 的兩種讀法。左:尤拉角 `zxy`(每次繞**轉過之後**的軸);中:固定角 `zxy`(每次繞**全局**的軸);
-# 右:固定角 `yxz`、角度反序——與左圖完全相同。虛線是第一次、第二次旋轉之後的座標系。
+# 用圖看同一組角度 $(30^\circ, 40^\circ, 20^\circ)$ 的兩種讀法。左:尤拉角 `zxy`(每次繞**轉過之後**的軸);右:固定角 `zxy`(每次繞**全局**的軸)。
+# 虛線是第一次、第二次旋轉之後的座標系。
 
 # %% tags=["illustration"]
+show(draw_euler_vs_fixed("zxy", 30, 40, 20, show_equivalence=False))
+
+# %% [markdown] tags=["instructor-only"]
+# 加上第三張圖:固定角 `yxz`、角度反序——與尤拉角 `zxy` 完全相同(比較 (iii) 的答案)。
+
+# %% tags=["instructor-only"]
 show(draw_euler_vs_fixed("zxy", 30, 40, 20, show_equivalence=True))
 
 # %% [markdown]
-# **自己動手**(在 JupyterLab 執行):選旋轉順序、拖動三個角度,並切換右圖的對照。
+# **自己動手**(在 JupyterLab 執行):選旋轉順序、拖動三個角度;勾選第三張圖,檢驗你對比較 (iii) 的猜想。
 
 # %% tags=["nbval-ignore-output"]
 euler_fixed_explorer("zxy", 30, 40, 20)
@@ -460,9 +470,9 @@ print("R_xyzx matches the numeric product; R_zz = R_z(t1 + t2)")
 # %% [markdown]
 # ## 7. 萬向鎖:`Rot2Ang` 的約定
 #
-# 當 Cardan 順序的 $t_2 = \pm 90^\circ$(古典尤拉順序的 $t_2 = 0^\circ$ 或 $180^\circ$)時,第一與第三次旋轉的軸重合,
-# 矩陣只依賴 $t_1$ 與 $t_3$ 的和或差:有無限多組 $(t_1, t_3)$ 給出同一個矩陣。`Rot2Ang` 在這種幀採用固定的約定:
-# **$t_3 = 0$,整個繞鎖定軸的旋轉放進 $t_1$**,並發出一次警告,說明有幾幀。(為什麼會這樣、還有哪些解,是問答題一。)
+# 當 Cardan 順序的 $t_2 = \pm 90^\circ$(古典尤拉順序的 $t_2 = 0^\circ$ 或 $180^\circ$)時,第一與第三次旋轉的軸重合。
+# `Rot2Ang` 在這種幀採用固定的約定:**$t_3 = 0$,整個繞鎖定軸的旋轉放進 $t_1$**,並發出一次警告,說明有幾幀。
+# (這時矩陣還決定了哪些角度、有幾組解、為什麼,是問答題一 (c)。)
 
 # %% [markdown] tags=["instructor-only"]
 # **兩組解。** 對 Cardan 順序,$(t_1+\pi,\ \pi-t_2,\ t_3+\pi)$ 與 $(t_1, t_2, t_3)$ 給出同一個矩陣;
@@ -529,9 +539,14 @@ gimbal_player("zxy", t1=30, t3=20)
 # ## 小結
 #
 # * 尤拉角(繞移動軸)= 基本矩陣依序**右乘**:$R_{abc} = R_a R_b R_c$;固定角(繞固定軸)= 依序**左乘**。
-#   因此尤拉角 `'abc'` 與固定角 `'cba'`(角度順序反過來)是同一件事。
 # * `RotFormula` 以一個迴圈產生任意 xyz 字串的公式;`zxy`、`yxy` 與講義逐項相同,12 種順序都與數值的 `Ang2Rot` 一致。
-# * 反推公式由只含 $t_2$ 的元素與兩個比值求出三個角;比值約掉的因子的正負號選出兩組解之一,所以要用 atan2。
-# * 萬向鎖時只剩 $t_1 \pm t_3$ 有意義:`Rot2Ang` 取 $t_3 = 0$;評分比較的是重建出的矩陣,不是角度本身。
+# * 萬向鎖時 `Rot2Ang` 取 $t_3 = 0$;評分比較的是角度重建出的矩陣,不是角度本身。
 #
 # 下一步:習題二把這些函式用在動作捕捉資料的六個關節上。
+
+# %% [markdown] tags=["instructor-only"]
+# 答案的小結(不在學生版):
+#
+# * 尤拉角 `'abc'` 與固定角 `'cba'`(角度順序反過來)是同一件事。
+# * 反推公式由只含 $t_2$ 的元素與兩個比值求出三個角;比值約掉的因子的正負號選出兩組解之一,所以要用 atan2。
+# * 萬向鎖時只剩 $t_1 \pm t_3$ 有意義。

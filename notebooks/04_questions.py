@@ -32,7 +32,6 @@ from lib.rotations import (
     JointAngOffset,
     Rot2Ang,
     RotFormula,
-    gimbal_lock_mask,
     wrap180,
 )
 from lib.segments import segment_frames
@@ -88,7 +87,7 @@ print(f"both solutions rebuild rRp2t in all {rRp2t.shape[0]} frames; solution 2 
 
 # %% [markdown] tags=["prompt", "ex-q1c"]
 # **✏️ 問題一 (c)**:臨床上該報告哪一組解?為什麼?萬向鎖時($\cos t_2 = 0$)又有幾組解?以 `zxy`、$t_2 = 90^\circ$ 為例,
-# 用計算示範(例如一整組不同的 $(t_1, t_3)$ 給出同一個矩陣),並說明你的 `Rot2Ang` 在那裡選了哪一組。
+# 用計算示範你的答案,並說明你的 `Rot2Ang` 在那裡選了哪一組。
 
 # %% [markdown] tags=["solution"]
 # 臨床上選解 1($|t_2| \le 90^\circ$):同一個髖關節姿勢,解 2 的三個角都接近 $\pm 180^\circ$,在解剖上沒有意義。
@@ -110,21 +109,29 @@ with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
     chosen = Rot2Ang(R_lock[np.newaxis], "zxy")
 print("Rot2Ang picks", np.round(chosen[0], 6), "-", caught[0].message)
-assert gimbal_lock_mask(R_lock, "zxy") and chosen[0, 2] == 0
+assert len(caught) == 1 and chosen[0, 2] == 0
 # END SOLUTION
 
 # %% [markdown] tags=["prompt", "ex-q1d"]
 # **✏️ 問題一 (d)**:這份步態資料離萬向鎖多遠?對六個關節,算出有多少比例的幀在鎖定點 $10^\circ$ 以內
-# (`gimbal_lock_mask(R, seq, tol=np.sin(np.deg2rad(10)))`),比較 Cardan 的 `zxy` 與古典尤拉的 `yxy`,並說明這和臨床選用 ZXY 有什麼關係。
+# (用你的 `Rot2Ang` 求出每一幀的 $t_2$,再看它離鎖定點多近),比較 Cardan 的 `zxy` 與古典尤拉的 `yxy`,並說明這和臨床選用 ZXY 有什麼關係。
 
 # %%
 # BEGIN SOLUTION
+def near_lock(R, seq, within=10.0):
+    """Which frames have t2 (from Rot2Ang) within `within` degrees of gimbal lock for `seq`."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # frames at lock are what is being counted
+        t2 = np.deg2rad(Rot2Ang(R, seq)[:, 1])
+    distance = np.abs(np.sin(t2)) if seq[0] == seq[2] else np.abs(np.cos(t2))  # proper: lock at 0/180
+    return distance <= np.sin(np.deg2rad(within))
+
+
 for name, seq in (("Cardan zxy", "zxy"), ("proper Euler yxy", "yxy")):
-    near = {COURSE_NAMES[s, j]: gimbal_lock_mask(Rd[s][j], seq, tol=np.sin(np.deg2rad(10))).mean()
-            for s in "LR" for j in JOINTS}
+    near = {COURSE_NAMES[s, j]: near_lock(Rd[s][j], seq).mean() for s in "LR" for j in JOINTS}
     print(f"{name}: share of frames within 10 deg of gimbal lock:",
           ", ".join(f"{k} {v:.0%}" for k, v in near.items()))
-assert all(gimbal_lock_mask(Rd[s][j], "zxy", tol=np.sin(np.deg2rad(10))).sum() == 0 for s in "LR" for j in JOINTS)
+assert all(near_lock(Rd[s][j], "zxy").sum() == 0 for s in "LR" for j in JOINTS)
 # END SOLUTION
 
 # %% [markdown] tags=["solution"]

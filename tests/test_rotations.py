@@ -21,7 +21,6 @@ from lib.rotations import (
     RotAngConvert,
     RotAngConvFix,
     RotFormula,
-    gimbal_lock_mask,
 )
 from tests.helpers import near_lock_frames, random_rotations
 
@@ -142,7 +141,7 @@ def test_ang2rot_bad_theta(theta, match):
 @pytest.mark.parametrize("seq", ["xxy", "zyy", "xy", "xyzx", "abc", ""])
 def test_three_angle_functions_reject_bad_sequences(seq):
     for call in (lambda: Ang2Rot(np.zeros(3), seq), lambda: Rot2Ang(np.eye(3), seq),
-                 lambda: RotAngConvFix(np.zeros((2, 3)), seq), lambda: gimbal_lock_mask(np.eye(3), seq)):
+                 lambda: RotAngConvFix(np.zeros((2, 3)), seq)):
         with pytest.raises(ValueError, match="sequence"):
             call()
 
@@ -211,21 +210,12 @@ def test_gimbal_lock_convention_and_single_warning(seq, rng):
     with pytest.warns(GimbalLockWarning, match=r"2 of 4 frame\(s\) at gimbal lock for '%s'" % seq) as rec:
         theta = Rot2Ang(R, seq)
     assert len([w for w in rec if issubclass(w.category, GimbalLockWarning)]) == 1
-    locked = gimbal_lock_mask(R, seq)
-    assert locked.tolist() == [True, False, True, False]
+    locked = np.array([True, False, True, False])  # the frames built at t2 = lock
     assert (theta[locked, 2] == 0).all()  # t3 = 0 by convention
     # zxy at +90: R = Rz(t1 + t3) Rx(90); yxy at 0: R = Ry(t1 + t3)
     np.testing.assert_allclose(theta[locked, 0], angles[locked, 0] + angles[locked, 2], atol=1e-9)
     np.testing.assert_allclose(theta[locked, 1], t2, atol=1e-9)
     assert np.abs(Ang2Rot(theta, seq) - R).max() <= TOL
-
-
-def test_gimbal_lock_mask_tolerance_and_single():
-    R = Ang2Rot(np.array([[0.0, 89.0, 0.0], [0.0, 90.0, 0.0]]), "xyz")
-    assert gimbal_lock_mask(R, "xyz").tolist() == [False, True]
-    assert gimbal_lock_mask(R, "xyz", tol=np.sin(np.deg2rad(2))).tolist() == [True, True]
-    assert gimbal_lock_mask(R[1], "xyz").shape == ()
-    assert LOCK_TOL <= 1e-12
 
 
 def test_no_warning_away_from_lock(rng):
@@ -402,7 +392,7 @@ def test_joint_ang_offset_nan_and_errors(rng):
 
 
 def test_mean_rotation(rng):
-    from lib.rotations import mean_rotation
+    from lib.rotation_tools import mean_rotation
 
     R0 = random_rotations(rng, 1)[0]
     small = Ang2Rot(rng.normal(0, 2, (30, 3)), "zxy")
@@ -418,7 +408,7 @@ def test_mean_rotation(rng):
 
 
 def test_wrap180_folds_differences_into_the_half_open_turn():
-    from lib.rotations import wrap180
+    from lib.rotation_tools import wrap180
 
     assert wrap180(179.9 - (-179.9)) == pytest.approx(-0.2)
     assert wrap180(-180.0) == 180.0 and wrap180(180.0) == 180.0 and wrap180(540.0) == 180.0

@@ -472,3 +472,29 @@ def test_the_edition_runs_with_nbconvert_once_the_solution_is_in(edition, tmp_pa
                              capture_output=True, text=True, timeout=600,
                              env={**os.environ, "PYTHONPATH": str(work)})
         assert run.returncode == 0, f"{path.name}: {run.stderr[-1500:]}"
+
+
+#: Phrases that answered a question before it was asked (issue: no answer handed out), and helpers that show
+#: the 12-sequence rule: none of them is in the edition's notebooks, library or README.
+HANDED_OUT = ["描述同一個矩陣", "有無限多組", "一整組不同的", "比值約掉", "A R_s)^{T} B", "columns reversed",
+              "轉換兩次回到原矩陣", "'cba'", "_levi_civita", "gimbal_lock_mask", "sin(t2)\n"]
+
+
+def test_no_answer_is_handed_out(edition):
+    found = []
+    for path in [*edition.glob("notebooks/*"), *edition.glob("lib/*.py"), edition / "README.md"]:
+        text = path.read_text(encoding="utf-8")
+        found += [(path.name, phrase) for phrase in HANDED_OUT if phrase in text]
+    assert not found, found
+
+
+def test_the_student_rotations_holds_only_the_handout_functions(edition):
+    tree = ast.parse((edition / "lib" / "rotations.py").read_text(encoding="utf-8"))
+    defined = [n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))]
+    assert defined == ["RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset"]
+    given = [p for p in (edition / "lib").glob("*.py") if p.name not in ("rotations.py", "segments.py")]
+    for path in given:  # nothing given imports a helper from the student's file
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module == "lib.rotations":
+                names = {a.name for a in node.names}
+                assert names <= set(defined), (path.name, names - set(defined))

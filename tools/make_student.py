@@ -79,6 +79,9 @@ def stub_module(source: str) -> str:
             indent = " " * body.col_offset
             message = f"{node.name} is part of HW2: implement it (see its docstring)"
             edits.append((body.lineno, node.end_lineno, f'{indent}raise NotImplementedError("{message}")\n'))
+    for node in tree.body:  # the list of what was removed goes too: its names are the solution's
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__solution_only__" for t in node.targets):
+            edits.append((node.lineno, node.end_lineno, ""))
     for first, last, text in sorted(edits, reverse=True):
         lines[first - 1:last] = [text]
     stubbed = "".join(lines)
