@@ -76,8 +76,8 @@ TAGS = {
                     "只有 `[nframes, 3, 3]` 才是矩陣。",
     "nan-frames": "有缺漏 (NaN) 的幀,結果的那一幀也要是 NaN,而且不能報錯、不能影響其他幀"
                   "(對整個陣列做檢查或平均時,先排除 NaN 的幀)。",
-    "gimbal-lock": "離萬向鎖遠的幀都對,但在萬向鎖或它附近,角度重建出的矩陣誤差太大:那裡只有 t1 ± t3 有意義,"
-                   "參考 notebook 01 §5 的作法。",
+    "gimbal-lock": "離萬向鎖遠的幀都對,t2 也都對,但在萬向鎖或它附近,t1 與 t3 重建出的矩陣誤差太大:"
+                   "那裡只有 t1 ± t3 有意義(工作簿的約定見 notebook 01 §7)。",
     "solution-branch": "你回傳的是另一組合法的解(解 2):`solution=1` 要取講義式 (七)–(九) 的分支,"
                        "Cardan 順序 cos t2 > 0、古典尤拉順序 sin t2 > 0。",
     "offset-order": "Rc1 與 Rc2 對調了:`method=1` 是 `Rs.T @ Rd`,`method=2` 是 `Rd @ Rs.T`(講義式 (二十二)、(二十三))。",
@@ -91,6 +91,10 @@ TAGS = {
     "quadrant": "有一個角落在錯的象限或正負號反了:用 `np.arctan(y / x)` 的角只會在 (−90°, 90°) 之內,"
                 "要用 `np.arctan2(y, x)`(分子、分母各自的正負號決定象限);或是反推公式裡少了一個負號。"
                 "逐一對照 t1、t2、t3 的公式與矩陣元素的正負號。",
+    "skipped-frame": "有幾幀沒有算:那幾幀的結果還是全部為 0(陣列預先配置後,迴圈少跑了那幾幀),其他幀都對。",
+    "frame-shift": "結果錯開了一幀:你的第 k 幀是正確答案的第 k ± 1 幀(迴圈或切片的索引差了 1)。",
+    "euler-sign": "兩個角的正負號(或象限)同時不對:你的角度是正確答案經過 t → −t 或 t → 180° − t 之後的值,"
+                  "像是把另一個旋轉順序的公式正負號原封不動套用到這個順序(每個順序的正負號不一定相同)。",
     "missing-transpose": "Rs 少了轉置:扣除靜態姿勢要乘上它的反矩陣 Rsᵀ,你的結果是直接乘 Rs"
                          "(講義式 (二十二)、(二十三):`Rs.T`,不是 `Rs`)。",
 }
@@ -366,6 +370,46 @@ def _frames_worst(err: np.ndarray, want: np.ndarray) -> float:
     return float("inf") if np.isnan(e).any() else float(e.max(initial=0.0))
 
 
+def _first_frame(bad: np.ndarray) -> str:
+    """``; first at frame 3 (of 5 frames)`` for a per-frame bool array (0-based, as the arrays are)."""
+    bad = np.asarray(bad, dtype=bool)
+    if not bad.any():
+        return ""
+    k = int(np.flatnonzero(bad)[0])
+    return f"; first at frame {k} ({int(bad.sum())} of {bad.size} frames wrong)"
+
+
+def _frame_tag(got: np.ndarray, want: np.ndarray, bad: np.ndarray, rows_ok) -> str | None:
+    """``skipped-frame`` when only a few frames are wrong and each of them is all zeros; ``frame-shift`` when
+    the result is the expected one moved by one frame (``rows_ok(got_rows, want_rows)``: every frame right)."""
+    n = len(want)
+    if 0 < bad.sum() <= max(1, n // 10) and np.all(got[bad] == 0):
+        return "skipped-frame"
+    if n >= 3 and (rows_ok(slice(1, None), slice(None, -1)) or rows_ok(slice(None, -1), slice(1, None))):
+        return "frame-shift"
+    return None
+
+
+#: Per column of three angles: unchanged, negated, or its supplement (180 - t); every pattern but the identity.
+_SIGN_PATTERNS = [p for p in itertools.product((0, 1, 2), repeat=3) if any(p)]
+
+
+def _signed(got: np.ndarray, pattern) -> np.ndarray:
+    out = got.copy()
+    for k, how in enumerate(pattern):
+        if how == 1:
+            out[:, k] = -out[:, k]
+        elif how == 2:
+            out[:, k] = 180.0 - out[:, k]
+    return out
+
+
+def _sliced(data: dict, rows: slice, n: int) -> dict:
+    """The judge's per-frame data for some frames only (``expected``, ``sol2``, ``cond``, ``lock_sign``)."""
+    return {k: (v[rows] if isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) == n and k != "order" else v)
+            for k, v in data.items()}
+
+
 def _shape_note(got: np.ndarray, want: np.ndarray) -> str:
     return f"shape {list(got.shape)}, expected {list(want.shape)}"
 
@@ -422,11 +466,21 @@ def _judge_matrices(got, call: Call) -> Verdict:
     decided, worst, why = _compare(got, want, ATOL)
     if decided:
         return decided
+    frame_err = np.abs(got - want).reshape(len(want), -1).max(axis=1)
+    bad = ~(frame_err <= ATOL) & ~_gap_rows(want)
+    why += _first_frame(bad)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        i, j = np.unravel_index(int(np.nanargmax(np.abs(got[k] - want[k]))), want.shape[1:])
+        why += f", element ({i}, {j})"
     for tag, variants in call.variants.items():
         if any(_matches(got, v) for v in variants):
             return Verdict(False, worst, why, tag)
     if _max_abs(np.swapaxes(got, -1, -2), want) <= ATOL:
         return Verdict(False, worst, why, "transposed")
+    tag = _frame_tag(got, want, bad, lambda g, w: _max_abs(got[g], want[w]) <= ATOL)
+    if tag:
+        return Verdict(False, worst, why, tag)
     if not _is_rotation_stack(got):
         return Verdict(False, worst, why, "not-a-rotation")
     return Verdict(False, worst, why)
@@ -454,11 +508,21 @@ def _judge_angles(got, call: Call, branch_only: bool = False) -> Verdict:
     def passes(candidate):
         return _frames_worst(_angles_error(candidate, data, branch_only), want) <= ATOL
 
+    keep = ~_gap_rows(want)
+    bad = ~(err <= ATOL) & keep
+    why += _first_frame(bad)
     if passes(np.rad2deg(got)) or passes(np.deg2rad(got)):
         return Verdict(False, worst, why, "radians")
     if any(passes(got[:, p]) for p in _PERMUTATIONS):
         return Verdict(False, worst, why, "column-order")
-    keep = ~_gap_rows(want)
+    n = len(want)
+
+    def rows_ok(g, w):
+        return _frames_worst(_angles_error(got[g], _sliced(data, w, n), branch_only), want[w]) <= ATOL
+
+    tag = _frame_tag(got, want, bad, rows_ok)
+    if tag:
+        return Verdict(False, worst, why, tag)
     def close(a, b):
         return np.nanmax(np.abs(_wrap(a - b)), initial=0.0) <= 1e-6
 
@@ -466,8 +530,16 @@ def _judge_angles(got, call: Call, branch_only: bool = False) -> Verdict:
         # a mistake that leaves the first frames unchanged says nothing about them: it must differ there
         if any(close(got[:len(v)], v) and not close(want[:len(v)], v) for v in variants):
             return Verdict(False, worst, why, tag)
+    for pattern in _SIGN_PATTERNS:  # two or more angles negated or supplemented: a sign pattern copied over
+        if sum(1 for how in pattern if how) >= 2 and passes(_signed(got, pattern)):
+            return Verdict(False, worst, why, "euler-sign")
     near = np.asarray(data["cond"]) < NEAR_LOCK
-    if near.any() and (~near & keep).any() and np.nanmax(np.where(near, 0.0, err)) <= ATOL:
+    order = list(data.get("order", [0, 1, 2]))
+    t2_right = np.minimum(np.abs(_wrap(got[:, order[1]] - want[:, order[1]])),
+                          np.abs(_wrap(got[:, order[1]] - data["sol2"][:, order[1]]))) <= np.rad2deg(ATOL)
+    # proven only when every failing frame is next to lock, its t2 is right, and the frames away from lock pass
+    if near.any() and (~near & keep).any() and np.nanmax(np.where(near, 0.0, err)) <= ATOL and \
+            np.all(t2_right[bad]):
         return Verdict(False, worst, why + f"; the {int(np.count_nonzero(near & (err > ATOL)))} failing frame(s) "
                        "are next to gimbal lock", "gimbal-lock")
     return Verdict(False, worst, why)

@@ -4,8 +4,9 @@ Foot strikes follow the coordinate-based rule of Zeni, Richards & Higginson
 (2008, *Gait & Posture* 27:710-714): a foot strikes when its heel is farthest
 in front of the pelvis, i.e. at a local maximum of the heel's position relative
 to the pelvis centre along the pelvis's anterior (x) axis.  The rule needs no
-force plate, so it also finds strikes off the plates; on the course data it
-precedes the force-plate strike by a few frames, as reported by its authors.
+force plate, so it also finds strikes off the plates.  Its authors report it
+within two frames of the force-plate strike, with no systematic lead; on the
+course data it comes 3-4 frames (about 30 ms) before the force plate.
 """
 
 from __future__ import annotations

@@ -135,10 +135,10 @@ class GimbalView:
         shown = np.round(R, 3) + 0.0  # + 0.0 turns -0.0 into 0.0
         rows = "\n".join("  [" + "  ".join(f"{v:+.3f}" for v in row) + "]" for row in shown)
         self.text.set_text(
-            f"sequence '{sequence}'   (t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg\n\n"
+            f"sequence '{sequence}'\n(t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg\n\n"
             f"R = R_{sequence[0]}(t1) R_{sequence[1]}(t2) R_{sequence[2]}(t3) =\n{rows}\n\n"
-            f"Rot2Ang solution 1: ({sol1[0]:7.1f}, {sol1[1]:7.1f}, {sol1[2]:7.1f})\n"
-            f"        solution 2: ({sol2[0]:7.1f}, {sol2[1]:7.1f}, {sol2[2]:7.1f})\n\n"
+            f"Rot2Ang solution 1: ({sol1[0]:6.1f},{sol1[1]:6.1f},{sol1[2]:6.1f})\n"
+            f"        solution 2: ({sol2[0]:6.1f},{sol2[1]:6.1f},{sol2[2]:6.1f})\n\n"
             f"{'|sin t2|' if proper else '|cos t2|'} = {key:.4f}\n"
             f"angle between 1st and 3rd axis: {between:.1f} deg\n"
             f"lock mask (tol {LOCK_TOL:g}): {'ON' if locked else 'off'}"

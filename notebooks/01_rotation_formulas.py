@@ -216,13 +216,12 @@ assert is_zero(formulas["zxy"] - handout_zxy)
 assert is_zero(formulas["yxy"] - handout_yxy)
 print("R_zxy and R_yxy equal the handout's matrices")
 
-# %% [markdown]
 # %% [markdown] tags=["prompt", "ex-ang2rot", "in-lib"]
 # **✏️ 習題 2.1 `Ang2Rot`**:在 `lib/rotations.py` 完成 `Ang2Rot(theta, sequence)`:`theta` 是 `[nframes, 3]`(或一組 `[3]`)
 # 的尤拉角,預設單位為度(`degrees=False` 為弧度),第 k 欄是第 k 次旋轉的角度;回傳 `[nframes, 3, 3]`。
 # 12 種順序共用同一段程式,一次處理所有幀(numpy 向量化,不要逐幀迴圈);含 NaN 的幀結果也是 NaN。
 #
-# 下一格把隨機角度代入你的 sympy 公式,與你的 `Ang2Rot` 比較;再下一格是公開檢查。
+# 下面先把隨機角度代入你的 sympy 公式,與你的 `Ang2Rot` 比較,接著是公開檢查 `check("Ang2Rot")`。
 
 # %% [markdown]
 # 符號公式也要與數值計算一致:對每一種順序,把隨機角度代入 sympy 公式,與 `Ang2Rot`(數值、向量化)比較。
@@ -386,7 +385,7 @@ print("\n".join(rows))
 # * 評分看重建出的矩陣:`Ang2Rot(Rot2Ang(R, seq), seq)` 與 `R` 的差要小於 $10^{-6}$,鎖定的幀與它附近的幀也一樣;
 # * 輸入不是 `[..., 3, 3]` 或不是旋轉矩陣(不正交、行列式為 −1)時 `raise ValueError`,說明預期什麼、收到什麼。
 #
-# 下一格量一量:讓 $t_2$ 從 $90^\circ$ 偏離 $\delta$,比較講義公式直接套用與你的 `Rot2Ang` 重建矩陣的最大誤差;再下一格是公開檢查。
+# 下面量一量:讓 $t_2$ 從 $90^\circ$ 偏離 $\delta$,比較講義公式直接套用與你的 `Rot2Ang` 重建矩陣的最大誤差,接著是公開檢查 `check("Rot2Ang")`。
 
 # %% tags=["illustration"]
 def naive_zxy(R):
@@ -433,7 +432,7 @@ show(fig, alt=f"Log-log plot of the largest error of the rebuilt zxy matrix agai
 # 講義的公式在 $t_2$ 離 $90^\circ$ 很遠時誤差在捨入等級;越靠近,$\sin^{-1}$ 在 1 附近的斜率趨於無窮,誤差變大,
 # 在 $\delta \approx 10^{-6}$ 度附近最大(約 $3\times10^{-9}$),之後又隨 $\delta$ 變小($t_1$、$t_3$ 的誤差在矩陣中乘著趨近 0 的
 # $\cos t_2$)。最大的誤差也遠小於評分的容許誤差 $10^{-6}$:**講義的公式對這份作業是夠用的**;只有正好在鎖定點上
-# (分子分母都正好是 0,`atan2(0, 0)` 給出 0)需要第 7 節的約定。好的實作在每個距離都維持在捨入誤差(約 $10^{-15}$),
+# (分子分母都正好是 0,`atan2(0, 0)` 給出 0)需要第 7 節的約定。好的實作在每個距離都維持在捨入誤差的等級(上表最大約 $2\times10^{-13}$),
 # 例如工作簿自己的 `Rot2Ang` 只在 $|\cos t_2| \le 10^{-12}$(`LOCK_TOL`)的幀改用萬向鎖的約定。
 
 # %% [markdown]
@@ -465,7 +464,7 @@ assert is_zero(RotFormula("zz") - RotFormula("z").subs(t1, t1 + t2))
 print("R_xyzx matches the numeric product; R_zz = R_z(t1 + t2)")
 
 # %% [markdown]
-# 最後一個檢查也說明了為什麼 12 種三角順序不允許相鄰兩軸相同:`'zzy'` 其實只有兩個自由度。
+# 最後一個檢查也說明了為什麼 12 種三個角的旋轉順序不允許相鄰兩軸相同:`'zzy'` 其實只有兩個自由度。
 
 # %% [markdown]
 # ## 7. 萬向鎖:`Rot2Ang` 的約定

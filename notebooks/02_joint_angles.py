@@ -120,7 +120,7 @@ check("CoordL2G")
 # **✏️ 習題 2.3 `RotAngConvert`**:在 `lib/rotations.py` 完成 `RotAngConvert(Input, sequence)`:輸入是旋轉矩陣
 # `[nframes, 3, 3]` 就回傳尤拉角 `[nframes, 3]`(用你的 `Rot2Ang`),輸入是尤拉角就回傳矩陣(用你的 `Ang2Rot`)。
 # 依講義,要自己判斷輸入是哪一種:**三幀的角度也是 `[3, 3]`**,不能被當成一個矩陣——只有 `[nframes, 3, 3]`(三維陣列)才是矩陣。
-# 一個 `[3, 3]` 的輸入該怎麼處理,寫在函式的 docstring 裡,並在下下一格的公開檢查確認。
+# 一個 `[3, 3]` 的輸入該怎麼處理,寫在函式的 docstring 裡,並在後面的公開檢查 `check("RotAngConvert")` 確認。
 
 # %%
 joint_R = {side: joint_rotations(walk.markers, side) for side in "LR"}
@@ -263,7 +263,8 @@ print(f"left gait cycle: frames {start} -> {end} ({(end - start) / walk.point_ra
       f"right strike at {percent[strikes['R'][0]]:.1f}% of it")
 
 # %% [markdown]
-# 座標法比力板早 3–4 幀(約 30 ms),與文獻一致;兩端都用同一個方法,週期長度才不會有偏差。
+# 這份資料中座標法比力板早 3–4 幀(約 30 ms),比 Zeni et al. (2008) 報告的差距(多半在兩幀之內,沒有固定的先後)大一些;
+# 週期的兩端都用同一個方法,週期長度才不會有偏差。
 # 完整的步態週期只有左腳的一個(索引 1 到 125,即 C3D 的第 2 到 126 幀,約 1.03 秒),所以兩側都畫在**左腳步態週期**的百分比上;
 # 右腳著地落在約 48%,接近正常的 50%。
 #
@@ -325,7 +326,7 @@ for side in "LR":
     print(f"{side} peak knee flexion {knee[k]:.1f} deg at {percent[k]:.0f}% of the left cycle")
 
 # %% [markdown]
-# 曲線形狀符合典型的平地步態:每一側在著地後約 10% 有一個小的承重屈膝 (loading response);擺盪期 (swing) 膝屈曲到約 60–70°
+# 曲線形狀符合典型的平地步態:每一側在著地後約 13–16% 有一個小的承重屈膝 (loading response);擺盪期 (swing) 膝屈曲到約 60–70°
 # (上一格印出:左膝 59° 在左腳週期的 73%,右膝 68° 在 24%——右腳的擺盪比左腳早約半個週期,右腳於 48% 著地);
 # 髖關節在站立期末、對側腳著地之後伸展到最大(左髖約在 56%);踝關節在推蹬 (push-off) 時蹠屈(左踝約在 64%)。
 # 但是曲線整體有**偏移**:例如靜態站立時的髖屈曲、踝蹠屈並不是 0°(習題三量出它們)——標記點黏貼位置與個人的骨骼形狀

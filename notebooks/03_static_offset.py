@@ -72,7 +72,7 @@ for side in SIDES:
 # **✏️ 習題三 `JointAngOffset`**:在 `lib/rotations.py` 完成 `JointAngOffset(Rs, Rd, method=1)`:`Rs` 是一個 `[3, 3]` 的靜態關節矩陣,
 # `Rd` 是 `[nframes, 3, 3]` 的動態關節矩陣,回傳 `[nframes, 3, 3]`。`method=1` 是講義式 (二十二) 的 $R_{c1}$(預設),
 # `method=2` 是式 (二十三) 的 $R_{c2}$(兩種都會評分);其他的 `method` 要 `raise ValueError`。
-# 下一格對六個關節檢查兩個公式,再下一格是公開檢查。
+# 下面先對六個關節檢查兩個公式,接著是公開檢查 `check("JointAngOffset")`。
 
 # %%
 Rc1 = {side: {j: JointAngOffset(Rs[side][j], Rd[side][j], method=1) for j in JOINTS} for side in SIDES}
@@ -186,7 +186,7 @@ assert abs(abs(after1["R", "knee"][peak, 1]) - leak) < 3  # the tilted axis expl
 # END SOLUTION
 
 # %% [markdown] tags=["solution"]
-# 踝關節的兩個公式只差 1–3°;髖與膝可差 10–14°,而且集中在 X、Y 兩個小角度上。原因是 ZXY 分解的**旋轉軸**變了(問答題二、三):
+# 踝關節的兩個公式只差 2–3°;髖與膝差 5.6–14.2°(右髖最小、右膝最大),而且集中在 X、Y 兩個小角度上。原因是 ZXY 分解的**旋轉軸**變了(問答題二、三):
 #
 # * $R_{c1} = R_s^{T} R_d = (A R_s)^{T} B$($A = R_{g2p}$、$B = R_{g2d}$):第一個軸(屈曲軸)不再是近端肢段的 $z$($A\,\mathbf e_z$),
 #   而是 $A R_s \mathbf e_z$——靜態站立時遠端肢段的 $z$ 軸,固定在近端肢段上、隨它移動。

@@ -57,7 +57,7 @@ Rs = {side: static_joint_rotations(static.markers, side) for side in "LR"}
 
 # %% [markdown] tags=["solution"]
 # **不是。** 反推公式只用到矩陣元素的比值,例如 `zxy` 的 $\tan t_1 = -R(1,2)/R(2,2)$:分子分母裡的 $\cos t_2$ 被約掉了,
-# 而 $\sin t_2 = R(3,2)$ 在 $(-180^\circ, 180^\circ]$ 內有兩個解 $t_2$ 與 $180^\circ - t_2$。兩者分別對應 $\cos t_2 > 0$ 與 $\cos t_2 < 0$,
+# 而 $\sin t_2 = R(3,2)$ 在 $(-180^\circ, 180^\circ]$ 內有兩個解:$t_2$ 與 $180^\circ - t_2$($t_2 \ge 0$)或 $-180^\circ - t_2$($t_2 < 0$,講義式 (十))。兩者分別對應 $\cos t_2 > 0$ 與 $\cos t_2 < 0$,
 # 所以一般的旋轉矩陣有**兩組**尤拉角(古典尤拉順序則是 $\cos t_2 = R(i,i)$ 的 $\pm t_2$,由 $\sin t_2$ 的正負號區分)。
 
 # %% [markdown] tags=["prompt", "ex-q1b"]
@@ -165,7 +165,7 @@ assert all(near_lock(Rd[s][j], "zxy").sum() == 0 for s in "LR" for j in JOINTS)
 
 # %% [markdown] tags=["prompt", "ex-q2b"]
 # **✏️ 問題二 (b)**:用資料量一量:對六個關節,算出扣除前後三個軸(第一軸、浮動軸、第三軸)在左腳週期內的平均夾角,
-# $R_{c1}$ 與 $R_{c2}$ 各一組(`segment_frames(walk.markers, side)` 給出每個肢段的 $A$、$B$),並先確認你構造的方向真的給出
+# $R_{c1}$ 與 $R_{c2}$ 各一組(`segment_frames(walk.markers, side)` 給出每個肢段的 $A$、$B$),並先確認你建立的方向真的給出
 # `JointAngOffset` 的結果。你在 (a) 的預測成立嗎?「扣除初始角度」對角度的意義是什麼?
 
 # %%

@@ -16,7 +16,7 @@
 #
 # 1. ZXY 分解就是 Grood & Suntay (1983) 的**關節座標系統** (joint coordinate system, JCS),也是 ISB 建議
 #    (Wu et al., 2002) 的髖、踝角度:直接由三個軸算出的 JCS 角度與你的 ZXY 角度逐幀相同;
-# 2. 換一個 Cardan 順序(`zyx`、`xzy`、`yxz`),屈曲幾乎不變,內收/外展與旋轉在膝關節大幅屈曲時差最多;
+# 2. 換一個 Cardan 順序(`zyx`、`xzy`、`yxz`),屈曲最多差約 5°,內收/外展與旋轉在膝關節大幅屈曲時差最多(約 12°);
 # 3. 角度有多可靠:膝屈曲軸放偏 5°、10°,或標記點有 1–2 mm 的雜訊時,曲線會怎麼變(交互干擾 cross-talk,
 #    Piazza & Cavanagh, 2000);
 # 4. 靜態偏移的兩個公式各自重新定義了哪一個肢段,以及「站立 = 解剖中立」這個假設的代價(Cappozzo et al., 1995)。
@@ -154,7 +154,8 @@ show(plot_angle_sets(percent, sets, "knee", "R", title="right knee: four Cardan 
 # %% [markdown]
 # **要記住的一句話:** 大的角度(屈曲)不太受順序影響,小的角度(內收/外展、旋轉)卻可以差到與它們本身同樣大——
 # 而且差最多的時候,正是大的角度最大的時候。所以不同研究的內收/外展、旋轉曲線,只有在旋轉順序(與軸的定義)相同時才能比較;
-# ZXY 先繞屈曲軸,讓最大、最可靠的角度不受另外兩個影響,也離萬向鎖最遠(問答題一)。
+# ZXY 的第一軸是近端肢段的屈曲軸、第三軸是遠端肢段的長軸,正是關節座標系統的定義(第 1 節);它也離萬向鎖最遠(問答題一)。
+# 先繞 $z$ 並不夠:`zyx` 也先繞 $z$,屈曲卻與 `zxy` 差到約 5°(上表)。
 
 # %% [markdown]
 # ## 3. 角度有多可靠?
@@ -224,7 +225,7 @@ axis_effect = np.abs(turned["R", 5] - reference["R"])[in_cycle].max(axis=0)
 assert np.all(spread[1.0].mean(axis=0) < axis_effect)  # 1 mm of noise matters less than a 5-deg axis error
 
 # %% [markdown]
-# 1 mm 的雜訊讓每一幀的角度有十分之幾度到約一度的標準差(旋轉最大:小腿與大腿的標記點彼此很近,決定長軸旋轉的力臂最短);
+# 1 mm 的雜訊讓每一幀的角度有十分之幾度到約一度的標準差(旋轉最大:小腿與大腿的標記點彼此很近,決定長軸旋轉的標記點間距最短);
 # 它是隨機的,在多次步態平均後變小。屈曲軸放偏則是**系統性**的:每一步都一樣,平均也消不掉,而且它的大小隨屈曲而變,
 # 看起來就像真正的動作。報告內收/外展與旋轉時,這兩種誤差都要列入考量。
 
@@ -257,7 +258,7 @@ for side in "LR":
 # $R_{c1}$ 把靜態姿勢放進近端的參考座標,屈曲軸跟著偏斜——右膝約 $17^\circ$,擺盪期就出現假的外展。
 # 因此對屈曲大的膝、髖,若要扣除靜態偏移,$R_{c2}$(重新定義遠端)比較合理;踝關節的兩者只差 1–3°。
 #
-# **這個假設的代價。** 兩個公式都假設「靜態站立 = 解剖中立」:站立時的關節角度被定義為 0。對一個健康兒童這大致成立,
+# **這個假設的代價。** 兩個公式都假設「靜態站立 = 解剖中立」:站立時的關節角度被定義為 0。對一個健康成人這大致成立,
 # 但若受試者有屈曲攣縮 (flexion contracture)、脛骨扭轉 (tibial torsion) 或股骨前傾,這些正是臨床要量的東西,
 # 扣除之後就從資料裡消失了。
 #
@@ -285,8 +286,6 @@ for side in "LR":
 #   motions: application to the knee. *Journal of Biomechanical Engineering*, 105(2), 136–144.
 # * Piazza, S. J., & Cavanagh, P. R. (2000). Measurement of the screw-home motion of the knee is sensitive to errors in
 #   axis alignment. *Journal of Biomechanics*, 33(8), 1029–1034.
-# * Wu, G., & Cavanagh, P. R. (1995). ISB recommendations for standardization in the reporting of kinematic data.
-#   *Journal of Biomechanics*, 28(10), 1257–1261.
 # * Wu, G., Siegler, S., Allard, P., Kirtley, C., Leardini, A., Rosenbaum, D., Whittle, M., D'Lima, D. D., Cristofolini, L.,
 #   Witte, H., Schmid, O., & Stokes, I. (2002). ISB recommendation on definitions of joint coordinate system of various
 #   joints for the reporting of human joint motion—part I: ankle, hip, and spine. *Journal of Biomechanics*, 35(4), 543–548.

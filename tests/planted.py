@@ -141,3 +141,100 @@ SAYS = {
     ("left-right", "CoordThigh"): "左右側的正負號",
     ("not-a-rotation", "CoordThigh"): "不是旋轉矩陣",
 }
+
+
+#: Mistakes beyond the planted list, each with the tag its failure must carry (None: no tag is proven, and the
+#: failure must name the first failing frame instead).  tests/test_catalogue.py runs each through check().
+MORE_MISTAKES = [
+    ("skipped-frame", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            """The loop starts at frame 1: frame 0 stays as np.zeros made it."""
+            out = _ok(Rot, sequence, **kwargs)
+            if out.ndim == 2 and len(out) > 1:
+                out[0] = 0.0
+            return out
+    ''')),
+    ("skipped-frame", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            """range(n - 1): the last frame is never filled."""
+            out = _ok(theta, sequence, degrees=degrees)
+            if out.ndim == 3 and len(out) > 1:
+                out[-1] = 0.0
+            return out
+    ''')),
+    ("frame-shift", "Ang2Rot", ROT, _src('''
+        _ok = Ang2Rot
+        def Ang2Rot(theta, sequence, *, degrees=True):
+            """out[k] = R(theta[k - 1]): an index one off."""
+            out = _ok(theta, sequence, degrees=degrees)
+            return np.roll(out, 1, axis=0) if out.ndim == 3 else out
+    ''')),
+    ("frame-shift", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            """Angles of the next frame: R[k + 1] read for frame k."""
+            out = _ok(Rot, sequence, **kwargs)
+            return np.roll(out, -1, axis=0) if out.ndim == 2 else out
+    ''')),
+    ("euler-sign", "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            """The yxy formulas' signs copied to every proper Euler sequence (indices substituted)."""
+            if sequence[0] != sequence[2]:
+                return _ok(Rot, sequence, **kwargs)
+            R = np.asarray(Rot, float)
+            a, b = "xyz".index(sequence[0]), "xyz".index(sequence[1])
+            n = 3 - a - b
+            t2 = np.arccos(np.clip(R[:, a, a], -1, 1))
+            t1 = np.arctan2(R[:, b, a], R[:, n, a])
+            t3 = np.arctan2(R[:, a, b], -R[:, a, n])
+            return np.rad2deg(np.column_stack([t1, t2, t3]))
+    ''')),
+    ("column-order", "RotAngConvert", ROT, _src('''
+        _ok = RotAngConvert
+        def RotAngConvert(Input, sequence, **kwargs):
+            """Matrices -> angles with t1 and t3 swapped."""
+            out = _ok(Input, sequence, **kwargs)
+            return out[:, ::-1] if np.ndim(out) == 2 else out
+    ''')),
+    ("offset-order", "JointAngOffset", ROT, _src('''
+        _ok = JointAngOffset
+        def JointAngOffset(Rs, Rd, method=1):
+            """method ignored: always Rs.T @ Rd."""
+            return _ok(Rs, Rd, 1)
+    ''')),
+    ("origin", "CoordG2L", SEG, _src('''
+        _ok = CoordG2L
+        def CoordG2L(Rg2l, Vg2l, Pglobal):
+            """The origin added instead of subtracted."""
+            return _ok(Rg2l, -np.asarray(Vg2l), Pglobal)
+    ''')),
+    ("transposed", "CoordPelvis", SEG, _src('''
+        _ok = CoordPelvis
+        def CoordPelvis(Pcoord, side):
+            """The axes stacked as rows instead of columns."""
+            R, V, local = _ok(Pcoord, side)
+            return np.swapaxes(R, -1, -2), V, local
+    ''')),
+    ("radians", "RotAngConvFix", ROT, _src('''
+        _ok = RotAngConvFix
+        def RotAngConvFix(Input, sequence, **kwargs):
+            """The fixed angles read as radians."""
+            return _ok(Input, sequence, degrees=False)
+    ''')),
+    (None, "Rot2Ang", ROT, _src('''
+        _ok = Rot2Ang
+        def Rot2Ang(Rot, sequence, **kwargs):
+            """Every third frame's t2 off by 1 degree: no pattern, the first failing frame is named."""
+            out = _ok(Rot, sequence, **kwargs)
+            if out.ndim == 2 and len(out) > 3:
+                out[2::3, 1] += 1.0
+            return out
+    ''')),
+]
+
+#: What each of MORE_MISTAKES' tags must say (the sentence is true of that mistake).
+MORE_SAYS = {"skipped-frame": "全部為 0", "frame-shift": "錯開了一幀", "euler-sign": "180° − t",
+             "column-order": "欄", "offset-order": "對調", "origin": "原點", "transposed": "轉置", "radians": "弧度"}

@@ -15,7 +15,7 @@ import lib.rotations as rotations
 import lib.segments as segments
 from lib import catalogue, course, selfcheck
 from lib.rotations import SEQUENCES, Ang2Rot
-from tests.planted import PLANTED, SAYS
+from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
@@ -309,3 +309,30 @@ def test_check_data_holds_no_solution_code():
         module = MODULES[path]
         secret, elsewhere = split_lines(source, set(module.__exercises__) | set(module.__solution_only__))
         assert not [line for line in secret - elsewhere if line in text]
+
+
+@pytest.mark.parametrize("tag, function, path, source", MORE_MISTAKES,
+                         ids=[f"{p[0]}-{p[1]}-{k}" for k, p in enumerate(MORE_MISTAKES)])
+def test_more_mistakes_are_named_or_their_first_frame_is(tag, function, path, source, monkeypatch):
+    """Mistakes beyond the planted list: the tag only where a transformed expected result proves it; otherwise
+    the failure names the first failing frame; a sentence never points to instructor-only material."""
+    module = MODULES[path]
+    namespace = dict(vars(module))
+    exec(compile(source, path, "exec"), namespace)
+    monkeypatch.setattr(module, function, namespace[function])
+    failed = [o for o in selfcheck.run(function) if not o.passed]
+    assert failed, f"{function}: the mistake went unnoticed"
+    tags = {o.tag for o in failed}
+    if tag is None:
+        assert tags == {None}, [(o.what, o.why, o.tag) for o in failed]
+    else:
+        assert tag in tags, [(o.what, o.why, o.tag) for o in failed]
+        assert all(MORE_SAYS[tag] in o.hint for o in failed if o.tag == tag)
+    for o in failed:
+        if o.tag is None and "max difference" in o.why:
+            assert re.search(r"first at frame \d+ \(\d+ of \d+ frames wrong\)", o.why), o.why
+        assert "§5" not in (o.hint or "")  # notebook 01 §5 is not in the student edition
+
+
+def test_no_sentence_points_to_instructor_only_material():
+    assert not [t for t, text in catalogue.TAGS.items() if "§5" in text]

@@ -25,7 +25,7 @@ def test_a_slider_step_redraws_the_picture():
 def test_euler_fixed_toggle_and_subject_slider():
     box = euler_fixed_explorer()
     before = box.children[-1].value
-    controls(box)["show Euler 'abc' = fixed 'cba'"].value = False
+    controls(box)["3rd panel: fixed, reversed"].value = True
     assert box.children[-1].value != before
     walk = load_trial(course_file("walking.c3d"))
     sbox = subject_explorer(SubjectView(walk.markers, walk.point_rate), frame=10)

@@ -443,25 +443,45 @@ def test_an_unprivileged_ta_grades_after_root_did(tmp_path):
 # --------------------------------------------------------------------------- 9. manifests
 
 
-@pytest.mark.parametrize("manifest, why", [
+BAD_MANIFESTS = [
     ("[1, 2]", "should be a JSON object"),
     ("[" * 100_000 + "]" * 100_000, "nested too deeply"),
     ('{"student_id": "b1", "files": {"x": "' + "a" * 400_000 + '"}}', "larger than"),
     ('{"student_id": ["b1"]}', "'student_id' should be str"),
     ("{not json", "not valid JSON"),
-])
-def test_a_bad_manifest_is_refused_naming_it(tmp_path, manifest, why):
-    folder = tmp_path / "class"
-    folder.mkdir()
+]
+
+
+def _manifest_zip(folder: Path, manifest: str) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
     path = folder / "hw2-b1.zip"
     with zipfile.ZipFile(path, "w") as zf:
         zf.writestr("lib/rotations.py", REFERENCE)
         zf.writestr("manifest.json", manifest)
+    return path
+
+
+@pytest.mark.parametrize("manifest, why", BAD_MANIFESTS)
+def test_a_bad_manifest_is_refused_naming_it(grader, tmp_path, manifest, why):
+    from submissions import SubmissionError
+
+    path = _manifest_zip(tmp_path / "class", manifest)
+    with pytest.raises(SubmissionError, match="manifest.json") as caught:
+        grader.grade(path, [], notebooks=False)
+    assert why in str(caught.value) and "hw2-b1.zip" in str(caught.value)
+    report = grader.refused(path, str(caught.value), grader.build_checks())  # what grade-all writes for it
+    assert report.score == 0 and why in report.error
+
+
+def test_a_bad_manifest_on_the_command_line(tmp_path):
+    """make grade and make grade-all alike: refused, naming manifest.json, no traceback."""
+    manifest, why = BAD_MANIFESTS[1]
+    path = _manifest_zip(tmp_path / "class", manifest)
     single = subprocess.run([sys.executable, "tools/grade.py", str(path), "--out", str(tmp_path / "g"),
                              "--no-notebooks"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert single.returncode == 2 and "manifest.json" in single.stdout and why in single.stdout, single.stdout[-800:]
     assert "Traceback" not in single.stderr
-    every = subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--out", str(tmp_path / "g"),
+    every = subprocess.run([sys.executable, "tools/grade.py", "--all", str(path.parent), "--out", str(tmp_path / "g"),
                             "--no-notebooks"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert every.returncode == 0, every.stderr[-800:]
     report = json.loads((tmp_path / "g" / "b1.json").read_text())

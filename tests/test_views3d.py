@@ -26,7 +26,7 @@ def test_gimbal_view_lock_status():
 
 def test_gimbal_view_shows_the_matrix_and_both_solutions():
     text = GimbalView().update("zxy", 30, 120, -45).text.get_text()
-    assert "solution 1: ( -150.0,    60.0,   135.0)" in text and "solution 2: (   30.0,   120.0,   -45.0)" in text
+    assert "solution 1: (-150.0,  60.0, 135.0)" in text and "solution 2: (  30.0, 120.0, -45.0)" in text
     assert "-0.000" not in text
 
 
