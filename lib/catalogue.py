@@ -640,7 +640,7 @@ def error_verdict(call: Call, kind: str, message: str) -> Verdict:
 
 @dataclass
 class Outcome:
-    """The result of one check: one line of a report."""
+    """The result of one check, the one record of it: a line of ``check()``, of a grade report, of the feedback."""
 
     id: str
     function: str
@@ -650,11 +650,65 @@ class Outcome:
     passed: bool
     why: str
     tag: str | None = None
+    seconds: float = 0.0  # how long its calls took (the grader reports it)
 
     @property
     def hint(self) -> str | None:
         """The diagnosis: one zh-TW sentence and the tag in brackets (None when passed or unknown)."""
         return f"{sentence(self.function, self.tag)} [{self.tag}]" if self.tag else None
+
+    @property
+    def case(self) -> str:
+        """What the check checks (:attr:`what`), as the grader's reports name it."""
+        return self.what
+
+    @property
+    def earned(self) -> float:
+        return self.points if self.passed else 0
+
+
+class CheckRun:
+    """One check being run, by whatever calls the function: the self-check in this process
+    (:func:`run_check`) or the grader through its sandbox.  The caller makes each call of :meth:`calls` in
+    order and hands over what came back (:meth:`took`, :meth:`raised`, :meth:`failed`); this judges it,
+    says when to stop (the first failure decides) and gives the :class:`Outcome`."""
+
+    def __init__(self, check: Check):
+        self.check = check
+        self.verdicts: list[tuple[Call, Verdict]] = []
+        self.stopped = False
+        self.seconds = 0.0
+
+    def calls(self, hidden: bool | None = None):
+        """``(index, call)`` of the calls still to make (``hidden``: only the hidden or only the public ones)."""
+        return [(k, c) for k, c in enumerate(self.check.calls) if hidden is None or c.hidden == hidden]
+
+    def took(self, call: Call, got) -> Verdict | None:
+        """A call's normalised result: judged (None for a call that only feeds a later one)."""
+        if call.judge is None:
+            return None
+        try:
+            verdict = judge(call, got)
+        except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
+            verdict = Verdict(False, None, f"unusable result ({type(exc).__name__}: {str(exc)[:200]})")
+        return self.failed(call, verdict) if not verdict.passed else self._add(call, verdict)
+
+    def raised(self, call: Call, kind: str, message: str) -> Verdict:
+        """A call that raised ``kind`` (an exception's class name) with ``message``."""
+        return self.failed(call, error_verdict(call, kind, message))
+
+    def failed(self, call: Call, verdict: Verdict) -> Verdict:
+        self.stopped = True
+        return self._add(call, verdict)
+
+    def _add(self, call: Call, verdict: Verdict) -> Verdict:
+        self.verdicts.append((call, verdict))
+        return verdict
+
+    def outcome(self) -> Outcome:
+        o = outcome(self.check, self.verdicts)
+        o.seconds = round(self.seconds, 3)
+        return o
 
 
 def outcome(check: Check, verdicts: list[tuple[Call, Verdict]]) -> Outcome:
@@ -673,11 +727,12 @@ def outcome(check: Check, verdicts: list[tuple[Call, Verdict]]) -> Outcome:
 
 def run_check(check: Check, function) -> Outcome:
     """Run ``check`` by calling ``function`` in this process (the self-check's executor)."""
+    import time
     import warnings
 
-    results: list[Any] = []
-    verdicts = []
-    for call in check.calls:
+    run, results = CheckRun(check), []
+    start = time.perf_counter()
+    for _, call in run.calls():
         try:
             args = [resolve(a, results) for a in call.args]
             kwargs = {k: resolve(v, results) for k, v in call.kwargs.items()}
@@ -685,11 +740,11 @@ def run_check(check: Check, function) -> Outcome:
                 warnings.simplefilter("ignore")
                 got = normalize(function(*args, **kwargs), call.output, call.data)
         except Exception as exc:  # noqa: BLE001 - anything the student's code raises is its failure
-            verdicts.append((call, error_verdict(call, type(exc).__name__, str(exc))))
+            run.raised(call, type(exc).__name__, str(exc))
             break
         results.append(got)
-        if call.judge is not None:
-            verdicts.append((call, judge(call, got)))
-            if not verdicts[-1][1].passed:
-                break
-    return outcome(check, verdicts)
+        run.took(call, got)
+        if run.stopped:
+            break
+    run.seconds = time.perf_counter() - start
+    return run.outcome()

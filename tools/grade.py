@@ -188,24 +188,7 @@ def build_checks(functions=ROTATION_FUNCTIONS, advisory: bool = False) -> list[C
     return [c for c in _all_checks() if c.function in functions and (advisory or c.points > 0)]
 
 
-@dataclass
-class Result:
-    """One check's result in a report (``case`` is what it checks)."""
-
-    id: str
-    function: str
-    exercise: str
-    case: str
-    points: int
-    passed: bool
-    why: str
-    tag: str | None = None
-    hint: str | None = None
-    seconds: float = 0.0
-
-    @property
-    def earned(self) -> int:
-        return self.points if self.passed else 0
+Result = catalogue.Outcome  # one record for a check's result: the self-check's and the grader's
 
 
 @dataclass
@@ -364,6 +347,19 @@ def _error_verdict(call, reply: dict) -> catalogue.Verdict:
                                    clean(str(reply.get("error", "failed"))))
 
 
+def _hidden_judge(call, got) -> catalogue.Verdict:
+    """A hidden call's verdict: the catalogue's, but when it fails only the grader's words and the tag (the size
+    of the difference, a function of the hidden answer, is not shown)."""
+    try:
+        verdict = catalogue.judge(call, got)
+    except Exception:  # noqa: BLE001 - a malformed result is a failed check
+        return catalogue.Verdict(False, None, "unusable result (a hidden case)")
+    if verdict.passed:
+        return verdict
+    return catalogue.Verdict(False, None, "the result does not match (a hidden case: the difference is not shown)",
+                             verdict.tag)
+
+
 @dataclass
 class Checked:
     """What :func:`run_checks` found: the results, and the rotation libraries the student's code had loaded."""
@@ -372,14 +368,14 @@ class Checked:
     loaded: list = field(default_factory=list)
 
 
-class _State:
-    """One check while it runs: its verdicts, where each of its calls went, whether it is over."""
+class _State(catalogue.CheckRun):
+    """One check while the grader runs it: the catalogue's :class:`~lib.catalogue.CheckRun`, and where each of
+    its calls went (the worker's request index, for a later call that takes its result)."""
 
     def __init__(self, check: Check):
-        self.check, self.verdicts, self.seconds = check, [], 0.0
+        super().__init__(check)
         self.sent: dict = {}  # call index -> (worker generation, the worker's request index)
-        self.result: Result | None = None  # set when it failed before a call was judged
-        self.stopped = False  # a call failed: no further call of this check is made
+        self.result: Result | None = None  # set when it failed before any call was made
 
 
 def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs, call_limit: float | None,
@@ -405,13 +401,13 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
     states = [_State(check) for check in checks]
 
     def skip(state: _State, why: str) -> None:
-        state.result = Result(state.check.id, state.check.function, state.check.exercise, state.check.what,
-                              state.check.points, False, clean(why), None, None, round(state.seconds, 3))
+        state.result = Result(state.check.id, state.check.function, state.check.exercise, state.check.points,
+                              state.check.what, False, clean(why), None, round(state.seconds, 3))
 
     for hidden_phase in (False, True):
         for state in states:
             check = state.check
-            calls = [(k, c) for k, c in enumerate(check.calls) if c.hidden == hidden_phase]
+            calls = state.calls(hidden_phase)
             if state.result is not None or state.stopped or not calls:
                 continue
             start = time.perf_counter()
@@ -458,8 +454,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                 try:
                     request = inputs.request(check, call, here, worker.arrays)
                 except LookupError as exc:  # the process that had the earlier result was replaced
-                    state.verdicts.append((call, catalogue.Verdict(False, None, str(exc))))
-                    state.stopped = True
+                    state.failed(call, catalogue.Verdict(False, None, str(exc)))
                     break
                 state.sent[k] = (generation, worker.sent)
                 reply = worker.call(request, limit)
@@ -467,21 +462,21 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                     if worker.lost and "timed out" in str(reply.get("error")):
                         timed_out += 1
                         hung.add(check.function)
-                    state.verdicts.append((call, _error_verdict(call, reply)))
-                    state.stopped = True
+                    state.failed(call, _error_verdict(call, reply))
                     break
                 if call.judge is not None:
                     try:
-                        verdict = catalogue.judge(call, _received(reply, call.output))
-                    except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
-                        verdict = catalogue.Verdict(False, None, f"unusable result ({type(exc).__name__}: "
-                                                                 f"{clean(str(exc))})")
-                    if call.hidden and not verdict.passed:  # the grader's words only, and no number
-                        verdict = catalogue.Verdict(False, None, "the result does not match (a hidden case: "
-                                                                 "the difference is not shown)", verdict.tag)
-                    state.verdicts.append((call, verdict))
-                    if not verdict.passed:
-                        state.stopped = True
+                        got = _received(reply, call.output)
+                    except Exception as exc:  # noqa: BLE001 - not data of the expected kind: a failed check
+                        state.failed(call, catalogue.Verdict(False, None, f"unusable result ({type(exc).__name__}: "
+                                                                          f"{clean(str(exc))})"))
+                        break
+                    if call.hidden:
+                        verdict = _hidden_judge(call, got)
+                        (state.failed if not verdict.passed else state._add)(call, verdict)
+                    else:
+                        state.took(call, got)
+                    if state.stopped:
                         break
             state.seconds += time.perf_counter() - start
     if worker is not None:
@@ -492,9 +487,9 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
         if state.result is not None:
             results.append(state.result)
             continue
-        o = catalogue.outcome(state.check, state.verdicts)
-        results.append(Result(o.id, o.function, o.exercise, o.what, o.points, o.passed, clean(o.why), o.tag, o.hint,
-                              round(state.seconds, 3)))
+        o = state.outcome()
+        o.why = clean(o.why)
+        results.append(o)
     return Checked(results, sorted(loaded))
 
 
@@ -663,7 +658,7 @@ def refused(submission: Path, error: str, checks: list[Check]) -> Report:
     error = clean(error)
     scored = [c for c in checks if c.points > 0]  # every submission is graded on all of them
     report = Report(submission=clean(str(submission)), name=name_of(Path(submission)), error=error)
-    report.checks = [Result(c.id, c.function, c.exercise, c.what, c.points, False, error) for c in scored]
+    report.checks = [Result(c.id, c.function, c.exercise, c.points, c.what, False, error) for c in scored]
     _totals(report)
     report.flags = [f"refused: {error}"]
     return report

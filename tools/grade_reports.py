@@ -319,5 +319,8 @@ def report_json(report) -> str:
     data = asdict(report)
     data.pop("sources", None)
     data.pop("uid", None)
+    for records, kept in ((data["checks"], report.checks), (data["notes"], report.notes)):
+        for entry, result in zip(records, kept):  # the diagnosis as the student reads it, beside its tag
+            entry["case"], entry["hint"] = result.case, result.hint
     return json.dumps(data, indent=2, ensure_ascii=False)
 
