@@ -19,10 +19,26 @@ def rng() -> np.random.Generator:
 
 
 @pytest.fixture(scope="session")
-def student_edition(tmp_path_factory) -> Path:
-    """The student edition, built once per test run by ``tools/make_student.py``."""
+def student_edition(tmp_path_factory, worker_id) -> Path:
+    """The student edition, built once per test run by ``tools/make_student.py``.
+
+    Under pytest-xdist the first worker that needs it builds it in the run's shared temporary folder (under a
+    lock); every worker then works on a copy of its own, so no test sees another's changes.
+    """
+    import fcntl
+    import shutil
+
+    shared = tmp_path_factory.getbasetemp() if worker_id == "master" else tmp_path_factory.getbasetemp().parent
+    built = shared / "student-edition-built"
+    with open(shared / "student-edition.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (built / "done").exists():
+            shutil.rmtree(built, ignore_errors=True)
+            run = subprocess.run([sys.executable, "tools/make_student.py", "--out", str(built / "edition")], cwd=ROOT,
+                                 check=True, capture_output=True, text=True, timeout=900)
+            (built / "make_student.log").write_text(run.stdout + run.stderr, encoding="utf-8")  # for the quiet test
+            (built / "done").write_text("ok")
     out = tmp_path_factory.mktemp("student") / "edition"
-    run = subprocess.run([sys.executable, "tools/make_student.py", "--out", str(out)], cwd=ROOT, check=True,
-                         capture_output=True, text=True, timeout=900)
-    (out.parent / "make_student.log").write_text(run.stdout + run.stderr, encoding="utf-8")  # for the quiet test
+    shutil.copytree(built / "edition", out, symlinks=True)
+    shutil.copy2(built / "make_student.log", out.parent / "make_student.log")
     return out

@@ -201,7 +201,10 @@ def test_a_looping_notebook_is_stopped_and_a_snooping_one_finds_no_hidden_check(
     assert report.score == report.total  # the functions are graded all the same
 
 
-def test_grade_all_three_zips(solution_zip, tmp_path):
+@pytest.fixture(scope="module")
+def graded_class(solution_zip, tmp_path_factory):
+    """Three make-submit zips and a broken one, graded once with grade-all (its outputs serve two tests)."""
+    tmp_path = tmp_path_factory.mktemp("graded-class")
     folder = tmp_path / "class"
     folder.mkdir()
     shutil.copy2(solution_zip, folder / "hw2-b12345678.zip")
@@ -221,6 +224,11 @@ def test_grade_all_three_zips(solution_zip, tmp_path):
     (folder / "hw2-broken.zip").write_bytes(b"PK\x03\x04 truncated")  # a crash never stops the others
     out = tmp_path / "grades"
     run = run_grade("--all", folder, "--jobs", "2", "--out", out, timeout=1200)
+    return out, run
+
+
+def test_grade_all_three_zips(graded_class):
+    out, run = graded_class
     assert run.returncode == 0, run.stderr
     assert "encryption" not in run.stdout + run.stderr and "Traceback" not in run.stdout + run.stderr  # quiet
     for student in ("b12345678", "b22222222", "b33333333", "broken"):
@@ -245,12 +253,8 @@ def test_grade_all_three_zips(solution_zip, tmp_path):
 
 
 @needs_chromium
-def test_answers_page_renders_offline_in_chromium(solution_zip, tmp_path):
-    folder = tmp_path / "class"
-    folder.mkdir()
-    shutil.copy2(solution_zip, folder / "hw2-b12345678.zip")
-    out = tmp_path / "grades"
-    run = run_grade("--all", folder, "--out", out, timeout=900)
+def test_answers_page_renders_offline_in_chromium(graded_class):
+    out, run = graded_class
     assert run.returncode == 0, run.stderr
     requests = []
     with browser() as b:
@@ -260,6 +264,6 @@ def test_answers_page_renders_offline_in_chromium(solution_zip, tmp_path):
         page.wait_for_function("document.querySelectorAll('mjx-container').length > 0", timeout=30000)
         page.click('#by-question a[href="#ex-04-q1a"]')
         assert page.evaluate("location.hash") == "#ex-04-q1a"
-        assert page.locator("#ex-04-q1a article.answer").count() == 1
+        assert page.locator("#ex-04-q1a article.answer").count() == 3  # the three zips that were graded
         assert "不是唯一解" in page.locator("#ex-04-q1a").inner_text()
     assert [u for u in requests if not u.startswith("file://")] == []
