@@ -25,34 +25,9 @@ import nbformat
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tools"))
-import sandbox  # noqa: E402
+from tests.hostile import REFERENCE, ROOT, few_checks, grader, needs_sandbox, sandbox, write  # noqa: F401
 
-REASON = sandbox.unavailable()
-if REASON and os.environ.get("REQUIRE_SANDBOX") == "1":
-    raise RuntimeError(f"REQUIRE_SANDBOX=1 but the sandbox tests cannot run: {REASON}")
-pytestmark = pytest.mark.skipif(REASON is not None, reason=f"no sandbox here: {REASON}")
-
-REFERENCE = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
-
-
-@pytest.fixture(scope="module")
-def grader():
-    import grade
-
-    return grade
-
-
-@pytest.fixture(scope="module")
-def few_checks(grader):
-    return [c for c in grader.build_checks() if c.id in ("ang2rot-12", "offset-rc1")]
-
-
-def write(tmp_path, name, source):
-    path = tmp_path / name
-    path.write_text(textwrap.dedent(source), encoding="utf-8")
-    return path
+pytestmark = needs_sandbox
 
 
 # --------------------------------------------------------------------------- 1. keyrings
