@@ -8,13 +8,9 @@ the lab, :mod:`lib.segments`), the JCS axes are
 * ``e3`` = the distal segment's y axis, ``B e_y`` (internal/external rotation);
 * ``e2`` = ``e3 × e1 / |e3 × e1|``, the *floating* axis, normal to both (ab/adduction).
 
-The three angles come from dot products of these axes (no matrix entry is read):
-flexion ``atan2(e2·A e_y, e2·A e_x)`` (the floating axis turned about ``e1`` from
-the proximal x), ab/adduction ``atan2(e3·e1, e3·(e1 × e2))`` (about ``e2``), and
-rotation ``atan2(e2·B e_z, e2·B e_x)`` (the distal x turned about ``e3`` from the
-floating axis).  They equal the ZXY Euler angles of ``R = Aᵀ B`` (same signs,
-right-hand rule in the segment frames; ``lib.joints.clinical_angles`` maps both to
-clinical signs), as notebook 05 checks on every frame of the walk.
+:func:`jcs_axes` gives the three axes; the angles about them (the instructor's
+``jcs_angles``, not in the student edition: it is a ZXY ``Rot2Ang``) equal the ZXY
+Euler angles of ``R = Aᵀ B``, as notebook 05 checks on every frame of the walk.
 
 References: Grood, E. S., & Suntay, W. J. (1983). A joint coordinate system for the
 clinical description of three-dimensional motions: application to the knee.
@@ -27,6 +23,8 @@ of Biomechanics*, 35(4), 543–548.
 from __future__ import annotations
 
 import numpy as np
+
+__solution_only__ = ("jcs_angles",)  # a ZXY Rot2Ang from the axes: not in the student edition
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -55,7 +53,14 @@ def jcs_axes(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def jcs_angles(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """The three JCS angles ``[nframes, 3]`` in degrees: about ``e1``, ``e2``, ``e3`` (see the module docstring).
+    """Angles about the JCS axes, from dot products of the axes (no matrix entry is read).
+
+    Flexion ``atan2(e2·A e_y, e2·A e_x)`` (the floating axis turned about ``e1`` from
+    the proximal x), ab/adduction ``atan2(e3·e1, e3·(e1 × e2))`` (about ``e2``), and
+    rotation ``atan2(e2·B e_z, e2·B e_x)`` (the distal x turned about ``e3`` from the
+    floating axis): the ZXY Euler angles of ``R = Aᵀ B`` (same signs; right-hand rule in
+    the segment frames; ``lib.joints.clinical_angles`` maps both to clinical signs).
+    Returns the three angles ``[nframes, 3]`` in degrees: about ``e1``, ``e2``, ``e3``.
 
     Parameters
     ----------

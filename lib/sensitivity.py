@@ -27,6 +27,8 @@ from lib.plots import AXES, FONT, SIDE_COLORS, SIDE_NAMES, angle_label
 from lib.rotations import Rot2Ang
 from lib.segments import CoordThigh, side_prefix
 
+__solution_only__ = ("leak",)  # it answers notebook 03's question: not in the student edition
+
 
 def turned_epicondyles(markers: Mapping, side, degrees: float) -> dict:
     """The markers with the side's two epicondyles turned by ``degrees`` about the thigh's long axis.

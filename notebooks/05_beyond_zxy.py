@@ -30,13 +30,13 @@ import numpy as np
 
 from lib.events import cycle_percent, foot_strikes
 from lib.interactive import knee_axis_explorer, knee_axis_player
-from lib.jcs import jcs_angles, jcs_axes
+from lib.jcs import jcs_axes
 from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations, static_joint_rotations
 from lib.mocap import course_file, load_trial
 from lib.plots import plot_angle_sets, show
 from lib.rotations import JointAngOffset, Rot2Ang, wrap180
 from lib.segments import segment_frames
-from lib.sensitivity import KneeAxisView, knee_angles, leak, noisy_knee_angles, turned_epicondyles
+from lib.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
 from lib.views3d import draw_jcs
 
 rng = np.random.default_rng(2026)
@@ -68,6 +68,10 @@ def anatomical(R, sequence, joint, side):
 # * $\mathbf e_2 = \dfrac{\mathbf e_3 \times \mathbf e_1}{|\mathbf e_3 \times \mathbf e_1|}$:同時垂直於兩者的**浮動軸** (floating axis)
 #   ——內收/外展繞它。
 #
+# 三個角度都由這三條軸得到,而且逐幀等於關節矩陣 $R = A^{T}B$ 的 ZXY 尤拉角:教師版在這裡用資料確認,
+# 六個關節、所有幀的差都在 $10^{-13}$ 度以下(由軸算角度的公式就是一個 ZXY 的 `Rot2Ang`,所以不在學生版)。
+
+# %% [markdown] tags=["instructor-only"]
 # 三個角度都由軸的內積與 atan2 得到(`lib/jcs.py`):屈曲是浮動軸繞 $\mathbf e_1$ 離開近端 $x$ 的角度,
 # $\operatorname{atan2}(\mathbf e_2\cdot A\mathbf e_y,\ \mathbf e_2\cdot A\mathbf e_x)$;內收/外展是 $\mathbf e_3$ 離開
 # 垂直於 $\mathbf e_1$ 的平面的角度,$\operatorname{atan2}(\mathbf e_3\cdot\mathbf e_1,\ \mathbf e_3\cdot(\mathbf e_1\times\mathbf e_2))$;
@@ -75,7 +79,9 @@ def anatomical(R, sequence, joint, side):
 # 它們應該逐幀等於 $R = A^{T}B$ 的 ZXY 尤拉角:第一次旋轉繞近端的 $z$,第三次繞(轉過兩次之後的)遠端 $y$,
 # 第二次繞的正是被兩者夾住的那條軸。
 
-# %%
+# %% tags=["instructor-only"]
+from lib.jcs import jcs_angles  # the instructor's: the student edition does not ship it (it is a ZXY Rot2Ang)
+
 worst = 0.0
 for side in "LR":
     for joint, (proximal, distal) in JOINTS.items():
@@ -107,10 +113,10 @@ show(draw_jcs(A, B, centre, title=f"right knee at its peak flexion ({knee[peak, 
 # **左側的正負號。** ISB 的座標系統為右側定義;左側要讓正值有相同的臨床意義(正 = 屈曲、內收、內旋)。
 # 作法有兩種:把左側的座標系統鏡射(例如讓左側的 $z$ 軸指向外側),或保留同一組軸的方向、把會反向的角度變號。
 # 這本工作簿用後者:兩側的 $x$ 朝前、$y$ 朝上、$z$ 都指向受試者的右方,所以左側繞 $x$、繞 $y$ 的正角是外展、外旋,
-# `clinical_angles` 把左側的內收/外展與旋轉變號(膝屈曲在兩側都是繞 $z$ 的負角,也變號)。下一格確認兩者一致:
-# 左側的 JCS 角度乘上這組正負號,就是 `clinical_angles` 的結果。
+# `clinical_angles` 把左側的內收/外展與旋轉變號(膝屈曲在兩側都是繞 $z$ 的負角,也變號)。兩者一致:
+# 左側的 JCS 角度乘上這組正負號,就是 `clinical_angles` 的結果(教師版在這裡逐一確認)。
 
-# %%
+# %% tags=["instructor-only"]
 for joint, (proximal, distal) in JOINTS.items():
     A, B = frames["L"][proximal][0], frames["L"][distal][0]
     signs = clinical_angles(np.ones((1, 3)), joint, "L")[0]
@@ -123,7 +129,7 @@ for joint, (proximal, distal) in JOINTS.items():
 # 同一個關節矩陣也可以用其他 Cardan 順序分解。把每個角度依它繞的軸排回(屈曲 z、內收 x、旋轉 y)再比較:
 # 下表是每個關節、每個順序與 ZXY 的最大差(左腳週期內,度)與發生的時間。
 
-# %%
+# %% tags=["illustration"]
 others = ("zyx", "xzy", "yxz")
 largest = {}
 for side in "LR":
@@ -165,7 +171,7 @@ show(plot_angle_sets(percent, sets, "knee", "R", title="right knee: four Cardan 
 # 膝的屈曲軸是大腿的 $z$ 軸,由兩顆股骨上髁的標記點決定。觸診的誤差會讓這條軸繞大腿的長軸轉一個小角度。
 # `turned_epicondyles` 把兩顆標記點繞大腿的 $y$ 軸(過它們的中點)轉 $\pm 5^\circ$、$\pm 10^\circ$,再重算膝角度:
 
-# %%
+# %% tags=["illustration"]
 reference = {side: knee_angles(walk.markers, side) for side in "LR"}
 errors = (-10, -5, 5, 10)
 turned = {(side, e): knee_angles(turned_epicondyles(walk.markers, side, e), side) for side in "LR" for e in errors}
@@ -174,6 +180,9 @@ for side in "LR":
         change = np.abs(turned[side, e] - reference[side])[in_cycle].max(axis=0)
         print(f"{side} knee, axis turned {e:+3d} deg: largest change flexion {change[0]:4.1f}, "
               f"adduction {change[1]:4.1f}, rotation {change[2]:4.1f} deg")
+
+# %% tags=["instructor-only"]
+from lib.sensitivity import leak  # the instructor's: it answers notebook 03's question
 
 # the leak of flexion into ab/adduction follows asin(sin(flexion) sin(tilt))
 k = int(np.nanargmax(np.where(in_cycle, reference["R"][:, 0], np.nan)))
@@ -184,6 +193,11 @@ print(f"right knee at peak flexion ({reference['R'][k, 0]:.0f} deg): the 10-deg 
 assert abs(abs(measured) - predicted) < 1.5
 
 # %% [markdown]
+# 轉動屈曲軸時,旋轉角整體平移了約同樣的角度(大腿的座標系統本身轉了),而內收/外展的改變隨屈曲變大(上表、下圖):
+# 站立時幾乎為 0,擺盪期膝大幅屈曲時最大,與真正的膝內翻無關。這叫交互干擾 (cross-talk, Piazza & Cavanagh, 2000);
+# 它有多大、為什麼,和 notebook 03 扣除靜態姿勢時的問題是同一件事。
+
+# %% [markdown] tags=["instructor-only"]
 # 轉動屈曲軸時,旋轉角整體平移了約同樣的角度(大腿的座標系統本身轉了),而內收/外展的改變隨屈曲變大:
 # 繞偏了 $\varphi$ 的軸屈曲 $\theta$,在 ZXY 裡有 $\sin^{-1}(\sin\theta\,\sin\varphi)$ 讀成了內收或外展——站立時幾乎為 0,
 # 擺盪期 $60^\circ$ 屈曲時 $10^\circ$ 的偏差就是將近 $9^\circ$ 的「內翻/外翻」,與真正的膝內翻無關。
@@ -213,7 +227,7 @@ knee_axis_player(KneeAxisView(walk.markers, "R", percent), range(-15, 16, 5))
 # 換一種不確定性:每顆標記點的每個座標加上獨立的常態雜訊(標準差 1 mm、2 mm;固定亂數種子,每種 30 次),
 # 看膝角度逐幀的標準差。
 
-# %%
+# %% tags=["illustration"]
 spread = {}
 for sigma in (1.0, 2.0):
     runs = noisy_knee_angles(walk.markers, "R", sigma, 30, rng)
@@ -275,7 +289,7 @@ for side in "LR":
 # * ZXY 分解就是關節座標系統:第一軸是近端的 $z$、第三軸是遠端的 $y$、中間是垂直於兩者的浮動軸;由軸直接算出的
 #   JCS 角度與 ZXY 角度逐幀相同(差在 $10^{-9}$ 度以下)。左側的正負號由 `clinical_angles` 統一。
 # * 換旋轉順序,屈曲差不到 $6^\circ$,內收/外展與旋轉卻可差十幾度,集中在膝關節大幅屈曲的擺盪期:比較文獻時先確認順序。
-# * 屈曲軸放偏 $\varphi$ 會把 $\sin^{-1}(\sin\theta\,\sin\varphi)$ 的屈曲讀成內收/外展:系統性、隨屈曲變大;
+# * 屈曲軸放偏會把一部分屈曲讀成內收/外展(交互干擾):系統性、隨屈曲變大;
 #   1–2 mm 的標記點雜訊則是隨機的,影響較小。
 #
 # ## 參考文獻

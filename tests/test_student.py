@@ -477,7 +477,8 @@ def test_the_edition_runs_with_nbconvert_once_the_solution_is_in(edition, tmp_pa
 #: Phrases that answered a question before it was asked (issue: no answer handed out), and helpers that show
 #: the 12-sequence rule: none of them is in the edition's notebooks, library or README.
 HANDED_OUT = ["描述同一個矩陣", "有無限多組", "一整組不同的", "比值約掉", "A R_s)^{T} B", "columns reversed",
-              "轉換兩次回到原矩陣", "'cba'", "_levi_civita", "gimbal_lock_mask", "sin(t2)\n"]
+              "轉換兩次回到原矩陣", "'cba'", "_levi_civita", "gimbal_lock_mask", "sin(t2)\n",
+              "def jcs_angles", "def leak", "\\sin^{-1}(\\sin\\theta", "atan2(e2·A e_y"]
 
 
 def test_no_answer_is_handed_out(edition):
@@ -498,3 +499,14 @@ def test_the_student_rotations_holds_only_the_handout_functions(edition):
             if isinstance(node, ast.ImportFrom) and node.module == "lib.rotations":
                 names = {a.name for a in node.names}
                 assert names <= set(defined), (path.name, names - set(defined))
+
+
+def test_no_student_page_speaks_of_a_table_it_lacks(edition):
+    """Prose that announces a table (下表) is followed by a code cell that prints one (05 included)."""
+    for stem, cells in _student_cells(edition):
+        for k, cell in enumerate(cells):
+            if cell.cell_type != "markdown" or "prompt" in cell.metadata.get("tags", []) or "下表" not in cell.source:
+                continue
+            following = next((c for c in cells[k + 1:] if c.cell_type == "code"), None)
+            assert following is not None and any(o.get("output_type") == "stream" or "text/html" in o.get("data", {})
+                                                 for o in following.outputs), (stem, k, cell.source[:120])
