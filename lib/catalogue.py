@@ -690,7 +690,12 @@ class CheckRun:
             verdict = judge(call, got)
         except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
             verdict = Verdict(False, None, f"unusable result ({type(exc).__name__}: {str(exc)[:200]})")
+        verdict = self.judged(call, verdict)
         return self.failed(call, verdict) if not verdict.passed else self._add(call, verdict)
+
+    def judged(self, call: Call, verdict: Verdict) -> Verdict:
+        """What is recorded of a judged call's verdict: the verdict itself (the grader redacts hidden ones)."""
+        return verdict
 
     def raised(self, call: Call, kind: str, message: str) -> Verdict:
         """A call that raised ``kind`` (an exception's class name) with ``message``."""

@@ -62,6 +62,6 @@ def test_rotation_library_imports_are_found(tools, tmp_path):
     path.write_text(OTHER_BRANCH)
     sub = submissions.open_submission(path)
     try:
-        assert submissions.rotation_imports(sub) == ["Function.py: scipy.spatial.transform"]
+        assert submissions.rotation_imports(sub) == ([("Function.py", "scipy.spatial.transform")], [])
     finally:
         sub.close()

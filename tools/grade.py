@@ -224,9 +224,8 @@ class Inputs:
         self.encoded: dict[int, str] = {}
         self.kept: list = []  # the arrays encoded, so that their ids stay unique
         self.lock = threading.Lock()
-        self._sent = None
 
-    def _encode(self, value, results: dict):
+    def _encode(self, value, results: dict, sent: set | None):
         if isinstance(value, ResultOf):
             if value.call not in results:
                 raise LookupError("the earlier call this one needs was not answered by the same process")
@@ -239,28 +238,24 @@ class Inputs:
                     np.save(buffer, value, allow_pickle=False)
                     self.encoded[key] = base64.b64encode(buffer.getvalue()).decode("ascii")
                     self.kept.append(value)
-            if self._sent is not None and key in self._sent:  # this worker has it already (12 sequences, one input)
+            if sent is not None and key in sent:  # this worker has it already (12 sequences, one input)
                 return {"ref": key}
-            if self._sent is not None:
-                self._sent.add(key)
+            if sent is not None:
+                sent.add(key)
             return {"b64": self.encoded[key], "key": key}
         if isinstance(value, dict):
-            return {"mapping": {k: self._encode(v, results) for k, v in value.items()}}
+            return {"mapping": {k: self._encode(v, results, sent) for k, v in value.items()}}
         return value
 
     def request(self, check: Check, call, results: dict | None = None, sent: set | None = None) -> dict:
         """The request of ``call``; ``results`` maps a call index of the check to the worker's request index;
         ``sent``: the arrays the worker already holds (sent as ``{"ref": key}``; updated)."""
         results = results or {}
-        self._sent = sent
-        try:
-            return {"call": check.function, "output": call.output,
-                    "args": [self._encode(a, results) for a in call.args],
-                    "kwargs": {k: self._encode(v, results) for k, v in call.kwargs.items()},
-                    "data": {"points": self._encode(call.data["points"], results)} if call.output == "formula"
-                    else {}}
-        finally:
-            self._sent = None
+        return {"call": check.function, "output": call.output,
+                "args": [self._encode(a, results, sent) for a in call.args],
+                "kwargs": {k: self._encode(v, results, sent) for k, v in call.kwargs.items()},
+                "data": {"points": self._encode(call.data["points"], results, sent)} if call.output == "formula"
+                else {}}
 
 
 MAX_ARRAYS, MAX_VALUES = 4, 10_000_000  # per reply: arrays, and numbers in each
@@ -347,19 +342,6 @@ def _error_verdict(call, reply: dict) -> catalogue.Verdict:
                                    clean(str(reply.get("error", "failed"))))
 
 
-def _hidden_judge(call, got) -> catalogue.Verdict:
-    """A hidden call's verdict: the catalogue's, but when it fails only the grader's words and the tag (the size
-    of the difference, a function of the hidden answer, is not shown)."""
-    try:
-        verdict = catalogue.judge(call, got)
-    except Exception:  # noqa: BLE001 - a malformed result is a failed check
-        return catalogue.Verdict(False, None, "unusable result (a hidden case)")
-    if verdict.passed:
-        return verdict
-    return catalogue.Verdict(False, None, "the result does not match (a hidden case: the difference is not shown)",
-                             verdict.tag)
-
-
 @dataclass
 class Checked:
     """What :func:`run_checks` found: the results, and the rotation libraries the student's code had loaded."""
@@ -376,6 +358,14 @@ class _State(catalogue.CheckRun):
         super().__init__(check)
         self.sent: dict = {}  # call index -> (worker generation, the worker's request index)
         self.result: Result | None = None  # set when it failed before any call was made
+
+    def judged(self, call, verdict: catalogue.Verdict) -> catalogue.Verdict:
+        """A hidden call's failed verdict keeps only the grader's words and the tag: the size of the difference
+        (a function of the hidden answer) is not shown."""
+        if call.hidden and not verdict.passed:
+            return catalogue.Verdict(False, None, "the result does not match (a hidden case: the difference is "
+                                                  "not shown)", verdict.tag)
+        return verdict
 
 
 def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs, call_limit: float | None,
@@ -471,11 +461,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                         state.failed(call, catalogue.Verdict(False, None, f"unusable result ({type(exc).__name__}: "
                                                                           f"{clean(str(exc))})"))
                         break
-                    if call.hidden:
-                        verdict = _hidden_judge(call, got)
-                        (state.failed if not verdict.passed else state._add)(call, verdict)
-                    else:
-                        state.took(call, got)
+                    state.took(call, got)
                     if state.stopped:
                         break
             state.seconds += time.perf_counter() - start
@@ -573,9 +559,9 @@ def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandb
 
 
 def _flags(sub: Submission, report: Report, loaded: list = ()) -> list[str]:
-    scanned = rotation_imports(sub)
-    flags = [f"imports a rotation library ({f})" if not f.endswith("was scanned") else f for f in scanned]
-    named = {f.rsplit(": ", 1)[-1] for f in scanned}
+    found, notes = rotation_imports(sub)
+    flags = [f"imports a rotation library ({where}: {lib})" for where, lib in found] + notes
+    named = {lib for _, lib in found}
     flags += [f"loaded a rotation library while graded ({m})" for m in loaded if m not in named]
     if sub.kind != "file":
         missing = [n for n in NOTEBOOKS if n not in sub.notebooks]

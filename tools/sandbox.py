@@ -46,6 +46,7 @@ import os
 import resource
 import select
 import shutil
+import stat
 import subprocess
 import sys
 import sysconfig
@@ -128,6 +129,7 @@ KEYCTL_JOIN_SESSION_KEYRING, KEYCTL_CLEAR = 1, 7
 KEY_SPEC_USER_KEYRING, KEY_SPEC_USER_SESSION_KEYRING = -4, -5
 
 
+@functools.lru_cache(maxsize=None)
 def seccomp_program(machine: str | None = None) -> bytes:
     """A classic-BPF seccomp filter (``struct sock_filter[]``, as ``bwrap --seccomp FD`` reads it).
 
@@ -203,9 +205,7 @@ def lock_dir() -> Path:
             info = os.lstat(folder)
         except OSError:
             continue
-        import stat as _stat
-
-        if _stat.S_ISDIR(info.st_mode) and info.st_uid == uid and os.access(folder, os.W_OK):
+        if stat.S_ISDIR(info.st_mode) and info.st_uid == uid and os.access(folder, os.W_OK):
             return folder
     raise SandboxUnavailable(f"no folder of this user's own for the sandbox's locks (tried "
                              f"{', '.join(map(str, candidates))})")

@@ -336,19 +336,19 @@ def uses_library(module: str, library: str) -> bool:
         "." in module and library.startswith(module + "."))
 
 
-def rotation_imports(sub: Submission) -> list[str]:
-    """The rotation libraries the submission's code imports or names: ``'<file>: <module>'`` each; a source
-    longer than :data:`MAX_SCANNED` is scanned in its first part only, and said so."""
-    flags = []
+def rotation_imports(sub: Submission) -> tuple[list, list]:
+    """The rotation libraries the submission's code imports or names, as ``(file, library)`` pairs; and notes
+    for sources longer than :data:`MAX_SCANNED`, scanned in their first part only."""
+    found, notes = [], []
     sources = {}
     for key, p in sub.modules.items():
         text, cut = source_text(p)
         name = sub.source.name if key == "file" else key
         sources[name] = text
         if cut:
-            flags.append(f"{name}: larger than {MAX_SCANNED // 2**20} MiB, only its first MiB was scanned")
+            notes.append(f"{name}: larger than {MAX_SCANNED // 2**20} MiB, only its first MiB was scanned")
     sources |= {f"notebooks/{stem}.ipynb": notebook_code(p)[:MAX_SCANNED] for stem, p in sub.notebooks.items()}
     for name, source in sources.items():
         imported = imported_modules(source)
-        flags += [f"{name}: {lib}" for lib in ROTATION_LIBRARIES if any(uses_library(m, lib) for m in imported)]
-    return flags
+        found += [(name, lib) for lib in ROTATION_LIBRARIES if any(uses_library(m, lib) for m in imported)]
+    return found, notes
