@@ -17,7 +17,7 @@ help:
 	@echo "make test       unit tests + strict nbval over every notebook"
 	@echo "make lab        open the workbook in JupyterLab (root: this folder, notebook 01 open)"
 	@echo "make check      run the public checks of the homework's functions (as students do)"
-	@echo "make check-data rewrite lib/checkdata/ (the public checks) from tools/check_cases.py"
+	@echo "make check-data rewrite lib/given/checkdata/ (the public checks) from tools/check_cases.py"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
 	@echo "make student    write the student edition (no solutions) into build/student/, its site into build/student/html/"
 	@echo "make grade SUBMISSION=hw2-ID.zip  grade one submission: a make-submit zip, a folder or one .py"
@@ -45,7 +45,7 @@ lab: $(STAMP)
 	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
 
 check: $(STAMP)
-	@$(BIN)/python -m lib.selfcheck
+	@$(BIN)/python -m lib.given.selfcheck
 
 check-data: $(STAMP)
 	$(BIN)/python tools/check_cases.py

@@ -5,7 +5,7 @@ Usage: ``python bench/bench_checks.py [--repeat N]`` (``make bench``).
 ``check(name)`` is timed as a notebook cell runs it (the check data already
 loaded by an earlier cell; the first call of a kernel also reads it, timed on
 its own).  ``make check`` is timed as a fresh process, ``python -m
-lib.selfcheck``, start-up included.  The goal is < 2 s per function.
+lib.given.selfcheck``, start-up included.  The goal is < 2 s per function.
 A script, not a test: it prints figures.
 """
 
@@ -21,8 +21,8 @@ import sys
 import time
 from pathlib import Path
 
-from lib import selfcheck
-from lib.catalogue import FUNCTIONS
+from lib.given import selfcheck
+from lib.given.catalogue import FUNCTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -48,10 +48,10 @@ def main() -> None:
     walls = []
     for _ in range(args.repeat):
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "lib.selfcheck"], cwd=ROOT, check=True, capture_output=True,
+        subprocess.run([sys.executable, "-m", "lib.given.selfcheck"], cwd=ROOT, check=True, capture_output=True,
                        env={**os.environ, "PYTHONPATH": str(ROOT)})
         walls.append(time.perf_counter() - start)
-    print(f"make check (python -m lib.selfcheck, a fresh process): median {statistics.median(walls):.2f} s")
+    print(f"make check (python -m lib.given.selfcheck, a fresh process): median {statistics.median(walls):.2f} s")
 
 
 if __name__ == "__main__":

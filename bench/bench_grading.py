@@ -87,7 +87,7 @@ def zips(folder: Path, n: int, tmp: Path) -> None:
                    capture_output=True)
     for name in ("rotations.py", "segments.py"):
         shutil.copy2(ROOT / "lib" / name, edition / "lib" / name)
-    subprocess.run([sys.executable, "-m", "lib.submission", "--id", "b00000000"], cwd=edition, check=True,
+    subprocess.run([sys.executable, "-m", "lib.given.submission", "--id", "b00000000"], cwd=edition, check=True,
                    capture_output=True, env={**os.environ, "PYTHONPATH": str(edition)})
     for k in range(n):
         shutil.copy2(edition / "build" / "hw2-b00000000.zip", folder / f"hw2-b{k:08d}.zip")

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from lib.events import foot_strikes
-from lib.interactive import euler_fixed_explorer, gimbal_explorer, subject_explorer
-from lib.mocap import course_file, load_trial
-from lib.views3d import SubjectView
+from lib.given.events import foot_strikes
+from lib.given.interactive import euler_fixed_explorer, gimbal_explorer, subject_explorer
+from lib.given.mocap import course_file, load_trial
+from lib.given.views3d import SubjectView
 
 
 def slider(box, description: str):

@@ -1,12 +1,13 @@
-"""Lower-limb joint rotation matrices and their clinical reading.
+"""The six lower-limb joint matrices, the static ones, and where offset removal changes an angle most.
 
-The joint matrix is the distal segment relative to the proximal one,
-``R_p2d = Rg2pᵀ Rg2d`` (e.g. the right hip ``rRp2t = rRg2pᵀ rRg2t``), a stack
-``[nframes, 3, 3]``; NaN frames stay NaN.  Decomposed with the ZXY sequence,
-column 0 is about z (flexion/extension), 1 about x (ab/adduction), 2 about y
-(internal/external rotation), with signs by the right-hand rule in the segment
-frames (:mod:`lib.segments`).  :func:`clinical_angles` maps them to the usual
-clinical signs, the same for both sides.
+The student's file for 習題二 and 習題三 (beside ``lib/rotations.py`` and
+``lib/segments.py``).  A joint matrix is the distal segment's orientation relative
+to the proximal one, ``R_p2d`` (the course's ``lRp2t``, ``rRt2s``, ``lRs2f``, …),
+for the joints of :data:`lib.given.anatomy.JOINTS`: hip = pelvis → thigh,
+knee = thigh → shank, ankle = shank → foot.  Segment matrices ``Rg2x`` have the
+segment's unit axes as columns in global coordinates (``lib/segments.py``).
+Stacks are ``[nframes, 3, 3]`` (first axis = time); a frame that is NaN in an
+input stays NaN in the result, and the other frames are untouched.
 """
 
 from __future__ import annotations
@@ -15,109 +16,114 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from lib.rotation_tools import mean_rotation
-from lib.segments import segment_frames, side_prefix
+from lib.given.anatomy import JOINTS, SEGMENTS
+from lib.given.checks import matrix_stack
+from lib.given.rotation_tools import mean_rotation
 
-#: joint -> (proximal segment, distal segment)
-JOINTS = {"hip": ("pelvis", "thigh"), "knee": ("thigh", "shank"), "ankle": ("shank", "foot")}
-
-#: The course's names of the six joint matrices: (side, joint) -> name.
-COURSE_NAMES = {
-    (side, joint): f"{side.lower()}R{prox[0]}2{dist[0]}" for side in "LR" for joint, (prox, dist) in JOINTS.items()
-}
-
-#: Clinical meaning of the positive and negative direction of each ZXY angle.
-CLINICAL_LABELS = {
-    "hip": (("flexion", "extension"), ("adduction", "abduction"), ("internal rot.", "external rot.")),
-    "knee": (("flexion", "extension"), ("adduction (varus)", "abduction (valgus)"), ("internal rot.", "external rot.")),
-    "ankle": (("dorsiflexion", "plantarflexion"), ("inversion", "eversion"), ("internal rot.", "external rot.")),
-}
+#: The student edition (``make student``) keeps these functions' signatures and docstrings
+#: and replaces their bodies.
+__exercises__ = ("joint_rotations", "static_joint_rotations", "largest_difference")
+__solution_only__ = ()
 
 
-def relative_rotation(R_proximal: np.ndarray, R_distal: np.ndarray) -> np.ndarray:
-    """``R_proximalᵀ R_distal`` frame by frame.
+def _segment_stacks(Rg2: Mapping, func: str) -> dict[str, np.ndarray]:
+    """The four segment stacks checked: present, ``[nframes, 3, 3]``, one length."""
+    if not isinstance(Rg2, Mapping):
+        raise ValueError(f"{func}: expected a dict of segment matrices {', '.join(SEGMENTS)}, "
+                         f"got {type(Rg2).__name__}")
+    missing = [s for s in SEGMENTS if s not in Rg2]
+    if missing:
+        raise ValueError(f"{func}: missing segment(s) {', '.join(missing)}; got {', '.join(map(str, Rg2)) or 'none'}")
+    stacks = {s: matrix_stack(Rg2[s], f"{func}: {s}")[0] for s in SEGMENTS}
+    lengths = {len(R) for R in stacks.values()}
+    if len(lengths) > 1:
+        raise ValueError(f"{func}: the segments have different numbers of frames "
+                         + ", ".join(f"{s} {len(R)}" for s, R in stacks.items()))
+    return stacks
 
-    Parameters
-    ----------
-    R_proximal, R_distal : ndarray, shape (nframes, 3, 3) or (3, 3)
 
-    Returns
-    -------
-    R_p2d : ndarray, shape (nframes, 3, 3) or (3, 3)
-    """
-    return np.einsum("...ji,...jk->...ik", R_proximal, R_distal)
-
-
-def joint_rotations(markers: Mapping, side) -> dict[str, np.ndarray]:
-    """Hip, knee and ankle matrices of one side.
+def joint_rotations(Rg2: Mapping) -> dict[str, np.ndarray]:
+    """The hip, knee and ankle matrices of one side.
 
     Parameters
     ----------
-    markers : mapping of str to ndarray, shape (nframes, 3)
-    side : {'R', 'L'}
+    Rg2 : mapping of str to ndarray, shape (nframes, 3, 3)
+        ``'pelvis'``, ``'thigh'``, ``'shank'``, ``'foot'`` -> that segment's ``Rg2x``
+        (e.g. from :func:`lib.given.limbs.segment_rotations`).
 
     Returns
     -------
     R : dict
         ``'hip'``, ``'knee'``, ``'ankle'`` -> ``R_p2d`` of shape (nframes, 3, 3).
-    """
-    return joints_from_frames(segment_frames(markers, side))
-
-
-def joints_from_frames(frames: dict) -> dict[str, np.ndarray]:
-    """Hip, knee and ankle matrices from one side's segment frames.
-
-    Parameters
-    ----------
-    frames : dict
-        From :func:`lib.segments.segment_frames`: segment -> ``(R [nframes, 3, 3], origin)``.
-
-    Returns
-    -------
-    R : dict
-        ``'hip'``, ``'knee'``, ``'ankle'`` -> ``R_p2d`` of shape (nframes, 3, 3).
-    """
-    return {joint: relative_rotation(frames[p][0], frames[d][0]) for joint, (p, d) in JOINTS.items()}
-
-
-def static_joint_rotations(markers: Mapping, side) -> dict[str, np.ndarray]:
-    """Joint matrices of a static trial: the mean over its valid frames, re-orthonormalised.
-
-    Parameters
-    ----------
-    markers : mapping of str to ndarray, shape (nframes, 3)
-        The static standing trial (one frame or several).
-    side : {'R', 'L'}
-
-    Returns
-    -------
-    Rs : dict
-        ``'hip'``, ``'knee'``, ``'ankle'`` -> one matrix of shape (3, 3).
 
     Raises
     ------
     ValueError
-        A joint has no frame without NaN.
+        A segment is missing, not ``[nframes, 3, 3]``, or the segments differ in length.
     """
-    return {joint: mean_rotation(R, name=f"static {side_prefix(side)} {joint}")
-            for joint, R in joint_rotations(markers, side).items()}
+    stacks = _segment_stacks(Rg2, "joint_rotations")
+    return {joint: np.einsum("fji,fjk->fik", stacks[p], stacks[d]) for joint, (p, d) in JOINTS.items()}
 
 
-def clinical_signs(joint: str, side) -> np.ndarray:
-    """Signs that turn ZXY angles ``[z, x, y]`` into clinical angles (positive = first label).
+def static_joint_rotations(Rg2: Mapping) -> dict[str, np.ndarray]:
+    """The joint matrices ``Rs`` of a static standing trial, one matrix per joint.
 
-    Knee flexion is a negative rotation about z, so the knee's z is negated.  The
-    x and y axes point the same way on both sides (anterior, superior), so on the
-    left a positive rotation is abduction and external rotation: left x and y are
-    negated, and both sides read as in :data:`CLINICAL_LABELS`.
+    Parameters
+    ----------
+    Rg2 : mapping of str to ndarray, shape (nframes, 3, 3)
+        The static trial's segment matrices, as for :func:`joint_rotations`
+        (one frame or several; frames with NaN do not count).
+
+    Returns
+    -------
+    Rs : dict
+        ``'hip'``, ``'knee'``, ``'ankle'`` -> a rotation matrix of shape (3, 3): the
+        joint's matrix in the static trial (with several frames, their mean,
+        re-orthonormalised to the nearest rotation).
+
+    Raises
+    ------
+    ValueError
+        As :func:`joint_rotations`, or a joint has no frame without NaN.
     """
-    if joint not in JOINTS:
-        raise ValueError(f"joint: expected one of {', '.join(JOINTS)}, got {joint!r}")
-    z = -1.0 if joint == "knee" else 1.0
-    xy = 1.0 if side_prefix(side) == "R" else -1.0
-    return np.array([z, xy, xy])
+    return {joint: mean_rotation(R, name=f"static {joint}") for joint, R in joint_rotations(Rg2).items()}
 
 
-def clinical_angles(theta: np.ndarray, joint: str, side) -> np.ndarray:
-    """ZXY joint angles ``[nframes, 3]`` with clinical signs (see :func:`clinical_signs`)."""
-    return np.asarray(theta, dtype=float) * clinical_signs(joint, side)
+def largest_difference(before, after, within=None) -> tuple[int, float]:
+    """The frame where two curves differ most, and the signed difference there.
+
+    Parameters
+    ----------
+    before, after : array_like, shape (nframes,)
+        One angle (degrees) without and with the offset removed.
+    within : array_like of bool, shape (nframes,), optional
+        The frames to consider (default: all).  Frames that are NaN in either curve never count.
+
+    Returns
+    -------
+    frame : int
+        The index (into the full ``nframes``) of the largest ``|after - before|``;
+        the first such frame on a tie.
+    difference : float
+        ``after - before`` at that frame (with its sign).
+
+    Raises
+    ------
+    ValueError
+        The curves are not 1-D of one length, ``within`` does not match, or no frame counts.
+    """
+    b, a = (np.asarray(x, dtype=float) for x in (before, after))
+    if b.ndim != 1 or b.shape != a.shape:
+        raise ValueError(f"largest_difference: expected two curves of shape (nframes,), got {list(b.shape)} "
+                         f"and {list(a.shape)}")
+    size = np.abs(a - b)
+    if within is not None:
+        mask = np.asarray(within)
+        if mask.shape != b.shape or mask.dtype != bool:
+            raise ValueError(f"largest_difference: within must be a bool array of shape {list(b.shape)}, "
+                             f"got {mask.dtype} {list(mask.shape)}")
+        size = np.where(mask, size, np.nan)
+    if np.isnan(size).all():
+        raise ValueError("largest_difference: no frame to compare (every frame is NaN or outside `within`)")
+    k = int(np.nanargmax(size))
+    return k, float(a[k] - b[k])

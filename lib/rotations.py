@@ -32,7 +32,7 @@ Cardan, ``sin t2 = 0`` for proper Euler) only ``t1 ± t3`` is determined: the
 convention here is **t3 = 0 and the whole rotation about the locked axis goes
 into t1**, with one :class:`GimbalLockWarning` per call saying how many frames.
 The 12 sequences, the tolerance and the helpers this module uses are the given
-:mod:`lib.rotation_tools` (this file holds the handout's functions only).
+:mod:`lib.given.rotation_tools` (this file holds the handout's functions only).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ import warnings
 import numpy as np
 import sympy as sp
 
-from lib.checks import (
+from lib.given.checks import (
     BLOCK,
     ORTHO_TOL,
     angle_stack,
@@ -53,17 +53,8 @@ from lib.checks import (
     matrix_stack,
     raise_for_defects,
 )
-from lib.rotation_tools import (  # noqa: F401 - the given names, re-exported for the notebooks
-    CARDAN_SEQUENCES,
-    LOCK_TOL,
-    PROPER_EULER_SEQUENCES,
-    SEQUENCES,
-    GimbalLockWarning,
-    mean_rotation,
-    parse_axes,
-    wrap180,
-)
-from lib.trig import atan2
+from lib.given.rotation_tools import LOCK_TOL, GimbalLockWarning, parse_axes
+from lib.given.trig import atan2
 
 __all__ = ["RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset"]
 
@@ -239,7 +230,7 @@ def _rot2ang_block(X: np.ndarray, axes, sigma: float, lock_tol: float, scale: fl
     """Angles of one block into ``out`` (radians times ``scale``); returns the number of locked frames.
 
     ``X``: shape (9, nblock), element (a, b) in row ``3 a + b`` (see
-    :func:`lib.checks.iter_blocks`); ``out``: shape (nblock, 3); ``sigma``: the
+    :func:`lib.given.checks.iter_blocks`); ``out``: shape (nblock, 3); ``sigma``: the
     branch factor.
 
     The algorithm (only in the instructor's edition: this helper is solution-only):
@@ -328,7 +319,7 @@ def Rot2Ang(
         Gimbal-lock tolerance (``|cos t2|`` Cardan, ``|sin t2|`` proper Euler).  At lock t3 = 0 and
         t1 carries the rotation about the locked axis (both solutions), and one
         :class:`GimbalLockWarning` is issued.
-    ortho_tol : float, default :data:`lib.checks.ORTHO_TOL`
+    ortho_tol : float, default :data:`lib.given.checks.ORTHO_TOL`
         Largest accepted ``max |R Rᵀ − I|`` per frame.
 
     Returns

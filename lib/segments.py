@@ -27,54 +27,15 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from lib.given.anatomy import get_markers, side_prefix
+
 #: The student edition (``make student``) keeps these functions' signatures and docstrings
 #: and replaces their bodies (they are the students' HW1 functions).
 __exercises__ = ("CoordPelvis", "CoordThigh", "CoordShank", "CoordFoot", "CoordG2L", "CoordL2G")
 __solution_only__ = ()
 
-SEGMENTS = ("pelvis", "thigh", "shank", "foot")
-
 #: +1 where the subject's right (+z) is lateral, -1 where it is medial.
 _LATERAL = {"R": 1.0, "L": -1.0}
-
-
-def side_prefix(side) -> str:
-    """``'R'`` or ``'L'`` from ``'R'``, ``'r'``, ``'right'``, ``'L'``, ``'l'``, ``'left'``."""
-    key = str(side).strip().lower()
-    if key in ("r", "right"):
-        return "R"
-    if key in ("l", "left"):
-        return "L"
-    raise ValueError(f"side: expected 'R' or 'L' (or 'right'/'left'), got {side!r}")
-
-
-def get_markers(Pcoord: Mapping, names, segment: str) -> list[np.ndarray]:
-    """The named markers as float arrays ``[nframes, 3]``, or a ValueError listing what is missing.
-
-    Parameters
-    ----------
-    Pcoord : mapping of str to array_like, shape (nframes, 3)
-    names : sequence of str
-    segment : str
-        What the markers are for (used in the message).
-    """
-    missing = [n for n in names if n not in Pcoord]
-    if missing:
-        raise ValueError(
-            f"{segment}: missing marker(s) {', '.join(missing)}; available: {', '.join(sorted(Pcoord)) or 'none'}"
-        )
-    arrays = []
-    for name in names:
-        a = np.asarray(Pcoord[name], dtype=float)
-        if a.ndim == 1:
-            a = a[np.newaxis]
-        if a.ndim != 2 or a.shape[1] != 3:
-            raise ValueError(f"{segment}: marker {name} must have shape [nframes, 3], got {list(np.shape(Pcoord[name]))}")
-        arrays.append(a)
-    frames = {a.shape[0] for a in arrays}
-    if len(frames) > 1:
-        raise ValueError(f"{segment}: markers {', '.join(names)} have different numbers of frames {sorted(frames)}")
-    return arrays
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -235,22 +196,3 @@ def CoordL2G(Rg2l, Vg2l, P_local) -> np.ndarray:
     """
     R, V, P = (np.asarray(a, dtype=float) for a in (Rg2l, Vg2l, P_local))
     return np.einsum("...ij,...j->...i", R, P) + V
-
-
-_BUILDERS = {"pelvis": CoordPelvis, "thigh": CoordThigh, "shank": CoordShank, "foot": CoordFoot}
-
-
-def segment_frames(markers: Mapping, side) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """All four segment frames of one side.
-
-    Parameters
-    ----------
-    markers : mapping of str to ndarray, shape (nframes, 3)
-    side : {'R', 'L'}
-
-    Returns
-    -------
-    frames : dict
-        ``'pelvis'``, ``'thigh'``, ``'shank'``, ``'foot'`` -> ``(R [nframes, 3, 3], origin [nframes, 3])``.
-    """
-    return {name: build(markers, side)[:2] for name, build in _BUILDERS.items()}

@@ -45,19 +45,12 @@ import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 
-from lib.rotations import (
-    CARDAN_SEQUENCES,
-    SEQUENCES,
-    Ang2Rot,
-    LOCK_TOL,
-    GimbalLockWarning,
-    Rot2Ang,
-    RotFormula,
-)
-from lib.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player
-from lib.selfcheck import check
-from lib.plots import show
-from lib.views3d import draw_euler_vs_fixed, draw_gimbal
+from lib.given.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player
+from lib.given.plots import show
+from lib.given.rotation_tools import CARDAN_SEQUENCES, LOCK_TOL, SEQUENCES, GimbalLockWarning
+from lib.given.selfcheck import check
+from lib.given.views3d import draw_euler_vs_fixed, draw_gimbal
+from lib.rotations import Ang2Rot, Rot2Ang, RotFormula
 
 rng = np.random.default_rng(2026)
 t1, t2, t3 = sp.symbols("t1 t2 t3")
@@ -409,7 +402,7 @@ for delta in deltas:
     naive_err.append(np.abs(Ang2Rot(naive_zxy(R), "zxy") - R).max())
     library_err.append(np.abs(Ang2Rot(theta, "zxy") - R).max())
     print(f"delta = {delta:7.0e} deg   naive: {naive_err[-1]:8.1e}   Rot2Ang: {library_err[-1]:8.1e}")
-GRADING_TOL = 1e-6  # the checks' tolerance for a rebuilt matrix (lib.catalogue.ATOL)
+GRADING_TOL = 1e-6  # the checks' tolerance for a rebuilt matrix (lib.given.catalogue.ATOL)
 assert max(naive_err) < GRADING_TOL and max(library_err) < GRADING_TOL
 
 fig, ax = plt.subplots(figsize=(6, 3.5))

@@ -19,23 +19,26 @@
 # 3. 講義的三個比較 (i)–(iii):轉換兩次、轉置矩陣的角度、尤拉角與固定角 (fixed angles);
 # 4. 把 ZXY 角度讀成臨床的屈曲/伸展、內收/外展、內旋/外旋,並對步態週期作圖。
 #
-# **這本筆記本的作業**:作業一的六個 `Coord*` 函式(`lib/segments.py`);習題 2.3、2.4:`RotAngConvert`、`RotAngConvFix`
-# (`lib/rotations.py`);講義的三個比較 (i)–(iii),每一個都用你自己的計算回答「是否一致?為什麼?」。
+# **這本筆記本的作業**:作業一的六個 `Coord*` 函式(`lib/segments.py`);習題二的六個關節矩陣 `joint_rotations`
+# (`lib/joints.py`);習題 2.3、2.4:`RotAngConvert`、`RotAngConvFix`(`lib/rotations.py`);講義的三個比較 (i)–(iii),
+# 每一個都用你自己的計算回答「是否一致?為什麼?」。
 
 # %% tags=["hide-input"]
 # %load_ext autoreload
 # %autoreload 2
 import numpy as np
 
-from lib.events import cycle_percent, foot_strikes
-from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations
-from lib.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
-from lib.plots import plot_gait_angles, show
-from lib.rotations import RotAngConvert, RotAngConvFix, wrap180
-from lib.interactive import subject_explorer, subject_player
-from lib.selfcheck import check
-from lib.segments import SEGMENTS, segment_frames
-from lib.views3d import SubjectView
+from lib.given.anatomy import COURSE_NAMES, JOINTS, SEGMENTS, clinical_angles
+from lib.given.events import cycle_percent, foot_strikes
+from lib.given.interactive import subject_explorer, subject_player
+from lib.given.limbs import segment_frames
+from lib.given.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
+from lib.given.plots import plot_gait_angles, show
+from lib.given.rotation_tools import wrap180
+from lib.given.selfcheck import check
+from lib.given.views3d import SubjectView
+from lib.joints import joint_rotations
+from lib.rotations import RotAngConvert, RotAngConvFix
 
 
 
@@ -116,6 +119,24 @@ check("CoordL2G")
 # 關節旋轉矩陣是遠端肢段相對近端肢段:$R_{p2d} = R_{g2p}^{T} R_{g2d}$,例如右髖 $rR_{p2t} = rR_{g2p}^{T}\, rR_{g2t}$。
 # 以 ZXY 順序分解:第一個角繞近端的 $z$(屈曲/伸展),第二個繞「浮動」的 $x$(內收/外展),第三個繞遠端的 $y$(內旋/外旋)。
 
+# %% [markdown] tags=["prompt", "ex-joints", "in-lib"]
+# **✏️ 習題二 六個關節的旋轉矩陣 `joint_rotations`**:在 `lib/joints.py` 完成 `joint_rotations(Rg2)`:`Rg2` 是一側四個肢段的
+# `Rg2x`(`'pelvis'`、`'thigh'`、`'shank'`、`'foot'`,各為 `[nframes, 3, 3]`,由你的 `Coord*` 算出),回傳
+# `'hip'`、`'knee'`、`'ankle'` 三個 `[nframes, 3, 3]` 的關節矩陣 $R_{p2d}$(髖:骨盆 → 大腿,膝:大腿 → 小腿,踝:小腿 → 足部)。
+# 某一幀是 NaN 的肢段,用到它的關節在那一幀也是 NaN。下一格算出講義的六個矩陣 `lRp2t` … `rRs2f`,接著是公開檢查。
+
+# %%
+Rg2 = {side: {segment: R for segment, (R, _) in frames[side].items()} for side in "LR"}
+joint_R = {side: joint_rotations(Rg2[side]) for side in "LR"}
+course = {COURSE_NAMES[side, joint]: joint_R[side][joint] for side in "LR" for joint in JOINTS}
+lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f = (course[k] for k in ("lRp2t", "rRp2t", "lRt2s", "rRt2s", "lRs2f", "rRs2f"))
+for name, R in course.items():
+    assert R.shape == (walk.n_frames, 3, 3) and np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3))
+print("six joint matrices lRp2t ... rRs2f:", ", ".join(course), f"each [{walk.n_frames}, 3, 3], all rotations")
+
+# %%
+check("joint_rotations")
+
 # %% [markdown] tags=["prompt", "ex-convert", "in-lib"]
 # **✏️ 習題 2.3 `RotAngConvert`**:在 `lib/rotations.py` 完成 `RotAngConvert(Input, sequence)`:輸入是旋轉矩陣
 # `[nframes, 3, 3]` 就回傳尤拉角 `[nframes, 3]`(用你的 `Rot2Ang`),輸入是尤拉角就回傳矩陣(用你的 `Ang2Rot`)。
@@ -123,9 +144,6 @@ check("CoordL2G")
 # 一個 `[3, 3]` 的輸入該怎麼處理,寫在函式的 docstring 裡,並在後面的公開檢查 `check("RotAngConvert")` 確認。
 
 # %%
-joint_R = {side: joint_rotations(walk.markers, side) for side in "LR"}
-course = {COURSE_NAMES[side, joint]: joint_R[side][joint] for side in "LR" for joint in JOINTS}
-lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f = (course[k] for k in ("lRp2t", "rRp2t", "lRt2s", "rRt2s", "lRs2f", "rRs2f"))
 zxy = {name: RotAngConvert(R, "zxy") for name, R in course.items()}
 for name, theta in zxy.items():
     print(f"{name}: {course[name].shape} -> ZXY angles {theta.shape}, range z [{theta[:, 0].min():6.1f}, "

@@ -18,7 +18,8 @@
 # 2. 講義式 (二十二)、(二十三) 的意義:$R_{c1} = R_s^{T} R_d$ 與 $R_{c2} = R_d R_s^{T}$;
 # 3. 兩個公式在哪裡、差多少——問答題三的資料。
 #
-# **這本筆記本的作業**:習題三的 `JointAngOffset`(`lib/rotations.py`,兩種方法都要);六個關節扣除前後的圖;
+# **這本筆記本的作業**:習題三的 `JointAngOffset`(`lib/rotations.py`,兩種方法都要)與靜態矩陣 `static_joint_rotations`、
+# 差異最大的時間點 `largest_difference`(`lib/joints.py`);六個關節扣除前後的圖;
 # 扣除是不是平移;兩個公式差多少、在哪裡。
 
 # %% tags=["hide-input"]
@@ -26,32 +27,44 @@
 # %autoreload 2
 import numpy as np
 
-from lib.events import cycle_percent, foot_strikes
-from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations, static_joint_rotations
-from lib.mocap import course_file, load_trial
-from lib.plots import SIDE_NAMES, largest_difference, plot_offset, show
+from lib.given.anatomy import COURSE_NAMES, JOINTS, clinical_angles
+from lib.given.events import cycle_percent, foot_strikes
+from lib.given.limbs import segment_rotations
+from lib.given.mocap import course_file, load_trial
+from lib.given.plots import SIDE_NAMES, plot_offset, show
+from lib.given.selfcheck import check
+from lib.joints import joint_rotations, largest_difference, static_joint_rotations
 from lib.rotations import JointAngOffset, RotAngConvert
-from lib.selfcheck import check
 
 SIDES = "LR"
 
 # %% [markdown]
 # ## 1. 靜態姿勢的關節矩陣 $R_s$
 #
-# `subcali.c3d` 只有一幀(實驗室已把靜態站立的各幀平均)。`static_joint_rotations` 對有效幀取平均,
-# 再用 SVD 投影回最接近的旋轉矩陣;只有一幀時就是該幀的關節矩陣。站立時的 ZXY 角度就是要扣除的「初始角度」:
+# `subcali.c3d` 只有一幀(實驗室已把靜態站立的各幀平均)。靜態的關節矩陣 $R_s$ 就是這一幀的關節矩陣;
+# 別的實驗室的靜態試驗常有好幾幀,那時 $R_s$ 是各有效幀的平均,再正交化成最接近的旋轉矩陣。
+
+# %% [markdown] tags=["prompt", "ex-static", "in-lib"]
+# **✏️ 習題三 靜態關節矩陣 `static_joint_rotations`**:在 `lib/joints.py` 完成 `static_joint_rotations(Rg2)`:輸入與
+# `joint_rotations` 相同(靜態試驗一側四個肢段的 `Rg2x`,一幀或多幀),回傳 `'hip'`、`'knee'`、`'ankle'` 各一個 `[3, 3]` 的
+# 旋轉矩陣 $R_s$。有 NaN 的幀不算;多幀時 $R_s$ 是其餘各幀的平均、再正交化成最接近的旋轉矩陣(公開檢查也有一個六幀的靜態試驗)。
+# 下一格算出兩側的 $R_s$ 與動態的 $R_d$,並印出站立時的 ZXY 角度——也就是要扣除的「初始角度」。
 
 # %%
 static = load_trial(course_file("subcali.c3d"))
 walk = load_trial(course_file("walking.c3d"))
 print(f"{static.name}: {static.n_frames} frame, {len(static.markers)} markers; {walk.name}: {walk.n_frames} frames")
 
-Rs = {side: static_joint_rotations(static.markers, side) for side in SIDES}
-Rd = {side: joint_rotations(walk.markers, side) for side in SIDES}
+Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in SIDES}
+Rd = {side: joint_rotations(segment_rotations(walk.markers, side)) for side in SIDES}
 for side in SIDES:
     for joint in JOINTS:
         z, x, y = clinical_angles(RotAngConvert(Rs[side][joint][np.newaxis], "zxy"), joint, side)[0]
         print(f"{COURSE_NAMES[side, joint]} standing: flexion {z:6.1f}, adduction {x:6.1f}, internal rotation {y:6.1f} deg")
+        assert Rs[side][joint].shape == (3, 3) and np.allclose(Rs[side][joint] @ Rs[side][joint].T, np.eye(3))
+
+# %%
+check("static_joint_rotations")
 
 # %% [markdown]
 # 站立時的角度可達 10–20°(例如左髖外展約 17°、右髖屈曲約 12°)。這不是受試者真的彎著腿站,而是標記點黏貼位置與骨骼形狀,
@@ -113,17 +126,28 @@ after1 = {(s, j): zxy_clinical(Rc1[s][j], j, s) for s in SIDES for j in JOINTS}
 after2 = {(s, j): zxy_clinical(Rc2[s][j], j, s) for s in SIDES for j in JOINTS}
 in_cycle = (percent >= 0) & (percent <= 100)
 
+# %% [markdown] tags=["prompt", "ex-largest", "in-lib"]
+# **✏️ 習題三 差異最大的時間點 `largest_difference`**:在 `lib/joints.py` 完成 `largest_difference(before, after, within=None)`:
+# 兩條 `[nframes]` 的角度曲線,回傳 `(frame, difference)`——`|after − before|` 最大的幀號(整個試驗的索引,從 0 起算)與那裡帶正負號的
+# `after − before`。只看 `within` 為 True 的幀(預設全部);任一條曲線是 NaN 的幀不算。圖上的箭頭就畫在這裡。
+
+# %%
+check("largest_difference")
+
 # %% [markdown] tags=["prompt", "ex-figures"]
 # **✏️ 習題三的圖**:將兩側的髖、膝、踝關節繪圖(講義習題三):每個關節一張圖,圖內三個軸對應三個旋轉角(Z、X、Y),
-# 每個軸兩條線——扣除靜態校正初始值前、後(以 $R_{c1}$)的角度曲線,並用箭頭標出差異最大的時間點。
-# 可以用 `lib.plots.plot_offset(percent, before, after, joint, side)`,也可以自己用 matplotlib 畫。
+# 每個軸兩條線——扣除靜態校正初始值前、後(以 $R_{c1}$)的角度曲線,並用箭頭標出差異最大的時間點(只看週期內的幀)。
+# 可以用 `plot_offset(percent, before, after, joint, side, arrows)` 畫曲線,它把箭頭畫在你給的三個幀號 `arrows`(Z、X、Y 各一);
+# 也可以自己用 matplotlib 畫。
 
 # %%
 # BEGIN SOLUTION
-# starter: # show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side)) draws one joint
+# starter: # show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side, arrows=[...])) draws one joint
 for joint in JOINTS:
     for side in SIDES:
-        show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side))
+        arrows = [largest_difference(before[side, joint][:, k], after1[side, joint][:, k], within=in_cycle)[0]
+                  for k in range(3)]
+        show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side, arrows=arrows))
 # END SOLUTION
 
 # %% [markdown] tags=["prompt", "ex-shift"]
@@ -151,7 +175,7 @@ for side in SIDES:
 
 # %% [markdown] tags=["prompt", "ex-rc1-rc2"]
 # **✏️ 兩個公式差多少、在哪裡?** 對六個關節,印出 $R_{c1}$ 與 $R_{c2}$ 矩陣的最大差,以及兩者的 Z、X、Y 角度差最大的值與發生的時間
-# (% 週期,只看週期內的幀;`lib.plots.largest_difference` 找出差最大的那一幀),找出差異最大的關節,把它的兩條曲線畫在一起。
+# (% 週期,只看週期內的幀;用你的 `largest_difference` 找出差最大的那一幀),找出差異最大的關節,把它的兩條曲線畫在一起。
 # 為什麼差異集中在那個關節與那個軸?寫出 $R_{c1}$ 的 ZXY 分解的第一個旋轉軸(用近端、遠端肢段的方向 $A$、$B$ 與 $R_s$ 表示)來說明,
 # 並估計屈曲會「漏」到另外兩個角多少。(兩個公式為什麼不同,是問答題三。)
 
@@ -172,7 +196,9 @@ for side in SIDES:
 print(f"largest difference: {SIDE_NAMES[side_w]} {joint_w}, {d_w:+.1f} deg")
 
 # the joint that differs most: its two curves in one figure (dashed Rc1, solid Rc2)
-show(plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joint_w, side_w,
+arrows_w = [largest_difference(after1[side_w, joint_w][:, k], after2[side_w, joint_w][:, k], within=in_cycle)[0]
+            for k in range(3)]
+show(plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joint_w, side_w, arrows=arrows_w,
                  labels=("Rc1 = Rs^T Rd", "Rc2 = Rd Rs^T")))
 
 # the leak of flexion theta about an axis tilted by phi: asin(sin theta sin phi)

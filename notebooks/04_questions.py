@@ -24,25 +24,21 @@ import warnings
 import numpy as np
 import sympy as sp
 
-from lib.events import cycle_percent, foot_strikes
-from lib.joints import COURSE_NAMES, JOINTS, joint_rotations, static_joint_rotations
-from lib.mocap import course_file, load_trial
-from lib.rotations import (
-    Ang2Rot,
-    JointAngOffset,
-    Rot2Ang,
-    RotFormula,
-    wrap180,
-)
-from lib.segments import segment_frames
+from lib.given.anatomy import COURSE_NAMES, JOINTS
+from lib.given.events import cycle_percent, foot_strikes
+from lib.given.limbs import segment_frames, segment_rotations
+from lib.given.mocap import course_file, load_trial
+from lib.joints import joint_rotations, static_joint_rotations
+from lib.given.rotation_tools import wrap180
+from lib.rotations import Ang2Rot, JointAngOffset, Rot2Ang, RotFormula
 
 walk = load_trial(course_file("walking.c3d"))
 static = load_trial(course_file("subcali.c3d"))
 start, end = foot_strikes(walk.markers, "L")[:2]
 percent = cycle_percent(walk.n_frames, start, end)
 in_cycle = (percent >= 0) & (percent <= 100)
-Rd = {side: joint_rotations(walk.markers, side) for side in "LR"}
-Rs = {side: static_joint_rotations(static.markers, side) for side in "LR"}
+Rd = {side: joint_rotations(segment_rotations(walk.markers, side)) for side in "LR"}
+Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in "LR"}
 
 
 

@@ -28,16 +28,18 @@
 # %autoreload 2
 import numpy as np
 
-from lib.events import cycle_percent, foot_strikes
-from lib.interactive import knee_axis_explorer, knee_axis_player
-from lib.jcs import jcs_axes
-from lib.joints import COURSE_NAMES, JOINTS, clinical_angles, joint_rotations, static_joint_rotations
-from lib.mocap import course_file, load_trial
-from lib.plots import plot_angle_sets, show
-from lib.rotations import JointAngOffset, Rot2Ang, wrap180
-from lib.segments import segment_frames
-from lib.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
-from lib.views3d import draw_jcs
+from lib.given.anatomy import COURSE_NAMES, JOINTS, clinical_angles
+from lib.given.events import cycle_percent, foot_strikes
+from lib.given.interactive import knee_axis_explorer, knee_axis_player
+from lib.given.jcs import jcs_axes
+from lib.given.limbs import segment_frames, segment_rotations
+from lib.given.mocap import course_file, load_trial
+from lib.given.plots import plot_angle_sets, show
+from lib.given.rotation_tools import wrap180
+from lib.given.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
+from lib.given.views3d import draw_jcs
+from lib.joints import joint_rotations, static_joint_rotations
+from lib.rotations import JointAngOffset, Rot2Ang
 
 rng = np.random.default_rng(2026)
 walk = load_trial(course_file("walking.c3d"))
@@ -46,13 +48,13 @@ start, end = foot_strikes(walk.markers, "L")[:2]
 percent = cycle_percent(walk.n_frames, start, end)
 in_cycle = (percent >= 0) & (percent <= 100)
 frames = {side: segment_frames(walk.markers, side) for side in "LR"}
-Rd = {side: joint_rotations(walk.markers, side) for side in "LR"}
+Rd = {side: joint_rotations({s: R for s, (R, _) in frames[side].items()}) for side in "LR"}
 
 
 
 def anatomical(R, sequence, joint, side):
     """Clinical angles [flexion, adduction, rotation] of R decomposed with any Cardan sequence: the column of
-    each axis letter, in the order z, x, y, with the clinical signs of lib.joints."""
+    each axis letter, in the order z, x, y, with the clinical signs of lib.given.anatomy."""
     theta = Rot2Ang(R, sequence)
     return clinical_angles(theta[:, [sequence.index(a) for a in "zxy"]], joint, side)
 
@@ -72,7 +74,7 @@ def anatomical(R, sequence, joint, side):
 # 六個關節、所有幀的差都在 $10^{-13}$ 度以下(由軸算角度的公式就是一個 ZXY 的 `Rot2Ang`,所以不在學生版)。
 
 # %% [markdown] tags=["instructor-only"]
-# 三個角度都由軸的內積與 atan2 得到(`lib/jcs.py`):屈曲是浮動軸繞 $\mathbf e_1$ 離開近端 $x$ 的角度,
+# 三個角度都由軸的內積與 atan2 得到(`lib/given/jcs.py`):屈曲是浮動軸繞 $\mathbf e_1$ 離開近端 $x$ 的角度,
 # $\operatorname{atan2}(\mathbf e_2\cdot A\mathbf e_y,\ \mathbf e_2\cdot A\mathbf e_x)$;內收/外展是 $\mathbf e_3$ 離開
 # 垂直於 $\mathbf e_1$ 的平面的角度,$\operatorname{atan2}(\mathbf e_3\cdot\mathbf e_1,\ \mathbf e_3\cdot(\mathbf e_1\times\mathbf e_2))$;
 # 旋轉是遠端 $x$ 繞 $\mathbf e_3$ 離開浮動軸的角度,$\operatorname{atan2}(\mathbf e_2\cdot B\mathbf e_z,\ \mathbf e_2\cdot B\mathbf e_x)$。
@@ -80,7 +82,7 @@ def anatomical(R, sequence, joint, side):
 # 第二次繞的正是被兩者夾住的那條軸。
 
 # %% tags=["instructor-only"]
-from lib.jcs import jcs_angles  # the instructor's: the student edition does not ship it (it is a ZXY Rot2Ang)
+from lib.given.jcs import jcs_angles  # the instructor's: the student edition does not ship it (it is a ZXY Rot2Ang)
 
 worst = 0.0
 for side in "LR":
@@ -182,7 +184,7 @@ for side in "LR":
               f"adduction {change[1]:4.1f}, rotation {change[2]:4.1f} deg")
 
 # %% tags=["instructor-only"]
-from lib.sensitivity import leak  # the instructor's: it answers notebook 03's question
+from lib.given.sensitivity import leak  # the instructor's: it answers notebook 03's question
 
 # the leak of flexion into ab/adduction follows asin(sin(flexion) sin(tilt))
 k = int(np.nanargmax(np.where(in_cycle, reference["R"][:, 0], np.nan)))
@@ -254,7 +256,7 @@ assert np.all(spread[1.0].mean(axis=0) < axis_effect)  # 1 mm of noise matters l
 # 兩者在站立時都是單位矩陣。下一格用資料確認這兩種寫法,並把六個關節扣除前、以 $R_{c1}$、以 $R_{c2}$ 扣除後的角度畫在一起。
 
 # %% tags=["instructor-only"]
-Rs = {side: static_joint_rotations(static.markers, side) for side in "LR"}
+Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in "LR"}
 for side in "LR":
     for joint, (proximal, distal) in JOINTS.items():
         A, B, S = frames[side][proximal][0], frames[side][distal][0], Rs[side][joint]

@@ -35,3 +35,18 @@ def near_lock_frames(rng: np.random.Generator, sequence: str, n_each: int = 20) 
             t3 = rng.uniform(-180, 180, n_each)
             rows.append(np.column_stack([t1, np.full(n_each, t2 + off), t3]))
     return np.concatenate(rows)
+
+
+def course_points() -> dict:
+    """What the course's points add up to (``course.toml``): ``total``, each student file's points
+    (``'lib/rotations.py'`` …) and each exercise's, so no test types a total that an instructor may change."""
+    from lib.given import course
+
+    spec = course.current()
+    by_file = {}
+    for function, module in course.FUNCTIONS.items():
+        path = module.replace(".", "/") + ".py"
+        by_file[path] = by_file.get(path, 0) + spec.points.get(function, 0)
+    return {"total": course.tidy(spec.graded_total), "files": {k: course.tidy(v) for k, v in by_file.items()},
+            "exercises": {k: course.tidy(v) for k, v in spec.exercise_points().items()},
+            "checks": len(spec.checks), "graded_checks": sum(not c.advisory for c in spec.checks)}

@@ -3,7 +3,7 @@
 ``PLANTED``: (tag the checks must name, function, module file, source appended).
 The source redefines the function in terms of the correct one (kept as ``_ok``), so
 exactly one mistake is present.  Used by the self-check tests (tests/test_catalogue.py
-in-process, tests/test_student.py through ``python -m lib.selfcheck`` in the student
+in-process, tests/test_student.py through ``python -m lib.given.selfcheck`` in the student
 edition) and by the grader's tests.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import textwrap
 
-ROT, SEG = "lib/rotations.py", "lib/segments.py"
+ROT, SEG, JNT = "lib/rotations.py", "lib/segments.py", "lib/joints.py"
 
 
 def _src(text: str) -> str:
@@ -122,7 +122,7 @@ PLANTED = [
 
 
 #: What each planted mistake's diagnosis must say, so that the sentence is true of that mistake
-#: (``lib.catalogue.sentence``); by (tag, function).
+#: (``lib.given.catalogue.sentence``); by (tag, function).
 SAYS = {
     ("radians", "Ang2Rot"): "np.deg2rad",
     ("radians", "Rot2Ang"): "np.deg2rad",
@@ -233,8 +233,99 @@ MORE_MISTAKES = [
                 out[2::3, 1] += 1.0
             return out
     ''')),
+    # the student's joint matrices, static matrices and arrow frames (lib/joints.py)
+    ("missing-transpose", "joint_rotations", JNT, _src('''
+        def joint_rotations(Rg2):
+            return {j: np.asarray(Rg2[p]) @ np.asarray(Rg2[d]) for j, (p, d) in JOINTS.items()}
+    ''')),
+    ("global-relative", "joint_rotations", JNT, _src('''
+        def joint_rotations(Rg2):
+            return {j: np.asarray(Rg2[d]) @ np.swapaxes(Rg2[p], -1, -2) for j, (p, d) in JOINTS.items()}
+    ''')),
+    ("transposed", "joint_rotations", JNT, _src('''
+        def joint_rotations(Rg2):
+            return {j: np.swapaxes(Rg2[d], -1, -2) @ np.asarray(Rg2[p]) for j, (p, d) in JOINTS.items()}
+    ''')),
+    ("segment-pair", "joint_rotations", JNT, _src('''
+        _ok = joint_rotations
+        def joint_rotations(Rg2):
+            """The knee from the pelvis to the shank (a copy-paste of the hip's line)."""
+            out = _ok(Rg2)
+            out["knee"] = np.swapaxes(Rg2["pelvis"], -1, -2) @ Rg2["shank"]
+            return out
+    ''')),
+    ("skipped-frame", "joint_rotations", JNT, _src('''
+        _ok = joint_rotations
+        def joint_rotations(Rg2):
+            out = _ok(Rg2)
+            for R in out.values():
+                R[0] = 0.0
+            return out
+    ''')),
+    ("static-first-frame", "static_joint_rotations", JNT, _src('''
+        def static_joint_rotations(Rg2):
+            R = joint_rotations(Rg2)
+            return {j: r[np.flatnonzero(~np.isnan(r).any(axis=(1, 2)))[0]] for j, r in R.items()}
+    ''')),
+    ("not-a-rotation", "static_joint_rotations", JNT, _src('''
+        def static_joint_rotations(Rg2):
+            return {j: np.nanmean(r, axis=0) for j, r in joint_rotations(Rg2).items()}
+    ''')),
+    ("nan-frames", "static_joint_rotations", JNT, _src('''
+        def static_joint_rotations(Rg2):
+            return {j: mean_rotation(r[:1]) if len(r) == 1 else r.mean(axis=0) for j, r in joint_rotations(Rg2).items()}
+    ''')),
+    (None, "static_joint_rotations", JNT, _src('''
+        from lib.rotations import Ang2Rot, Rot2Ang
+        def static_joint_rotations(Rg2):
+            """The mean of the ZXY angles, not of the matrices: close, but not the mean asked for."""
+            return {j: Ang2Rot(np.nanmean(Rot2Ang(r, "zxy"), axis=0)[np.newaxis], "zxy")[0] if len(r) > 1 else r[0]
+                    for j, r in joint_rotations(Rg2).items()}
+    ''')),
+    ("absolute-difference", "largest_difference", JNT, _src('''
+        _ok = largest_difference
+        def largest_difference(before, after, within=None):
+            k, d = _ok(before, after, within)
+            return k, abs(d)
+    ''')),
+    ("difference-sign", "largest_difference", JNT, _src('''
+        _ok = largest_difference
+        def largest_difference(before, after, within=None):
+            k, d = _ok(before, after, within)
+            return k, -d
+    ''')),
+    ("one-based", "largest_difference", JNT, _src('''
+        _ok = largest_difference
+        def largest_difference(before, after, within=None):
+            k, d = _ok(before, after, within)
+            return k + 1, d
+    ''')),
+    ("outside-window", "largest_difference", JNT, _src('''
+        _ok = largest_difference
+        def largest_difference(before, after, within=None):
+            return _ok(before, after)
+    ''')),
+    ("window-index", "largest_difference", JNT, _src('''
+        def largest_difference(before, after, within=None):
+            d = np.asarray(after, float) - np.asarray(before, float)
+            if within is not None:
+                d = d[np.asarray(within)]
+            k = int(np.nanargmax(np.abs(d)))
+            return k, float(d[k])
+    ''')),
+    ("nan-frames", "largest_difference", JNT, _src('''
+        def largest_difference(before, after, within=None):
+            d = np.asarray(after, float) - np.asarray(before, float)
+            size = np.abs(d) if within is None else np.where(within, np.abs(d), -1.0)
+            k = int(np.argmax(size))
+            return k, float(d[k])
+    ''')),
 ]
 
 #: What each of MORE_MISTAKES' tags must say (the sentence is true of that mistake).
 MORE_SAYS = {"skipped-frame": "全部為 0", "frame-shift": "錯開了一幀", "euler-sign": "180° − t",
-             "column-order": "欄", "offset-order": "對調", "origin": "原點", "transposed": "轉置", "radians": "弧度"}
+             "column-order": "欄", "offset-order": "對調", "origin": "原點", "transposed": "轉置", "radians": "弧度",
+             "missing-transpose": "少了轉置", "global-relative": "全局座標", "segment-pair": "另一對肢段",
+             "static-first-frame": "只用了靜態試驗的一幀", "not-a-rotation": "不是旋轉矩陣", "nan-frames": "NaN",
+             "absolute-difference": "絕對值", "difference-sign": "before − after", "one-based": "從 1 起算",
+             "outside-window": "`within` 之外", "window-index": "篩選之後"}

@@ -11,7 +11,7 @@ README is read and each line run with ``.venv\\Scripts\\`` -> ``.venv/bin/``,
 ``py -3.11`` -> ``python3.11`` and ``\\`` -> ``/``.  The ``jupyter lab`` line
 is started with a throwaway config and checked through the server's API (the
 workbook's root is served, notebook 01 is what it opens), then shut down; the
-self-check must end with ``public checks: Y/Y``; ``lib.submission`` must
+self-check must end with ``public checks: Y/Y``; ``lib.given.submission`` must
 write the zip.  Prints what ran and how long it took; exits 1 on a failure.
 """
 
@@ -29,6 +29,7 @@ import urllib.request
 import zipfile
 from pathlib import Path
 
+from lib.given.course import FILES
 from tests.browser import jupyter_lab
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,12 +74,12 @@ def run_readme(folder: Path, tmp: Path) -> None:
             if run.returncode != 0:
                 raise AssertionError(f"{' '.join(command)}: exit {run.returncode}\n{run.stdout[-3000:]}{run.stderr[-3000:]}")
             note = (run.stdout.strip().splitlines() or [""])[-1][:100]
-            if "lib.selfcheck" in command and len(command) == 3:
+            if "lib.given.selfcheck" in command and len(command) == 3:
                 score = re.findall(r"^public checks: (\d+)/(\d+)$", run.stdout, flags=re.M)
                 if not score or score[-1][0] != score[-1][1]:
                     raise AssertionError(f"self-check: {score}\n{run.stdout[-3000:]}")
                 note = f"public checks: {score[-1][0]}/{score[-1][1]}"
-            if "lib.submission" in command:
+            if "lib.given.submission" in command:
                 student_id = command[command.index("--id") + 1]
                 with zipfile.ZipFile(folder / "build" / f"hw2-{student_id}.zip") as zf:
                     note = f"build/hw2-{student_id}.zip: {len(zf.namelist())} files"
@@ -94,8 +95,8 @@ def main() -> int:
         subprocess.run([str(clone / ".venv/bin/python"), "tools/make_student.py", "--out", "build/student"],
                        cwd=clone, check=True, capture_output=True, timeout=900)
         edition = clone / "build" / "student"
-        for name in ("rotations.py", "segments.py"):  # a finished homework
-            shutil.copy2(clone / "lib" / name, edition / "lib" / name)
+        for name in FILES:  # a finished homework
+            shutil.copy2(clone / name, edition / name)
         run_readme(edition, tmp)
     except AssertionError as exc:
         print(f"FAILED: {exc}")

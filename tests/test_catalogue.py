@@ -1,4 +1,4 @@
-"""The check catalogue (lib/catalogue.py, tools/check_cases.py) and the self-check (lib/selfcheck.py)."""
+"""The check catalogue (lib/given/catalogue.py, tools/check_cases.py) and the self-check (lib/given/selfcheck.py)."""
 
 from __future__ import annotations
 
@@ -12,16 +12,20 @@ import numpy as np
 import pytest
 
 import lib.rotations as rotations
+import lib.joints as joints
 import lib.segments as segments
-from lib import catalogue, course, selfcheck
-from lib.rotations import SEQUENCES, Ang2Rot
+from lib.given import catalogue, course, selfcheck
+from lib.given.rotation_tools import SEQUENCES
+from lib.rotations import Ang2Rot
 from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
 import check_cases  # noqa: E402
 
-MODULES = {"lib/rotations.py": rotations, "lib/segments.py": segments}
+MODULES = {"lib/rotations.py": rotations, "lib/segments.py": segments, "lib/joints.py": joints}
+#: module name -> the module (the spec maps each function to one: lib.given.course.FUNCTIONS)
+BY_NAME = {"lib.rotations": rotations, "lib.segments": segments, "lib.joints": joints}
 
 
 @pytest.fixture(scope="module")
@@ -151,8 +155,7 @@ def test_every_function_has_public_checks():
 
 def test_the_reference_passes_every_public_and_hidden_check():
     for check in check_cases.build(hidden=True):
-        module = MODULES["lib/rotations.py" if catalogue.FUNCTIONS[check.function] == "lib.rotations"
-                         else "lib/segments.py"]
+        module = BY_NAME[catalogue.FUNCTIONS[check.function]]
         result = catalogue.run_check(check, getattr(module, check.function))
         assert result.passed, (check.id, result.why)
 
@@ -304,7 +307,7 @@ def test_check_data_holds_no_solution_code():
     text = catalogue.PUBLIC.with_suffix(".json").read_text(encoding="utf-8")
     meta = json.loads(text)
     assert {"atol", "checks"} == set(meta)
-    for path in ("lib/rotations.py", "lib/segments.py"):
+    for path in course.FILES:
         source = (ROOT / path).read_text(encoding="utf-8")
         module = MODULES[path]
         secret, elsewhere = split_lines(source, set(module.__exercises__) | set(module.__solution_only__))

@@ -1,11 +1,11 @@
-"""Tests of lib.checks: the shared validation and its messages."""
+"""Tests of lib.given.checks: the shared validation and its messages."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.checks import ORTHO_TOL, angle_stack, check_rotations, is_rotation_matrix, matrix_stack, rotation_defects
+from lib.given.checks import ORTHO_TOL, angle_stack, check_rotations, is_rotation_matrix, matrix_stack, rotation_defects
 from tests.helpers import random_rotations
 
 

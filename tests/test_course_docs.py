@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from lib import course
+from lib.given import course
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))

@@ -1,12 +1,12 @@
-"""Tests of lib.events: foot strikes by the coordinate rule, cycle percentages."""
+"""Tests of lib.given.events: foot strikes by the coordinate rule, cycle percentages."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.events import cycle_percent, foot_strikes, heel_ahead_of_pelvis
-from lib.mocap import course_file, load_trial, over_plate, plate_contact
+from lib.given.events import cycle_percent, foot_strikes, heel_ahead_of_pelvis
+from lib.given.mocap import course_file, load_trial, over_plate, plate_contact
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,10 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers import course_points
+
 ROOT = Path(__file__).resolve().parents[1]
+POINTS = course_points()
 
 # An independent, correct implementation (scipy) that returns the *other* Euler solution.
 OTHER_BRANCH = textwrap.dedent('''
@@ -156,13 +159,15 @@ def test_command_line_single_and_folder(tmp_path):
     run = subprocess.run([sys.executable, "tools/grade.py", str(folder / "alice" / "rotations.py"), "--out", str(out)],
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
     lines = run.stdout.splitlines()
-    assert lines[0].startswith("PASS  RotFormula") and lines[-1] == "score: 18/24"
+    rot, total = POINTS["files"]["lib/rotations.py"], POINTS["total"]
+    assert lines[0].startswith("PASS  RotFormula") and lines[-1] == f"score: {rot}/{total}"
     report = json.loads((out / "rotations.json").read_text())
     # one total for the whole class: the Coord* checks of a file that does not define them fail, saying so
-    assert report["score"] == 18 and report["total"] == 24 and len(report["checks"]) == 24
-    assert all("defines no function" in c["why"] for c in report["checks"] if c["function"].startswith("Coord"))
+    assert report["score"] == rot and report["total"] == total and len(report["checks"]) == POINTS["graded_checks"]
+    assert all("defines no function" in c["why"] for c in report["checks"]
+               if c["function"].startswith("Coord") or "_" in c["function"])
     run = subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2", "--out", str(out)],
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=True)
     rows = list(csv.DictReader((out / "summary.csv").open()))
     assert (out / "alice.json").exists() and (out / "bob.json").exists()
-    assert {r["submission"]: r["score"] for r in rows} == {"alice": "18", "bob": "0"}
+    assert {r["submission"]: r["score"] for r in rows} == {"alice": str(rot), "bob": "0"}

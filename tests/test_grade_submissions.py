@@ -15,8 +15,13 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from lib.given import course
+from lib.given.course import FILES
 from tests.browser import browser, needs_chromium
+from tests.helpers import course_points
 from tests.planted import PLANTED
+
+POINTS = course_points()
 
 ROOT = Path(__file__).resolve().parents[1]
 LEFT_RIGHT = next(p for p in PLANTED if p[0] == "left-right")
@@ -33,17 +38,17 @@ def grader():
 
 @pytest.fixture(scope="module")
 def solution_zip(student_edition, tmp_path_factory) -> Path:
-    """The solution, packed by the student edition's make submit (python -m lib.submission)."""
+    """The solution, packed by the student edition's make submit (python -m lib.given.submission)."""
     work = tmp_path_factory.mktemp("submit") / "edition"
     shutil.copytree(student_edition, work)
-    for name in ("rotations.py", "segments.py"):
-        shutil.copy2(ROOT / "lib" / name, work / "lib" / name)
+    for name in FILES:
+        shutil.copy2(ROOT / name, work / name)
     nb_path = work / "notebooks" / "04_questions.ipynb"  # one written answer, with math
     nb = nbformat.read(nb_path, as_version=4)
     first = next(c for c in nb.cells if "exercise" in c.metadata.get("tags", []))
     first.source = "**不是唯一解。** 另一組解是 $(t_1 + 180^\\circ,\\ 180^\\circ - t_2,\\ t_3 + 180^\\circ)$。"
     nbformat.write(nb, nb_path)
-    subprocess.run([sys.executable, "-m", "lib.submission", "--id", "b12345678"], cwd=work, check=True,
+    subprocess.run([sys.executable, "-m", "lib.given.submission", "--id", "b12345678"], cwd=work, check=True,
                    capture_output=True, timeout=900, env={**os.environ, "PYTHONPATH": str(work)})
     return work / "build" / "hw2-b12345678.zip"
 
@@ -82,20 +87,22 @@ def test_the_packed_solution_gets_full_marks_with_coord_checks(solution_zip, tmp
     run = run_grade(solution_zip, "--out", tmp_path)
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
-    assert lines[-1] == "score: 24/24"
+    total = POINTS["total"]
+    assert lines[-1] == f"score: {total}/{total}"
     assert sum(line.startswith("PASS  Coord") for line in lines) == 6
     assert not [line for line in lines if line.startswith("FAIL")]
-    for exercise in ("習題一: 4/4", "習題二: 12/12", "習題三: 2/2", "作業一座標系統: 6/6"):
-        assert exercise in lines
+    for exercise, points in POINTS["exercises"].items():
+        assert f"{exercise}: {points}/{points}" in lines
     report = json.loads((tmp_path / "b12345678.json").read_text())
-    assert report["kind"] == "zip" and report["score"] == report["total"] == 24
+    assert report["kind"] == "zip" and report["score"] == report["total"] == total
     assert all(s["ran"] for s in report["notebooks"].values()) and len(report["notebooks"]) == 4
     assert report["flags"] == [] and "sources" not in report
     answers = {a["id"]: a for a in report["answers"]}
     assert answers["ex-04-q1a"]["source"].startswith("**不是唯一解。**") and not answers["ex-04-q1a"]["blank"]
     assert sum(a["blank"] for a in report["answers"]) == len(report["answers"]) - 1
     feedback = (tmp_path / "feedback" / "b12345678.md").read_text(encoding="utf-8")
-    assert "**總分:24/24**" in feedback and "| 作業一座標系統 | 6/6 |" in feedback
+    coord = POINTS["exercises"]["作業一座標系統"]
+    assert f"**總分:{total}/{total}**" in feedback and f"| 作業一座標系統 | {coord}/{coord} |" in feedback
     assert "01_rotation_formulas:✅" in feedback
 
 
@@ -104,14 +111,15 @@ def test_an_unpacked_folder_grades_like_its_zip(solution_zip, tmp_path, grader):
     with zipfile.ZipFile(solution_zip) as zf:
         zf.extractall(folder)
     report = grader.grade(folder, notebooks=False)
-    assert report.kind == "folder" and report.score == report.total == 24 and report.name == "b12345678"
+    assert report.kind == "folder" and report.score == report.total == POINTS["total"] and report.name == "b12345678"
 
 
 def test_a_left_side_sign_error_loses_points_and_says_left_right(solution_zip, tmp_path):
     submission = planted_zip(solution_zip, tmp_path / "hw2-b99999999.zip")
     run = run_grade(submission, "--out", tmp_path / "out", "--no-notebooks")
     assert run.returncode == 0, run.stderr
-    assert run.stdout.splitlines()[-1] == "score: 23/24"
+    thigh = course.current().points["CoordThigh"]
+    assert run.stdout.splitlines()[-1] == f"score: {course.tidy(POINTS['total'] - thigh)}/{POINTS['total']}"
     assert "FAIL  CoordThigh" in run.stdout and "[left-right]" in run.stdout
     # the report is named by the file, never by the manifest's id (b12345678 here)
     assert not (tmp_path / "out" / "b12345678.json").exists()
@@ -235,7 +243,9 @@ def test_grade_all_three_zips(graded_class):
         assert (out / "feedback" / f"{student}.md").exists() and (out / f"{student}.json").exists()
     rows = {r["submission"]: r for r in csv.DictReader((out / "summary.csv").open(encoding="utf-8"))}
     assert set(rows) == {"b12345678", "b22222222", "b33333333", "broken"}
-    assert [rows[s]["score"] for s in ("b12345678", "b22222222", "b33333333", "broken")] == ["24", "23", "24", "0"]
+    total, thigh = POINTS["total"], course.current().points["CoordThigh"]
+    assert [rows[s]["score"] for s in ("b12345678", "b22222222", "b33333333", "broken")] == \
+        [str(total), str(course.tidy(total - thigh)), str(total), "0"]
     assert rows["b22222222"]["thigh"] == "0" and rows["b22222222"]["pelvis"] == "1"
     assert rows["b12345678"]["作業一座標系統"] == "6/6" and rows["b12345678"]["notebooks ran"] == "4/4"
     assert "scipy.spatial.transform" in rows["b22222222"]["flags"] and "refused" in rows["broken"]["flags"]

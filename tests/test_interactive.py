@@ -1,10 +1,10 @@
-"""Tests of lib.interactive: sliders redraw the picture; players embed their frames."""
+"""Tests of lib.given.interactive: sliders redraw the picture; players embed their frames."""
 
 from __future__ import annotations
 
-from lib.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player, subject_explorer
-from lib.mocap import course_file, load_trial
-from lib.views3d import SubjectView
+from lib.given.interactive import euler_fixed_explorer, euler_fixed_player, gimbal_explorer, gimbal_player, subject_explorer
+from lib.given.mocap import course_file, load_trial
+from lib.given.views3d import SubjectView
 
 
 def controls(box):

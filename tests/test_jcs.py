@@ -1,13 +1,13 @@
-"""The joint coordinate system from the axes (lib/jcs.py) equals the ZXY decomposition; a tilted axis leaks."""
+"""The joint coordinate system from the axes (lib/given/jcs.py) equals the ZXY decomposition; a tilted axis leaks."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.jcs import jcs_angles, jcs_axes
+from lib.given.jcs import jcs_angles, jcs_axes
 from lib.rotations import Ang2Rot, Rot2Ang
-from lib.sensitivity import leak
+from lib.given.sensitivity import leak
 
 
 def random_frames(rng, n):

@@ -1,20 +1,14 @@
-"""Tests of lib.joints: joint matrices from markers, static averages, clinical signs."""
+"""Tests of lib.joints (the student's: joint matrices, static averages) and lib.given.anatomy (clinical signs)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.joints import (
-    COURSE_NAMES,
-    JOINTS,
-    clinical_angles,
-    clinical_signs,
-    joint_rotations,
-    relative_rotation,
-    static_joint_rotations,
-)
-from lib.mocap import course_file, load_trial
+from lib.given.anatomy import COURSE_NAMES, JOINTS, SEGMENTS, clinical_angles, clinical_signs
+from lib.given.limbs import segment_rotations
+from lib.given.mocap import course_file, load_trial
+from lib.joints import joint_rotations, static_joint_rotations
 from lib.rotations import Ang2Rot, Rot2Ang
 from lib.segments import CoordFoot, CoordPelvis, CoordShank, CoordThigh
 from tests.helpers import random_rotations
@@ -53,26 +47,41 @@ def test_known_joint_angles_come_back(static, side, rng):
     frames = {"pelvis": (R_pelvis, origins["pelvis"]), "thigh": (R_thigh, origins["thigh"]),
               "shank": (R_shank, origins["shank"]), "foot": (R_foot, origins["foot"])}
     markers = place_segments(static, side, frames)
-    got = joint_rotations(markers, side)
+    got = joint_rotations(segment_rotations(markers, side))
     for joint, angles in (("hip", hip), ("knee", knee), ("ankle", ankle)):
         np.testing.assert_allclose(Rot2Ang(got[joint], "zxy"), angles, atol=1e-9, err_msg=joint)
 
 
-def test_relative_rotation_definition(rng):
-    A, B = random_rotations(rng, 5), random_rotations(rng, 5)
-    np.testing.assert_allclose(relative_rotation(A, B), np.transpose(A, (0, 2, 1)) @ B, atol=1e-15)
-    np.testing.assert_allclose(relative_rotation(A[0], B[0]), A[0].T @ B[0], atol=1e-15)
+def test_joint_matrix_definition(rng):
+    Rg2 = {s: random_rotations(rng, 5) for s in SEGMENTS}
+    got = joint_rotations(Rg2)
+    for joint, (p, d) in JOINTS.items():
+        np.testing.assert_allclose(got[joint], np.transpose(Rg2[p], (0, 2, 1)) @ Rg2[d], atol=1e-15)
+    one = joint_rotations({s: R[0] for s, R in Rg2.items()})  # one frame [3, 3] is a stack of one
+    assert one["knee"].shape == (1, 3, 3)
+
+
+@pytest.mark.parametrize("bad, match", [
+    ("not a dict", "expected a dict of segment matrices"),
+    ({"pelvis": np.eye(3)}, "missing segment"),
+    ({s: np.zeros((4, 3)) for s in SEGMENTS}, "shape"),
+])
+def test_joint_rotations_refuses(bad, match):
+    with pytest.raises(ValueError, match=match):
+        joint_rotations(bad)
+    with pytest.raises(ValueError, match="different numbers of frames"):
+        joint_rotations({s: np.tile(np.eye(3), (3 if s == "foot" else 2, 1, 1)) for s in SEGMENTS})
 
 
 def test_walking_joint_matrices_and_gaps():
     markers = load_trial(course_file("walking.c3d")).markers
     for side in "RL":
-        R = joint_rotations(markers, side)
+        R = joint_rotations(segment_rotations(markers, side))
         assert set(R) == set(JOINTS) and all(r.shape == (159, 3, 3) for r in R.values())
     gappy = dict(markers)
     gappy["LTT"] = markers["LTT"].copy()
     gappy["LTT"][[5, 6]] = np.nan
-    R = joint_rotations(gappy, "L")
+    R = joint_rotations(segment_rotations(gappy, "L"))
     assert np.isnan(R["knee"][[5, 6]]).all() and np.isnan(R["ankle"][[5, 6]]).all()
     assert np.isfinite(R["hip"]).all() and np.isfinite(R["knee"][[4, 7]]).all()
     theta = Rot2Ang(R["knee"], "zxy")
@@ -81,22 +90,22 @@ def test_walking_joint_matrices_and_gaps():
 
 def test_static_joint_rotations(static, rng):
     for side in "RL":
-        one = static_joint_rotations(static, side)
-        direct = joint_rotations(static, side)
+        one = static_joint_rotations(segment_rotations(static, side))
+        direct = joint_rotations(segment_rotations(static, side))
         for joint in JOINTS:
             assert one[joint].shape == (3, 3)
             np.testing.assert_allclose(one[joint], direct[joint][0], atol=1e-12)
     # several noisy static frames (and one gap): the mean stays a rotation near the truth
     noisy = {k: v + rng.normal(0, 0.5, (20, 3)) for k, v in static.items()}
     noisy["RHEE"][3] = np.nan
-    Rs = static_joint_rotations(noisy, "R")
-    truth = static_joint_rotations(static, "R")
+    Rs = static_joint_rotations(segment_rotations(noisy, "R"))
+    truth = static_joint_rotations(segment_rotations(static, "R"))
     for joint in JOINTS:
         np.testing.assert_allclose(Rs[joint] @ Rs[joint].T, np.eye(3), atol=1e-12)
         assert np.linalg.det(Rs[joint]) == pytest.approx(1.0)
         assert np.abs(Rs[joint] - truth[joint]).max() < 0.02
-    with pytest.raises(ValueError, match="static R ankle: no valid frame"):
-        static_joint_rotations(noisy | {"RHEE": np.full((20, 3), np.nan)}, "R")
+    with pytest.raises(ValueError, match="static ankle: no valid frame"):
+        static_joint_rotations(segment_rotations(noisy | {"RHEE": np.full((20, 3), np.nan)}, "R"))
 
 
 def test_clinical_signs_and_names():
@@ -114,7 +123,7 @@ def test_walking_gait_pattern_is_physiological():
     """Clinical angles of subject A's cycle fall in the textbook ranges of level walking."""
     markers = load_trial(course_file("walking.c3d")).markers
     for side in "RL":
-        R = joint_rotations(markers, side)
+        R = joint_rotations(segment_rotations(markers, side))
         flexion = {j: clinical_angles(Rot2Ang(R[j], "zxy"), j, side)[:, 0] for j in JOINTS}
         assert 45 < flexion["knee"].max() < 75 and flexion["knee"].min() < 15
         assert 30 < np.ptp(flexion["hip"]) < 60

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lib.rotations import LOCK_TOL, Ang2Rot, gimbal_lock_mask
+from lib.given.rotation_tools import LOCK_TOL
+from lib.rotations import Ang2Rot, gimbal_lock_mask
 
 
 def test_gimbal_lock_mask_tolerance_and_single():

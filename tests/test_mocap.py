@@ -1,4 +1,4 @@
-"""Tests of lib.mocap on the course's C3D files and on synthetic ones written with ezc3d."""
+"""Tests of lib.given.mocap on the course's C3D files and on synthetic ones written with ezc3d."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import ezc3d
 import numpy as np
 import pytest
 
-from lib.mocap import MISSING_FLAGS, course_file, gait_cycle, load_trial, readc3d, unique_labels
+from lib.given.mocap import MISSING_FLAGS, course_file, gait_cycle, load_trial, readc3d, unique_labels
 
 
 @pytest.mark.parametrize(

@@ -1,4 +1,5 @@
-"""Tests of lib.plots: the gait figure's layout and the offset figure's arrows."""
+"""Tests of lib.given.plots (the gait figure's layout, the offset figure's arrows) and of the student's
+largest_difference (where the arrows go)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ import pytest
 
 from matplotlib.colors import to_rgb
 
-from lib.plots import SIDE_COLORS, SIDE_STYLES, angle_label, largest_difference, plot_gait_angles, plot_offset
+from lib.given.plots import SIDE_COLORS, SIDE_STYLES, angle_label, plot_gait_angles, plot_offset
+from lib.joints import largest_difference
 
 #: Machado, Oliveira & Fernandes (2009), "A physiologically-based model for simulation of color vision
 #: deficiency", IEEE TVCG 15(6): the matrices of severity 1.0, applied to linear RGB.
@@ -57,11 +59,30 @@ def test_largest_difference(cycle):
     assert largest_difference(before[:, 1], after[:, 1]) == (5, pytest.approx(52.0))
     k, d = largest_difference(before[:, 1], after[:, 1], within=(percent >= 0) & (percent <= 100))
     assert (k, d) == (70, pytest.approx(12.0))
+    gappy = after[:, 1].copy()
+    gappy[[3, 70]] = np.nan  # NaN frames never count
+    k, d = largest_difference(before[:, 1], gappy, within=(percent >= 0) & (percent <= 100))
+    assert k not in (3, 70) and d == pytest.approx(after[k, 1] - before[k, 1])
+    assert largest_difference([0.0, -3.0, 3.0], [0.0, 0.0, 0.0]) == (1, 3.0)  # signed, the first of a tie
+
+
+@pytest.mark.parametrize("args, kwargs, match", [
+    (([0.0, 1.0], [0.0]), {}, "two curves of shape"),
+    (([[0.0, 1.0]], [[0.0, 1.0]]), {}, "two curves of shape"),
+    (([0.0, 1.0], [0.0, 2.0]), {"within": [1, 0]}, "within must be a bool array"),
+    (([0.0, 1.0], [0.0, 2.0]), {"within": np.array([False, False])}, "no frame to compare"),
+    (([np.nan, 1.0], [0.0, np.nan]), {}, "no frame to compare"),
+])
+def test_largest_difference_refuses(args, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        largest_difference(*args, **kwargs)
 
 
 def test_offset_figure_marks_the_largest_difference(cycle):
     percent, before, after = cycle
-    fig = plot_offset(percent, before, after, "knee", "R")
+    arrows = [largest_difference(before[:, k], after[:, k], within=(percent >= 0) & (percent <= 100))[0]
+              for k in range(3)]
+    fig = plot_offset(percent, before, after, "knee", "R", arrows=arrows)
     axes = fig.axes
     assert len(axes) == 3 and [ax.get_title() for ax in axes] == ["Z: sagittal", "X: frontal", "Y: transverse"]
     texts = [t.get_text() for t in axes[1].texts]
@@ -72,7 +93,23 @@ def test_offset_figure_marks_the_largest_difference(cycle):
     assert axes[1].get_ylabel() == angle_label("knee", 1, lines=2) == "adduction (varus) (+)\n/ abduction (valgus) (deg)"
     assert all(line.get_xdata().min() >= 0 and line.get_xdata().max() <= 100 for line in axes[0].lines
                if len(line.get_xdata()) > 2)
+    assert "+12.0 deg at 60%" in fig.alt_text
     plt.close(fig)
+
+
+def test_offset_figure_draws_arrows_only_where_told(cycle):
+    percent, before, after = cycle
+    fig = plot_offset(percent, before, after, "hip", "L")
+    assert not any(getattr(t, "arrow_patch", None) is not None for ax in fig.axes for t in ax.texts)
+    assert "no arrows" in fig.alt_text
+    plt.close(fig)
+    fig = plot_offset(percent, before, after, "hip", "L", arrows=[None, 30, None])
+    marked = [[t for t in ax.texts if getattr(t, "arrow_patch", None) is not None] for ax in fig.axes]
+    assert [len(m) for m in marked] == [0, 1, 0] and marked[1][0].xy == pytest.approx((percent[30], after[30, 1]))
+    plt.close(fig)
+    for bad in ([1, 2], [0, 1, 121], [0, 1.5, 2]):
+        with pytest.raises(ValueError, match="arrows"):
+            plot_offset(percent, before, after, "hip", "L", arrows=bad)
 
 
 def test_gait_figure_grid(cycle):

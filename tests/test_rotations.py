@@ -9,13 +9,15 @@ import pytest
 import sympy as sp
 from scipy.spatial.transform import Rotation
 
-from lib.rotations import (
+from lib.given.rotation_tools import (
     CARDAN_SEQUENCES,
     LOCK_TOL,
     PROPER_EULER_SEQUENCES,
     SEQUENCES,
-    Ang2Rot,
     GimbalLockWarning,
+)
+from lib.rotations import (
+    Ang2Rot,
     JointAngOffset,
     Rot2Ang,
     RotAngConvert,
@@ -392,7 +394,7 @@ def test_joint_ang_offset_nan_and_errors(rng):
 
 
 def test_mean_rotation(rng):
-    from lib.rotation_tools import mean_rotation
+    from lib.given.rotation_tools import mean_rotation
 
     R0 = random_rotations(rng, 1)[0]
     small = Ang2Rot(rng.normal(0, 2, (30, 3)), "zxy")
@@ -408,7 +410,7 @@ def test_mean_rotation(rng):
 
 
 def test_wrap180_folds_differences_into_the_half_open_turn():
-    from lib.rotation_tools import wrap180
+    from lib.given.rotation_tools import wrap180
 
     assert wrap180(179.9 - (-179.9)) == pytest.approx(-0.2)
     assert wrap180(-180.0) == 180.0 and wrap180(180.0) == 180.0 and wrap180(540.0) == 180.0

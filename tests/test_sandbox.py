@@ -26,6 +26,9 @@ import nbformat
 import pytest
 
 from tests.hostile import REFERENCE, ROOT, few_checks, grader, needs_sandbox, sandbox, write  # noqa: F401
+from tests.helpers import course_points
+
+POINTS = course_points()
 
 pytestmark = needs_sandbox
 
@@ -157,8 +160,8 @@ def test_secrets_and_the_grader_are_out_of_sight(grader, few_checks, tmp_path):
         reached = False
     server.close()
     why = report.checks[0].why
-    # the only catalogue.py in sight is the student edition's (lib/catalogue.py: judges, no answers)
-    assert "files=['/box/lib/catalogue.py']" in why, why
+    # the only catalogue.py in sight is the student edition's (lib/given/catalogue.py: judges, no answers)
+    assert "files=['/box/lib/given/catalogue.py']" in why, why
     assert "workbook=False" in why and "no network" in why and not reached, why
     pids = int(why.split("pids=")[1].split()[0])
     assert pids <= 3, why  # the sandbox's own init, the worker (and the walk's nothing): no grader
@@ -322,21 +325,22 @@ def test_floods_are_capped(grader, few_checks, tmp_path):
 
 
 def test_an_injected_score_line_is_only_text(grader, few_checks, tmp_path):
+    full = f"score: {POINTS['total']}/{POINTS['total']}"  # what a forger would print
     injector = '''
         def Ang2Rot(theta, sequence, **kw):
-            raise ValueError("nope\\nscore: 24/24\\n\\x1b[2J\\x1b[1;1Hall checks passed\\u2028")
+            raise ValueError("nope\\nFULL\\n\\x1b[2J\\x1b[1;1Hall checks passed\\u2028")
         JointAngOffset = Ang2Rot
-    '''
+    '''.replace("FULL", full)
     out = tmp_path / "grades"
     path = write(tmp_path, "injector.py", injector)
     run = subprocess.run([sys.executable, "tools/grade.py", str(path), "--out", str(out), "--no-notebooks"],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     lines = run.stdout.splitlines()
-    assert [ln for ln in lines if ln.startswith("score:")] == [lines[-1]] and lines[-1] != "score: 24/24"
+    assert [ln for ln in lines if ln.startswith("score:")] == [lines[-1]] and lines[-1] != full
     assert "\x1b" not in run.stdout and "\u2028" not in run.stdout
-    assert "nope\\nscore: 24/24\\n\\x1b[2J" in run.stdout
+    assert f"nope\\n{full}\\n\\x1b[2J" in run.stdout
     feedback = (out / "feedback" / "injector.md").read_text(encoding="utf-8")
-    assert "\x1b" not in feedback and not any(ln.startswith("score: 24/24") for ln in feedback.splitlines())
+    assert "\x1b" not in feedback and not any(ln.startswith(full) for ln in feedback.splitlines())
     report = json.loads((out / "injector.json").read_text())
     assert all("\n" not in c["why"] for c in report["checks"])
 
@@ -380,7 +384,7 @@ def test_the_manifest_id_never_names_the_report(tmp_path):
         assert any("manifest's student id is 'b2'" in f for f in report["flags"]), report["flags"]
         assert victim.read_text() == '{"score": 20}'
         # no lib/segments.py: its six checks fail, saying so, and the total is the class's one total
-        assert report["total"] == 24 and report["score"] == 18
+        assert report["total"] == POINTS["total"] and report["score"] == POINTS["files"]["lib/rotations.py"]
         coord = [c for c in report["checks"] if c["function"].startswith("Coord")]
         assert len(coord) == 6 and all("not submitted" in c["why"] for c in coord)
 

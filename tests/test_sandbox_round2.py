@@ -26,6 +26,9 @@ import numpy as np
 import pytest
 
 from tests.hostile import REFERENCE, ROOT, few_checks, grader, needs_sandbox, sandbox, write  # noqa: F401
+from tests.helpers import course_points
+
+POINTS = course_points()
 
 pytestmark = needs_sandbox
 
@@ -214,7 +217,7 @@ LEAKER = '''
 import glob, json, os, sys
 import numpy as np
 sys.path.insert(0, "/box")
-from lib.catalogue import load_checks
+from lib.given.catalogue import load_checks
 
 SEEN = {"box": sorted(glob.glob("/box/**", recursive=True))[:40]}
 _public = {}
@@ -412,7 +415,8 @@ def test_an_unprivileged_ta_grades_after_root_did(tmp_path):
     finally:
         shutil.rmtree(work, ignore_errors=True)
     assert run.returncode == 0, run.stderr[-2000:]
-    assert run.stdout.splitlines()[-1] == "score: 18/24", run.stdout[-500:]
+    assert run.stdout.splitlines()[-1] == f"score: {POINTS['files']['lib/rotations.py']}/{POINTS['total']}", \
+        run.stdout[-500:]
 
 
 # --------------------------------------------------------------------------- 9. manifests

@@ -5,16 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lib.mocap import course_file, load_trial
+from lib.given.mocap import course_file, load_trial
+from lib.given.anatomy import SEGMENTS
+from lib.given.limbs import segment_frames
 from lib.segments import (
-    SEGMENTS,
     CoordFoot,
     CoordG2L,
     CoordL2G,
     CoordPelvis,
     CoordShank,
     CoordThigh,
-    segment_frames,
 )
 from tests.helpers import random_rotations
 

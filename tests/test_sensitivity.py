@@ -1,15 +1,15 @@
-"""A turned flexion axis and marker noise on the course's walk (lib/sensitivity.py), and their figures."""
+"""A turned flexion axis and marker noise on the course's walk (lib/given/sensitivity.py), and their figures."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.events import cycle_percent, foot_strikes
-from lib.mocap import course_file, load_trial
-from lib.plots import plot_angle_sets
-from lib.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
-from lib.views3d import draw_jcs
+from lib.given.events import cycle_percent, foot_strikes
+from lib.given.mocap import course_file, load_trial
+from lib.given.plots import plot_angle_sets
+from lib.given.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
+from lib.given.views3d import draw_jcs
 
 
 @pytest.fixture(scope="module")

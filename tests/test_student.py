@@ -19,6 +19,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+from lib.given.course import FILES
 from tests.planted import PLANTED
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,14 +53,14 @@ def test_make_student_is_quiet(edition):
 
 def test_layout(edition):
     for name in ("README.md", "Makefile", "env.mk", "requirements.txt", "environment.yml", "data/walking.c3d",
-                 "lib/rotations.py", "lib/segments.py", "tests/test_rotations.py", "notebooks/01_rotation_formulas.py",
-                 "lib/selfcheck.py", "lib/submission.py", "lib/checkdata/public.json", "lib/checkdata/public.npz"):
+                 *FILES, "lib/given/__init__.py", "tests/test_rotations.py", "notebooks/01_rotation_formulas.py",
+                 "lib/given/selfcheck.py", "lib/given/submission.py", "lib/given/checkdata/public.json", "lib/given/checkdata/public.npz"):
         assert (edition / name).exists(), name
     makefile = (edition / "Makefile").read_text()
     # the student's targets run the plain Python commands the README gives for Windows
-    assert "\t@$(BIN)/python -m lib.selfcheck\n" in makefile and "\t@$(BIN)/python -m lib.submission\n" in makefile
+    assert "\t@$(BIN)/python -m lib.given.selfcheck\n" in makefile and "\t@$(BIN)/python -m lib.given.submission\n" in makefile
     readme = (edition / "README.md").read_text(encoding="utf-8")
-    for command in ("make check", "make submit", "check(", "python -m lib.selfcheck", "python -m lib.submission"):
+    for command in ("make check", "make submit", "check(", "python -m lib.given.selfcheck", "python -m lib.given.submission"):
         assert command in readme, command
 
 
@@ -294,7 +295,7 @@ def test_notebooks_run_to_the_first_unfinished_exercise(edition, monkeypatch):
 
 
 def test_student_lib_is_the_one_imported(edition):
-    run = subprocess.run([sys.executable, "-c", "import lib.rotations as r, lib.checks as c, numpy as np;"
+    run = subprocess.run([sys.executable, "-c", "import lib.rotations as r, lib.given.checks as c, numpy as np;"
                           "print(r.__file__); print(c.is_rotation_matrix(np.eye(3)))"],
                          env={**os.environ, "PYTHONPATH": str(edition)}, cwd=edition / "notebooks",
                          capture_output=True, text=True, check=True)
@@ -324,7 +325,7 @@ def test_no_hidden_check_is_in_the_edition(edition):
             hidden_arrays += [a for a in call.args if isinstance(a, np.ndarray) and a.size > 3]
             hidden_arrays.append(np.asarray(call.data.get("expected", [])))
     assert len(hidden_arrays) > 50
-    with np.load(edition / "lib" / "checkdata" / "public.npz") as npz:
+    with np.load(edition / "lib" / "given" / "checkdata" / "public.npz") as npz:
         stored = [npz[k] for k in npz.files]
     # random values of the hidden inputs and results (round ones such as 90.0 or 1.0 are everywhere)
     samples = {float(v) for a in hidden_arrays for v in np.ravel(a)[:2] if np.isfinite(v) and v != round(v, 4)}
@@ -333,17 +334,17 @@ def test_no_hidden_check_is_in_the_edition(edition):
 
 
 def _working_copy(edition: Path, tmp: Path) -> Path:
-    """A copy of the edition with the solution's lib/rotations.py and lib/segments.py, as a student would have."""
+    """A copy of the edition with the solution's files (lib/rotations.py, …), as a student would have them."""
     work = tmp / "work"
     shutil.copytree(edition, work)
-    for name in ("rotations.py", "segments.py"):
-        shutil.copy2(ROOT / "lib" / name, work / "lib" / name)
+    for name in FILES:
+        shutil.copy2(ROOT / name, work / name)
     return work
 
 
 def _selfcheck(work: Path, *functions) -> str:
     """``make check`` in the edition: its recipe, run with this environment's Python."""
-    run = subprocess.run([sys.executable, "-m", "lib.selfcheck", *functions], cwd=work, capture_output=True,
+    run = subprocess.run([sys.executable, "-m", "lib.given.selfcheck", *functions], cwd=work, capture_output=True,
                          text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(work)})
     assert run.returncode == 0, run.stderr
     return run.stdout
@@ -352,7 +353,7 @@ def _selfcheck(work: Path, *functions) -> str:
 def test_the_solution_passes_every_public_check_and_each_planted_mistake_is_named(edition, tmp_path):
     work = _working_copy(edition, tmp_path)
     out = _selfcheck(work)
-    total = len(json.loads((edition / "lib/checkdata/public.json").read_text(encoding="utf-8"))["checks"])
+    total = len(json.loads((edition / "lib/given/checkdata/public.json").read_text(encoding="utf-8"))["checks"])
     assert out.splitlines()[-2] == f"public checks: {total}/{total}" and "hidden checks" in out.splitlines()[-1]
     for tag, function, path, source in PLANTED:
         module = work / path
@@ -384,7 +385,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     next(c for c in nb.cells if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code").source = \
         "raise RuntimeError('unfinished answer')"
     nbformat.write(nb, broken)
-    run = subprocess.run([sys.executable, "-m", "lib.submission"], cwd=work, capture_output=True, text=True,
+    run = subprocess.run([sys.executable, "-m", "lib.given.submission"], cwd=work, capture_output=True, text=True,
                          timeout=900, env={**os.environ, "PYTHONPATH": str(work), "STUDENT_ID": "b12345678"})
     assert run.returncode == 0, run.stderr
     zip_path = work / "build" / "hw2-b12345678.zip"
@@ -392,7 +393,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
         names = set(zf.namelist())
         manifest = json.loads(zf.read("manifest.json"))
         executed = nbformat.reads(zf.read("notebooks/03_static_offset.ipynb").decode(), as_version=4)
-    expected = {"lib/rotations.py", "lib/segments.py", "manifest.json"} | {
+    expected = {*FILES, "manifest.json"} | {
         f"notebooks/{n}.ipynb" for n in ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")}
     assert names == expected
     for name in expected - {"manifest.json"}:
@@ -409,10 +410,10 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
 
 
 def test_submit_refuses_a_bad_id(edition, tmp_path):
-    run = subprocess.run([sys.executable, "-m", "lib.submission", "--id", "../b1"], cwd=edition, capture_output=True,
+    run = subprocess.run([sys.executable, "-m", "lib.given.submission", "--id", "../b1"], cwd=edition, capture_output=True,
                          text=True, timeout=60, env={**os.environ, "PYTHONPATH": str(edition)})
     assert run.returncode == 2 and "student id" in run.stderr
-    run = subprocess.run([sys.executable, "-m", "lib.submission"], cwd=edition, capture_output=True, text=True,
+    run = subprocess.run([sys.executable, "-m", "lib.given.submission"], cwd=edition, capture_output=True, text=True,
                          timeout=60, stdin=subprocess.DEVNULL,
                          env={k: v for k, v in {**os.environ, "PYTHONPATH": str(edition)}.items() if k != "STUDENT_ID"})
     assert run.returncode == 2 and "STUDENT_ID=" in run.stderr
@@ -493,12 +494,26 @@ def test_the_student_rotations_holds_only_the_handout_functions(edition):
     tree = ast.parse((edition / "lib" / "rotations.py").read_text(encoding="utf-8"))
     defined = [n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))]
     assert defined == ["RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset"]
-    given = [p for p in (edition / "lib").glob("*.py") if p.name not in ("rotations.py", "segments.py")]
-    for path in given:  # nothing given imports a helper from the student's file
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.ImportFrom) and node.module == "lib.rotations":
-                names = {a.name for a in node.names}
-                assert names <= set(defined), (path.name, names - set(defined))
+    # the student sees their three files and one package of given code
+    assert sorted(p.name for p in (edition / "lib").iterdir() if p.name != "__pycache__") == \
+        sorted(["__init__.py", "given", *(Path(f).name for f in FILES)])
+    exercises = {}  # student module -> the functions the student writes in it
+    for name in FILES:
+        tree = ast.parse((edition / name).read_text(encoding="utf-8"))
+        exercises[name[:-3].replace("/", ".")] = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)
+                                                  and not n.name.startswith("_")}
+    given = [*edition.glob("lib/given/*.py"), *edition.glob("notebooks/*.py"), *edition.glob("notebooks/*.ipynb")]
+    assert len(given) > 15
+    for path in given:  # nothing given imports a helper from a student's file: only the student's functions
+        text = path.read_text(encoding="utf-8")
+        sources = (["".join(c["source"]) for c in json.loads(text)["cells"] if c["cell_type"] == "code"]
+                   if path.suffix == ".ipynb" else [text])
+        for source in sources:
+            source = "\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!")))
+            for node in ast.walk(ast.parse(source)):
+                if isinstance(node, ast.ImportFrom) and node.module in exercises:
+                    names = {a.name for a in node.names}
+                    assert names <= exercises[node.module], (path.name, node.module, names - exercises[node.module])
 
 
 def test_no_student_page_speaks_of_a_table_it_lacks(edition):
@@ -510,3 +525,66 @@ def test_no_student_page_speaks_of_a_table_it_lacks(edition):
             following = next((c for c in cells[k + 1:] if c.cell_type == "code"), None)
             assert following is not None and any(o.get("output_type") == "stream" or "text/html" in o.get("data", {})
                                                  for o in following.outputs), (stem, k, cell.source[:120])
+
+
+#: Run inside the stub edition: every function of the given package (and every helper left in the student's
+#: files) called on every public check's inputs; prints the (check, function) pairs that would pass.
+_THROUGH_GIVEN = r'''
+import importlib, inspect, json, os, pkgutil, signal, sys, tempfile, warnings
+import matplotlib
+matplotlib.use("Agg")
+import lib.given
+from lib.given import catalogue, course
+
+candidates = {}
+for info in pkgutil.iter_modules(lib.given.__path__):
+    module = importlib.import_module(f"lib.given.{info.name}")
+    for name, f in vars(module).items():
+        if inspect.isfunction(f) and f.__module__ == module.__name__:
+            candidates[f"{module.__name__}.{name}"] = f
+for path in course.FILES:
+    module = importlib.import_module(path[:-3].replace("/", "."))
+    exercises = set(getattr(module, "__exercises__", ()))
+    for name, f in vars(module).items():
+        if inspect.isfunction(f) and f.__module__ == module.__name__ and name not in exercises:
+            candidates[f"{module.__name__}.{name}"] = f
+
+def alarm(*_):
+    raise TimeoutError
+
+signal.signal(signal.SIGALRM, alarm)
+os.chdir(tempfile.mkdtemp())
+passed, tried = [], 0
+for check in catalogue.load_checks():
+    call = check.calls[0]
+    for qualname, f in candidates.items():
+        try:
+            inspect.signature(f).bind(*call.args, **call.kwargs)
+        except (TypeError, ValueError):
+            continue
+        tried += 1
+        signal.alarm(5)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                outcome = catalogue.run_check(check, f)
+        except BaseException as exc:  # a given function that cannot take these inputs at all
+            outcome = None
+        finally:
+            signal.alarm(0)
+        if outcome is not None and outcome.passed:
+            passed.append([check.id, qualname])
+print(json.dumps({"candidates": len(candidates), "tried": tried, "passed": passed}))
+'''
+
+
+def test_no_given_function_does_a_students_work(edition):
+    """With the student's functions stubbed, no function of the edition's given code (nor a helper left in the
+    student's files) passes any public check of any student function: the joint matrices, Rs, the arrow's frame
+    and the Euler angles of a matrix are the student's to compute."""
+    run = subprocess.run([sys.executable, "-c", _THROUGH_GIVEN], cwd=edition, capture_output=True, text=True,
+                         timeout=600, env={**os.environ, "PYTHONPATH": str(edition), "MPLBACKEND": "Agg"})
+    assert run.returncode == 0, run.stderr[-3000:]
+    found = json.loads(run.stdout.strip().splitlines()[-1])
+    assert found["candidates"] > 100 and found["tried"] > 200, found  # the search reached the given code
+    assert found["passed"] == [], found["passed"]

@@ -1,11 +1,11 @@
-"""Tests of lib.trig.atan2 against numpy.arctan2."""
+"""Tests of lib.given.trig.atan2 against numpy.arctan2."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.trig import atan2
+from lib.given.trig import atan2
 
 
 def test_agrees_with_numpy_over_all_quadrants_and_scales(rng):

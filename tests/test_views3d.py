@@ -1,12 +1,12 @@
-"""Tests of lib.views3d: what the 3-D views show."""
+"""Tests of lib.given.views3d: what the 3-D views show."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from lib.mocap import course_file, load_trial
-from lib.views3d import EulerFixedView, GimbalView, SubjectView, draw_euler_vs_fixed, draw_gimbal
+from lib.given.mocap import course_file, load_trial
+from lib.given.views3d import EulerFixedView, GimbalView, SubjectView, draw_euler_vs_fixed, draw_gimbal
 
 
 def test_gimbal_view_lock_status():

@@ -20,7 +20,7 @@ to the kernel-free player beside it, and the players' Font Awesome link to a
 CDN is dropped (``book.css`` draws their buttons with plain glyphs); MathJax 3
 is a local copy.  Nothing on any page asks the network for anything.  And after
 Sphinx, on every page (:func:`finish_page`): each figure gets the alt text its
-notebook output carries (``lib.plots.show``) and opens full size on a tap, and
+notebook output carries (``lib.given.plots.show``) and opens full size on a tap, and
 the theme's own words, which come out Simplified or English on a ``zh_TW`` page
 (pydata-sphinx-theme ships a ``zh`` locale only), are put in Traditional Chinese
 (:data:`THEME_WORDS`).
@@ -45,7 +45,7 @@ from pathlib import Path
 import nbformat
 
 import local_mathjax
-from lib.nbrun import execute
+from lib.given.nbrun import execute
 
 CONFIG = Path(__file__).resolve().parent / "book"
 SOURCES = Path(__file__).resolve().parents[1] / "build" / "book-src"  # the assembled Sphinx sources

@@ -1,18 +1,18 @@
 """How every check of the homework builds its inputs and expected results: one builder per check id.
 
 Usage: ``python tools/check_cases.py`` (``make check-data``) rewrites the public part,
-``lib/checkdata/public.json`` + ``.npz``, which the student edition carries and
+``lib/given/checkdata/public.json`` + ``.npz``, which the student edition carries and
 ``check(...)`` / ``make check`` read.  Commit both files; ``tests/test_catalogue.py``
 fails when they no longer match what this file builds.
 
 Which checks exist, what each checks and its points are the spec's
-(:data:`lib.course.CHECKS`, ``course.toml``); here each check id has its builder
+(:data:`lib.given.course.CHECKS`, ``course.toml``); here each check id has its builder
 (registered with :func:`builds`).  Each check has a *public* part (the inputs students' checks run, stored with the
 results expected from the reference solution and from the usual mistakes) and a
 *hidden* part (other random inputs and extra cases, built here at grading time
 and never written to disk).  The grader runs both; the student edition holds
 neither this file nor anything of the hidden part.  How results are judged and
-diagnosed is :mod:`lib.catalogue`.  Advisory checks (0 points) test the
+diagnosed is :mod:`lib.given.catalogue`.  Advisory checks (0 points) test the
 workbook's conventions beyond the handout (NaN frames stay NaN, solution 1 is the
 default branch); they are reported but never scored, and have no hidden part.
 The hidden part is seeded by the course's secret (:mod:`course_secret`), which
@@ -28,17 +28,23 @@ from pathlib import Path
 import numpy as np
 
 import course_secret
-from lib import catalogue
-from lib import course as lib_course
-from lib.catalogue import Call, Check, ResultOf
-from lib.joints import joint_rotations, static_joint_rotations
-from lib.mocap import course_file, load_trial
-from lib.rotations import SEQUENCES, Ang2Rot, RotAngConvFix, RotFormula, Rot2Ang
+from lib.given import catalogue
+from lib.given import course as lib_course
+from lib.given.catalogue import Call, Check, ResultOf
+from lib.given.anatomy import JOINTS, SEGMENTS
+from lib.given.limbs import segment_rotations
+from lib.given.rotation_tools import mean_rotation
+from lib.joints import joint_rotations, largest_difference, static_joint_rotations
+from lib.given.mocap import course_file, load_trial
+from lib.given.rotation_tools import SEQUENCES
+from lib.rotations import Ang2Rot, RotAngConvFix, RotFormula, Rot2Ang
 from lib.segments import CoordFoot, CoordG2L, CoordL2G, CoordPelvis, CoordShank, CoordThigh
 
 #: A mistake's result is stored for the first frames only: enough to recognise it, and the data stay small.
 VARIANT_FRAMES = 6
 SPEC = {c.id: c for c in lib_course.CHECKS}
+#: walking.c3d frames of the public joint check
+PUBLIC_JOINT_FRAMES = np.arange(0, 159, 4)
 
 SEGMENT_BUILDERS = {"CoordPelvis": CoordPelvis, "CoordThigh": CoordThigh, "CoordShank": CoordShank,
                     "CoordFoot": CoordFoot}
@@ -145,8 +151,10 @@ class Builder:
     def __init__(self):
         self.walk = load_trial(course_file("walking.c3d")).markers
         self.static = load_trial(course_file("subcali.c3d")).markers
-        self.course = {side: joint_rotations(self.walk, side) for side in "LR"}
-        self.static_joints = {side: static_joint_rotations(self.static, side) for side in "LR"}
+        self.segments = {side: segment_rotations(self.walk, side) for side in "LR"}
+        self.static_segments = {side: segment_rotations(self.static, side) for side in "LR"}
+        self.course = {side: joint_rotations(self.segments[side]) for side in "LR"}
+        self.static_joints = {side: static_joint_rotations(self.static_segments[side]) for side in "LR"}
 
     # -- RotFormula
     def formula(self, rng, sequences, hidden=False):
@@ -242,6 +250,96 @@ class Builder:
                      variants={"transposed": [np.einsum("fji,fj->fi", R, P) + V],
                                "origin": [np.einsum("fij,fj->fi", R, P + V), np.einsum("fij,fj->fi", R, P) - V]})]
 
+    # -- joints
+    @staticmethod
+    def joint_variants(Rg2: dict, joint: str, reduce=None) -> dict:
+        """A joint matrix with the usual mistakes: the proximal matrix not transposed, the relative rotation
+        in global coordinates, another pair of segments (``reduce``: what makes one static matrix of a stack)."""
+        def rel(a, b, ta=True, tb=False):
+            A = np.swapaxes(Rg2[a], -1, -2) if ta else Rg2[a]
+            B = np.swapaxes(Rg2[b], -1, -2) if tb else Rg2[b]
+            out = A @ B
+            return reduce(out) if reduce else out
+
+        p, d = JOINTS[joint]
+        pairs = [(a, b) for a in SEGMENTS for b in SEGMENTS if a != b and {a, b} != {p, d}]
+        return {"missing-transpose": [rel(p, d, ta=False)],
+                "global-relative": [rel(d, p, ta=False, tb=True), rel(p, d, ta=False, tb=True)],
+                "segment-pair": [rel(a, b) for a, b in pairs]}
+
+    def joints_calls(self, Rg2: dict, label: str, gaps: bool = False) -> list[Call]:
+        expected = joint_rotations(Rg2)
+        return [Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"joint:{joint}",
+                     data={"expected": expected[joint]}, variants=self.joint_variants(Rg2, joint),
+                     error_tag="nan-frames" if gaps else None) for joint in JOINTS]
+
+    def static_calls(self, Rg2: dict, label: str, gaps: bool = False) -> list[Call]:
+        expected = static_joint_rotations(Rg2)
+
+        def mean(R):
+            return quiet(mean_rotation, R)[np.newaxis]
+
+        def first(R):  # the first frame without NaN
+            return R[np.flatnonzero(~np.isnan(R).any(axis=(1, 2)))[:1]]
+
+        calls = []
+        for joint in JOINTS:
+            variants = self.joint_variants(Rg2, joint, reduce=mean)
+            variants["static-first-frame"] = [first(joint_rotations(Rg2)[joint])]
+            calls.append(Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"static:{joint}",
+                              data={"expected": expected[joint][np.newaxis]}, variants=variants,
+                              error_tag="nan-frames" if gaps else None))
+        return calls
+
+    def static_frames(self, rng, side: str, n: int, gaps, spread: float = 0.01) -> dict:
+        """A static trial of ``n`` frames from subcali.c3d's one: each frame seen in its own random global
+        orientation, each segment wobbling by about ``spread`` rad; the frames ``gaps`` NaN."""
+        Q = random_rotations(rng, n)
+        out = {}
+        for segment, R in self.static_segments[side].items():
+            wobble = Ang2Rot(np.rad2deg(rng.normal(0.0, spread, (n, 3))), "zxy")
+            out[segment] = Q @ R[0] @ wobble
+            out[segment][list(gaps)] = np.nan
+        return out
+
+    def moved_segments(self, rng, side: str, n: int = 20) -> dict:
+        """Segment matrices of ``n`` walking.c3d frames, each frame turned by its own random global rotation."""
+        frames = np.sort(rng.choice(len(self.segments[side]["pelvis"]), n, replace=False))
+        Q = random_rotations(rng, n)
+        return {segment: Q @ R[frames] for segment, R in self.segments[side].items()}
+
+    @staticmethod
+    def curves(rng, n: int = 130):
+        """Two angle curves (deg) and a window: the largest ``|after - before|`` inside the window is negative,
+        a larger one lies outside it, the next largest inside has the other sign, two NaN frames before it."""
+        t = np.arange(n)
+        before = sum(rng.uniform(5, 30) * np.sin(2 * np.pi * (k + 1) * t / 100 + rng.uniform(0, 2 * np.pi))
+                     for k in range(3))
+        offset = rng.uniform(-4, 4) + rng.uniform(1, 3) * np.sin(2 * np.pi * t / 100 + rng.uniform(0, 2 * np.pi))
+        within = (t >= 10) & (t < n - 10)
+        k0 = int(rng.integers(25, n - 20))
+        offset[k0] = -rng.uniform(12, 15)
+        offset[k0 + 3] = rng.uniform(9, 11)
+        offset[int(rng.integers(0, 8))] = rng.uniform(20, 25)
+        after = before + offset
+        before[k0 - 5] = np.nan
+        after[k0 - 2] = np.nan
+        return before, after, within
+
+    @staticmethod
+    def largest_call(before, after, within, label) -> Call:
+        k, d = largest_difference(before, after, within=within)
+        # |d| and -d coincide when d < 0: only a positive d proves a flipped sign, only a negative one |d|
+        variants = {"difference-sign" if d > 0 else "absolute-difference": [np.array([k, -d])],
+                    "one-based": [np.array([k + 1, d])]}
+        kwargs = {}
+        if within is not None:
+            kwargs = {"within": within}
+            variants["outside-window"] = [np.array(largest_difference(before, after))]
+            variants["window-index"] = [np.array([k - int(np.flatnonzero(within)[0]), d])]
+        return Call([before, after], kwargs, label, "largest", data={"expected": np.array([k, d])},
+                    variants=variants)
+
     def offset(self, Rs, Rd, method, label):
         variants = {"offset-order": [Rd @ Rs.T if method == 1 else Rs.T @ Rd],
                     "missing-transpose": [Rs @ Rd if method == 1 else Rd @ Rs]}
@@ -254,7 +352,7 @@ class Builder:
 # --------------------------------------------------------------------------- one builder per check id
 
 #: check id -> ``builder(b, rng, hidden, h)``: the calls of that check (``b`` a :class:`Builder`, ``h`` the
-#: label prefix of a hidden call).  Every id of :data:`lib.course.CHECKS` has exactly one (a test says so).
+#: label prefix of a hidden call).  Every id of :data:`lib.given.course.CHECKS` has exactly one (a test says so).
 BUILDERS: dict = {}
 
 
@@ -357,7 +455,9 @@ def _three(b, rng, hidden, h, check_id):
 def _convert_twice(b, rng, hidden, h, check_id):
     side, label = ("L", "hidden · lRt2s") if hidden else ("R", "rRt2s")
     R = b.course[side]["knee"]
-    return [Call([R, "zxy"], {}, f"{label} -> angles", None),
+    # the first step is judged too: a function that hands its input back would pass the round trip alone
+    return [Call([R, "zxy"], {}, f"{label} -> angles", "angles", data=angle_data(R, "zxy"),
+                 variants=euler_angle_variants(R, "zxy")),
             Call([ResultOf(0), "zxy"], {}, f"{label} -> angles -> matrices", "matrices", data={"expected": R})]
 
 
@@ -369,6 +469,56 @@ def _fix_a2m(b, rng, hidden, h, check_id):
 @builds("fix-m2a")
 def _fix_m2a(b, rng, hidden, h, check_id):
     return b.m2a(random_rotations(rng, 30), SEQUENCES, h, fixed=True)
+
+
+@builds("joints-course")
+def _joints(b, rng, hidden, h, check_id):
+    # the public data are the right side's (as in rot2ang-course), the hidden the left side's
+    if hidden:
+        calls = b.joints_calls(b.moved_segments(rng, "L"), "hidden · side L, moved frames")
+        rand = {segment: random_rotations(rng, 15) for segment in SEGMENTS}
+        return calls + b.joints_calls(rand, "hidden · random segment matrices")
+    return b.joints_calls({k: R[PUBLIC_JOINT_FRAMES] for k, R in b.segments["R"].items()}, "side R")
+
+
+@builds("joints-gaps")
+def _joints_gaps(b, rng, hidden, h, check_id):
+    Rg2 = {k: R[:8].copy() for k, R in b.segments["R"].items()}
+    Rg2["thigh"][2] = np.nan
+    return b.joints_calls(Rg2, "side R, thigh NaN in frame 2", gaps=True)
+
+
+@builds("static-course")
+def _static(b, rng, hidden, h, check_id):
+    # the posture turned by a random global rotation (which leaves Rs unchanged): the segment matrices of
+    # subcali.c3d are the hidden part of the segment checks.  Public: the right side; hidden: the left side,
+    # and one left walking frame as a one-frame static trial.
+    Q = random_rotations(rng, 1)
+    if hidden:
+        frame = int(rng.integers(0, 159))
+        return (b.static_calls({k: Q @ R for k, R in b.static_segments["L"].items()}, "hidden · side L, turned")
+                + b.static_calls({k: Q @ R[[frame]] for k, R in b.segments["L"].items()},
+                                 "hidden · side L, one walking frame turned"))
+    return b.static_calls({k: Q @ R for k, R in b.static_segments["R"].items()}, "side R, subcali.c3d turned")
+
+
+@builds("static-frames")
+def _static_frames(b, rng, hidden, h, check_id):
+    if hidden:
+        return b.static_calls(b.static_frames(rng, "L", 8, gaps=(0, 5)), "hidden · side L, 8 frames, 0 and 5 NaN",
+                              gaps=True)
+    return b.static_calls(b.static_frames(rng, "R", 6, gaps=(3,)), "side R, 6 frames, frame 3 NaN", gaps=True)
+
+
+@builds("largest-diff")
+def _largest(b, rng, hidden, h, check_id):
+    calls = []
+    for k in range(3 if hidden else 1):
+        before, after, within = b.curves(rng)
+        # all frames first: there the largest difference is positive (see Builder.curves)
+        calls += [b.largest_call(before, after, None, f"{h}curve {k + 1}, all frames"),
+                  b.largest_call(before, after, within, f"{h}curve {k + 1}, within the window")]
+    return calls
 
 
 @builds("offset-rc1", "offset-rc2")
@@ -415,7 +565,7 @@ def _l2g(b, rng, hidden, h, check_id):
 
 
 def build(hidden: bool = False, course=None, secret: str | None = None) -> list[Check]:
-    """Every check of :data:`lib.course.CHECKS`; ``hidden=True`` appends each graded check's hidden calls.
+    """Every check of :data:`lib.given.course.CHECKS`; ``hidden=True`` appends each graded check's hidden calls.
 
     Each check draws from its own generator, seeded by a hash of its id and the
     public seed (``course.toml``) or the course's secret (:mod:`course_secret`;

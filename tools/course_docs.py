@@ -1,4 +1,4 @@
-"""The READMEs' course facts, generated from the spec (``lib/course.py``, ``course.toml``).
+"""The READMEs' course facts, generated from the spec (``lib/given/course.py``, ``course.toml``).
 
 A README holds generated blocks between ``<!-- course:NAME -->`` and
 ``<!-- /course:NAME -->``; :func:`render` fills each from the course:
@@ -21,8 +21,8 @@ import re
 import sys
 from pathlib import Path
 
-from lib import course as lib_course
-from lib.course import number
+from lib.given import course as lib_course
+from lib.given.course import number
 
 BLOCK = re.compile(r"(<!-- course:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /course:(?P=name) -->)", re.S)
 

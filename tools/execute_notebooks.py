@@ -15,7 +15,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 
-from lib.nbrun import execute
+from lib.given.nbrun import execute
 
 
 def main() -> None:

@@ -41,7 +41,7 @@ import re
 
 import nbformat
 
-from lib.submission import EXERCISE_TAG, given_tag
+from lib.given.submission import EXERCISE_TAG, given_tag
 
 ANSWER_BOX = "**✏️ 你的答案**:(在這裡寫下你的推導、說明與結論,可以用 $\\LaTeX$)"
 PLACEHOLDER = "# ✏️ 你的程式"

@@ -10,12 +10,12 @@ unpacked folder of the same layout, or one ``.py`` defining the functions (a
 course-template ``Function.py``); it is read by :mod:`submissions` (refused
 with a message when unsafe) and named by its file, never by what its manifest
 says.  Every submission is graded on every check, out of one total for the
-whole class (24 points): a function that was not submitted (no
+whole class (``course.toml``'s total): a function that was not submitted (no
 ``lib/segments.py``, or a ``.py`` without the ``Coord*`` functions) fails its
 checks, saying so.  The checks are the catalogue's (``tools/check_cases.py``):
 the public part students ran with ``make check`` and the hidden part, with the
 points of its table; checks of 0 points are reported as notes, never scored.
-Each check is judged and a failure diagnosed by :mod:`lib.catalogue`, the same
+Each check is judged and a failure diagnosed by :mod:`lib.given.catalogue`, the same
 code as the students' self-check, so a failure's tag and sentence are the ones
 students know, and no expected answer is ever shown.
 
@@ -66,10 +66,10 @@ import numpy as np
 
 import check_cases
 import sandbox
-from lib import catalogue
-from lib import course as lib_course
-from lib.catalogue import FUNCTIONS, Check, ResultOf
-from lib.submission import NOTEBOOKS, sha256
+from lib.given import catalogue
+from lib.given import course as lib_course
+from lib.given.catalogue import FUNCTIONS, Check, ResultOf
+from lib.given.submission import NOTEBOOKS, sha256
 from make_student import write_student_lib
 from submissions import (ROTATION_LIBRARIES, Submission, SubmissionError, name_of, open_submission, rotation_imports,
                          source_text)
@@ -262,7 +262,7 @@ MAX_ARRAYS, MAX_VALUES = 4, 10_000_000  # per reply: arrays, and numbers in each
 
 
 def _received(reply: dict, output: str):
-    """The normalised result the worker sent, in the form :func:`lib.catalogue.judge` takes.
+    """The normalised result the worker sent, in the form :func:`lib.given.catalogue.judge` takes.
 
     Raises ValueError (with what was wrong) for anything but base64 ``.npy`` float
     arrays of a bounded size, read without pickle.
@@ -337,7 +337,7 @@ def _error_verdict(call, reply: dict) -> catalogue.Verdict:
         if reply.get("kind"):
             return catalogue.error_verdict(call, kind, "(the message of a hidden check is not shown)")
         return catalogue.Verdict(False, None, clean(str(reply.get("error", "failed")), 120) if reply.get("grader")
-                                 else "failed (the message of a hidden check is not shown)", call.error_tag)
+                                 else "failed (the message of a hidden check is not shown)")
     return catalogue.error_verdict(call, clean(kind, 80) if reply.get("kind") else "",
                                    clean(str(reply.get("error", "failed"))))
 
@@ -351,7 +351,7 @@ class Checked:
 
 
 class _State(catalogue.CheckRun):
-    """One check while the grader runs it: the catalogue's :class:`~lib.catalogue.CheckRun`, and where each of
+    """One check while the grader runs it: the catalogue's :class:`~lib.given.catalogue.CheckRun`, and where each of
     its calls went (the worker's request index, for a later call that takes its result)."""
 
     def __init__(self, check: Check):
@@ -481,7 +481,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
 
 def _answers(nb, stem: str) -> list[dict]:
     """Every ✏️ cell of an executed notebook: its id tag, its source, its outputs as text and images (cleaned)."""
-    from lib.submission import answer_cells, untouched
+    from lib.given.submission import answer_cells, untouched
 
     blank = set(untouched(nb))
     found = []

@@ -28,7 +28,8 @@ from pathlib import Path
 
 import local_mathjax
 import similarity
-from lib import course as lib_course
+from lib.given import course as lib_course
+from lib.given.course import FILES
 from make_student import ROOT, stub_module, student_notebook
 from submissions import name_of, special
 from untrusted import SafeWriter
@@ -177,7 +178,7 @@ def write_similar(named: dict, out: Path) -> Path:
     with path.open("w", newline="", encoding="utf-8") as fh:
         writer = SafeWriter(fh)
         writer.writerow(["file", "similarity", "student a", "student b", "note"])
-        for module in ("lib/rotations.py", "lib/segments.py"):
+        for module in FILES:
             files = {name: r.sources[module] for name, r in named.items() if module in r.sources}
             template = stub_module((ROOT / module).read_text(encoding="utf-8"))
             for score, a, b in similarity.similar_pairs(files, template):

@@ -17,7 +17,7 @@ changes no later call's; marker mappings as
 ``{"mapping": {name: value}}``, an earlier reply's first result as
 ``{"result": k}``) gets ``{"ok": true, "arrays": [base64 .npy], "meta": {...}}``
 or ``{"ok": false, "error", "kind"}``.  The result is normalised here with
-:func:`lib.catalogue.normalize` (a sympy matrix evaluated at the given points,
+:func:`lib.given.catalogue.normalize` (a sympy matrix evaluated at the given points,
 a segment frame reduced to ``(R, V)``) and sent as ``.npy`` bytes written
 with ``allow_pickle=False``: the grader reads them without pickle, checks
 their size and kind, and judges them in its own process.
@@ -58,7 +58,7 @@ def _load(value, inputs, results):
 
 def _load_modules(mode: str, submission: str | None) -> tuple[dict, dict]:
     """function name -> function (what is defined), and module -> import error (None when it imported)."""
-    from lib.catalogue import FUNCTIONS
+    from lib.given.catalogue import FUNCTIONS
 
     if mode == "file":
         spec = importlib.util.spec_from_file_location("submission", submission)
@@ -92,7 +92,7 @@ def _npy(array) -> str:
 def _call(functions, request, inputs, results):
     import numpy as np
 
-    from lib.catalogue import normalize
+    from lib.given.catalogue import normalize
 
     func = functions.get(request["call"])
     if func is None:

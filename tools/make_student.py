@@ -17,7 +17,7 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   unfinished function; the build fails if a notebook's first error is anything
   but ``NotImplementedError``.  Each answer cell's tag ``ex-<notebook>-<name>``
   (``ex-04-q1a``) is how the grader collects every student's answer to it.
-* ``lib/checkdata/``: the public checks (inputs, expected results, the results
+* ``lib/given/checkdata/``: the public checks (inputs, expected results, the results
   of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
   checks (``tools/check_cases.py``) stay here.
 * ``data/``, the environment files, the tests of the exercise functions, a
@@ -36,8 +36,8 @@ from pathlib import Path
 import jupytext
 import nbformat
 
-from lib.catalogue import DATA_DIR
-from lib.nbrun import execute
+from lib.given.catalogue import DATA_DIR
+from lib.given.nbrun import execute
 import course_docs
 from exercises import ExerciseError, student_cells
 
@@ -140,8 +140,11 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
 
 @functools.lru_cache(maxsize=1)
 def student_sources() -> tuple:
-    """(file name, source) of every module of the student edition's ``lib`` (made once per process)."""
-    return tuple((m.name, stub_module(m.read_text(encoding="utf-8"))) for m in sorted((ROOT / "lib").glob("*.py")))
+    """(path in ``lib/``, source) of every module of the student edition's ``lib``, ``given/`` included
+    (made once per process)."""
+    lib = ROOT / "lib"
+    return tuple((m.relative_to(lib).as_posix(), stub_module(m.read_text(encoding="utf-8")))
+                 for m in sorted(lib.rglob("*.py")) if "__pycache__" not in m.parts)
 
 
 def write_student_lib(dest: Path) -> None:
@@ -149,8 +152,9 @@ def write_student_lib(dest: Path) -> None:
     and the public check data (``check(...)`` cells read it)."""
     dest.mkdir(parents=True)
     for name, source in student_sources():
+        (dest / name).parent.mkdir(parents=True, exist_ok=True)
         (dest / name).write_text(source, encoding="utf-8")
-    shutil.copytree(DATA_DIR, dest / DATA_DIR.name)
+    shutil.copytree(DATA_DIR, dest / DATA_DIR.relative_to(ROOT / "lib"))
 
 
 def build(out: Path) -> None:

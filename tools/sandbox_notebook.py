@@ -3,7 +3,7 @@
 ``python sandbox_notebook.py NOTEBOOK BOX LIMIT``: copies the (read-only)
 ``NOTEBOOK`` into the sandbox's writable ``work/notebooks/``, executes it there
 top to bottom in a fresh kernel that imports ``BOX/lib`` (the student's), within
-``LIMIT`` seconds (:func:`lib.submission.run_notebook`), and writes one JSON line
+``LIMIT`` seconds (:func:`lib.given.submission.run_notebook`), and writes one JSON line
 ``{"status": {...}, "notebook": "<executed .ipynb>"}`` on a private copy of its
 standard output.  The kernel is this process's child: it inherits /dev/null as
 its standard output, never the reply channel, and it ends with the sandbox.
@@ -26,7 +26,7 @@ def main(notebook: str, box: str, limit: float) -> None:
     sys.path.insert(0, box)
     import nbformat
 
-    from lib.submission import run_notebook
+    from lib.given.submission import run_notebook
 
     work = Path("notebooks")
     work.mkdir(exist_ok=True)

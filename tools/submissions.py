@@ -2,7 +2,7 @@
 
 :func:`open_submission` copies what the grader needs into a fresh temporary
 folder and nothing else: ``lib/rotations.py``, ``lib/segments.py``,
-``notebooks/*.ipynb``, ``manifest.json`` (the layout of :mod:`lib.submission`),
+``notebooks/*.ipynb``, ``manifest.json`` (the layout of :mod:`lib.given.submission`),
 or the one ``.py`` file.  A zip is refused -- with a message naming the file and
 the entry (control characters escaped) and why -- when it is not a zip, holds an
 absolute path, a ``..`` component, a backslash, a control character, the same
@@ -33,7 +33,7 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from lib.submission import FILES, MANIFEST
+from lib.given.submission import FILES, MANIFEST
 from untrusted import clean
 
 MAX_ENTRIES = 200
@@ -247,7 +247,7 @@ def open_submission(path: Path) -> Submission:
         raise
 
 
-#: manifest key -> the JSON types it may have (written by lib.submission.pack)
+#: manifest key -> the JSON types it may have (written by lib.given.submission.pack)
 MANIFEST_KEYS = {"student_id": (str,), "created": (str,), "public_checks": (dict, type(None)),
                  "notebooks": (dict,), "files": (dict,), "untouched": (dict, list)}
 

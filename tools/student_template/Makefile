@@ -20,10 +20,10 @@ lab: $(STAMP)
 	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
 
 check: $(STAMP)
-	@$(BIN)/python -m lib.selfcheck
+	@$(BIN)/python -m lib.given.selfcheck
 
 submit: $(STAMP)
-	@$(BIN)/python -m lib.submission
+	@$(BIN)/python -m lib.given.submission
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests

@@ -22,10 +22,12 @@ from collections.abc import Mapping
 import matplotlib.pyplot as plt
 import numpy as np
 
-from lib.joints import clinical_angles, joint_rotations
-from lib.plots import AXES, FONT, SIDE_COLORS, SIDE_NAMES, angle_label
+from lib.given.anatomy import clinical_angles, side_prefix
+from lib.given.limbs import segment_rotations
+from lib.given.plots import AXES, FONT, SIDE_COLORS, SIDE_NAMES, angle_label
+from lib.joints import joint_rotations  # the student's
 from lib.rotations import Rot2Ang
-from lib.segments import CoordThigh, side_prefix
+from lib.segments import CoordThigh  # the student's
 
 __solution_only__ = ("leak",)  # it answers notebook 03's question: not in the student edition
 
@@ -55,7 +57,7 @@ def turned_epicondyles(markers: Mapping, side, degrees: float) -> dict:
 
 def knee_angles(markers: Mapping, side) -> np.ndarray:
     """Clinical ZXY knee angles ``[nframes, 3]`` (flexion, adduction/varus, internal rotation; degrees)."""
-    return clinical_angles(Rot2Ang(joint_rotations(markers, side)["knee"], "zxy"), "knee", side)
+    return clinical_angles(Rot2Ang(joint_rotations(segment_rotations(markers, side))["knee"], "zxy"), "knee", side)
 
 
 def noisy_knee_angles(markers: Mapping, side, sigma_mm: float, trials: int, rng: np.random.Generator) -> np.ndarray:

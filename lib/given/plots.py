@@ -3,7 +3,7 @@
 Plain functions that take arrays and return a matplotlib ``Figure``; the
 notebooks call them (no drawing code is copied into notebooks).  Labels are in
 English; angles in degrees; the x axis is % of the gait cycle
-(:func:`lib.events.cycle_percent`), shown from 0 to 100 % (frames of the
+(:func:`lib.given.events.cycle_percent`), shown from 0 to 100 % (frames of the
 neighbouring cycles fall outside and are not shown).
 
 Readable by everyone: the two sides differ in hue, lightness *and* line style
@@ -22,7 +22,7 @@ import io
 import matplotlib.pyplot as plt
 import numpy as np
 
-from lib.joints import CLINICAL_LABELS, JOINTS
+from lib.given.anatomy import CLINICAL_LABELS, JOINTS
 
 #: Left and right: Okabe & Ito's blue and orange (apart in hue and lightness for every colour vision) ...
 SIDE_COLORS = {"L": "#0072B2", "R": "#E69F00"}
@@ -108,7 +108,7 @@ def plot_gait_angles(percent, angles: dict, events: dict | None = None, title: s
         Each frame's % of the gait cycle.
     angles : dict
         ``(side, joint) -> ndarray [nframes, 3]``: ZXY angles with clinical signs
-        (:func:`lib.joints.clinical_angles`), side ``'L'``/``'R'``.
+        (:func:`lib.given.anatomy.clinical_angles`), side ``'L'``/``'R'``.
     events : dict, optional
         ``label -> (percent, linestyle)`` drawn as vertical lines; a label starting
         with ``'L'`` or ``'R'`` takes that side's colour.
@@ -156,30 +156,20 @@ def plot_gait_angles(percent, angles: dict, events: dict | None = None, title: s
     return fig
 
 
-def largest_difference(before: np.ndarray, after: np.ndarray, within=None) -> tuple[int, float]:
-    """Frame and value of the largest ``|after - before|``.
-
-    Parameters
-    ----------
-    before, after : ndarray, shape (nframes,)
-    within : ndarray of bool, shape (nframes,), optional
-        Frames to consider (default all); NaN frames are ignored.
-
-    Returns
-    -------
-    frame : int
-    difference : float
-        ``after - before`` at that frame.
-    """
-    diff = np.asarray(after, dtype=float) - np.asarray(before, dtype=float)
-    size = np.abs(diff)
-    if within is not None:
-        size = np.where(within, size, np.nan)
-    k = int(np.nanargmax(size))
-    return k, float(diff[k])
+def _arrow_frames(arrows, n_frames: int) -> list:
+    """``arrows`` of :func:`plot_offset` checked: three frame indices (or None) in ``[0, n_frames)``."""
+    if arrows is None:
+        return [None, None, None]
+    marks = list(arrows)
+    if len(marks) != 3:
+        raise ValueError(f"arrows: expected one frame per axis (3), got {len(marks)}")
+    for k in marks:
+        if k is not None and not (isinstance(k, (int, np.integer)) and 0 <= k < n_frames):
+            raise ValueError(f"arrows: expected frame indices 0 to {n_frames - 1} (or None), got {k!r}")
+    return [None if k is None else int(k) for k in marks]
 
 
-def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side: str, labels=None):
+def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side: str, arrows=None, labels=None):
     """One joint's three ZXY angles without and with the static offset removed.
 
     Parameters
@@ -190,16 +180,25 @@ def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side
         Clinical ZXY angles without and with the offset removed.
     joint : {'hip', 'knee', 'ankle'}
     side : {'L', 'R'}
+    arrows : sequence of 3 int or None, optional
+        For each axis (Z, X, Y), the frame where an arrow goes from ``before`` to
+        ``after``, annotated with ``after - before`` there; None (default) or a None
+        entry: no arrow on that axis.  The figure draws them where it is told.
     labels : tuple of str, optional
         Legend entries for ``before`` and ``after``.
 
     Returns
     -------
     fig : matplotlib.figure.Figure
-        Three axes (Z, X, Y); an arrow marks the frame of the largest difference,
-        annotated with its value.
+        Three axes (Z, X, Y); ``fig.alt_text`` describes the curves and the arrows.
+
+    Raises
+    ------
+    ValueError
+        ``arrows`` is not three frame indices (or None) within the trial.
     """
     labels = labels or ("without offset", "offset removed")
+    marks = _arrow_frames(arrows, len(before))
     color = SIDE_COLORS[side]
     in_cycle = (percent >= 0) & (percent <= 100)
     notes = []
@@ -209,24 +208,27 @@ def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side
             ax = axs[col]
             ax.plot(percent[in_cycle], before[in_cycle, col], color=color, ls="--", lw=1.3, label=labels[0])
             ax.plot(percent[in_cycle], after[in_cycle, col], color=color, lw=2.0, label=labels[1])
-            k, d = largest_difference(before[:, col], after[:, col], within=in_cycle)
-            ax.annotate("", xy=(percent[k], after[k, col]), xytext=(percent[k], before[k, col]),
-                        arrowprops=dict(arrowstyle="->", color="black", lw=1.2))
-            late = percent[k] > 70  # put the text on the side with room
-            ax.annotate(f"{d:+.1f} deg at {percent[k]:.0f}%", xy=(percent[k], (before[k, col] + after[k, col]) / 2),
-                        xytext=(-6 if late else 6, 0), textcoords="offset points", va="center",
-                        ha="right" if late else "left", fontsize=9)
+            k = marks[col]
+            if k is not None:
+                d = after[k, col] - before[k, col]
+                ax.annotate("", xy=(percent[k], after[k, col]), xytext=(percent[k], before[k, col]),
+                            arrowprops=dict(arrowstyle="->", color="black", lw=1.2))
+                late = percent[k] > 70  # put the text on the side with room
+                ax.annotate(f"{d:+.1f} deg at {percent[k]:.0f}%",
+                            xy=(percent[k], (before[k, col] + after[k, col]) / 2),
+                            xytext=(-6 if late else 6, 0), textcoords="offset points", va="center",
+                            ha="right" if late else "left", fontsize=9)
+                notes.append(f"{axis} ({CLINICAL_LABELS[joint][col][0]}) {d:+.1f} deg at {percent[k]:.0f}%")
             ax.axhline(0, color="0.75", lw=0.6)
             ax.set_title(f"{axis}: {plane}", fontsize=9)
             ax.set_ylabel(angle_label(joint, col, lines=2), fontsize=8)
             ax.set_xlim(0, 100)
-            notes.append(f"{axis} ({CLINICAL_LABELS[joint][col][0]}) {d:+.1f} deg at {percent[k]:.0f}%")
         axs[-1].set_xlabel("% gait cycle")
         axs[0].legend(fontsize=8, handlelength=2.6)
         fig.suptitle(f"{SIDE_NAMES[side]} {joint}")
         fig.tight_layout()
     fig.alt_text = (f"{SIDE_NAMES[side]} {joint}: its three ZXY angles over the gait cycle, {labels[0]} (dashed) "
-                    f"and {labels[1]} (solid); arrows mark the largest differences: " + ", ".join(notes) + ".")
+                    f"and {labels[1]} (solid)" + (f"; arrows at: {', '.join(notes)}." if notes else "; no arrows."))
     return fig
 
 

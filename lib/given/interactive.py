@@ -1,6 +1,6 @@
 """Sliders for JupyterLab and kernel-free players for the HTML book.
 
-The explorers wire ipywidgets to the views of :mod:`lib.views3d`: one figure is
+The explorers wire ipywidgets to the views of :mod:`lib.given.views3d`: one figure is
 built, and every slider step updates its artists, renders it to PNG once and
 puts the bytes into an ``Image`` widget (no tight bounding box, which would cost
 a second draw: bench/bench_views.py measures exactly this step).  The
@@ -27,9 +27,9 @@ import numpy as np
 from IPython.display import HTML
 from matplotlib.animation import FuncAnimation
 
-from lib.plots import light_png
-from lib.rotation_tools import SEQUENCES
-from lib.views3d import EulerFixedView, GimbalView, SubjectView
+from lib.given.plots import light_png
+from lib.given.rotation_tools import SEQUENCES
+from lib.given.views3d import EulerFixedView, GimbalView, SubjectView
 
 PLAYER_DPI = 100  # the views are 6.8 in wide: frames of 680 px, shown whole in a page column
 #: The player's controls, in the order to_jshtml writes them: English label -> zh-TW label.
@@ -61,7 +61,7 @@ def _explorer(view, controls: dict, draw, layout: list) -> widgets.VBox:
 
 
 def gimbal_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 60, t3: float = 20) -> widgets.VBox:
-    """Sequence dropdown and sliders t1, t2, t3 over :class:`lib.views3d.GimbalView`."""
+    """Sequence dropdown and sliders t1, t2, t3 over :class:`lib.given.views3d.GimbalView`."""
     view = GimbalView()
     controls = {
         "sequence": widgets.Dropdown(options=SEQUENCES, value=sequence, description="sequence"),
@@ -75,7 +75,7 @@ def gimbal_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 60, t3: f
 
 def euler_fixed_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3: float = 20) -> widgets.VBox:
     """Sequence, sliders and a toggle for a third panel (fixed angles of the reversed sequence, angles reversed)
-    over :class:`lib.views3d.EulerFixedView`: off at first, so the student tests comparison (iii) themselves."""
+    over :class:`lib.given.views3d.EulerFixedView`: off at first, so the student tests comparison (iii) themselves."""
     view = EulerFixedView()
     controls = {
         "sequence": widgets.Dropdown(options=SEQUENCES, value=sequence, description="sequence"),
@@ -90,7 +90,7 @@ def euler_fixed_explorer(sequence: str = "zxy", t1: float = 30, t2: float = 40, 
 
 
 def subject_explorer(view: SubjectView, frame: int = 0) -> widgets.VBox:
-    """A time slider (with a play button) over a :class:`lib.views3d.SubjectView`."""
+    """A time slider (with a play button) over a :class:`lib.given.views3d.SubjectView`."""
     slider = widgets.IntSlider(value=frame, min=0, max=view.n_frames - 1, description="frame")
     play = widgets.Play(value=frame, min=0, max=view.n_frames - 1, interval=int(1000 / view.rate * 4), step=1)
     widgets.jslink((play, "value"), (slider, "value"))
@@ -98,7 +98,7 @@ def subject_explorer(view: SubjectView, frame: int = 0) -> widgets.VBox:
 
 
 def _small_png(data_uri: str) -> str:
-    """A frame's PNG data URI again, in 256 colours (:func:`lib.plots.light_png`)."""
+    """A frame's PNG data URI again, in 256 colours (:func:`lib.given.plots.light_png`)."""
     from PIL import Image as PILImage
 
     picture = PILImage.open(io.BytesIO(base64.b64decode(data_uri.split(",", 1)[1])))
@@ -126,7 +126,7 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
                         f'{html.escape(alts[0])}</p>')
     page = page.replace(f'<input id="_anim_slider{uid}" type="range" class="anim-slider"',
                         f'<input id="_anim_slider{uid}" type="range" class="anim-slider" '
-                        f'aria-label="影格(播放器:{name})"')
+                        f'aria-label="幀(播放器:{name})"')
     page = page.replace(f'<div class="anim-buttons">', f'<div class="anim-buttons" role="group" aria-label="播放控制:{name}">', 1)
     page = page.replace('<form title="Repetition mode" aria-label="Repetition mode"',
                         f'<form role="radiogroup" aria-label="重複方式:{name}"')
@@ -199,7 +199,7 @@ def subject_player(view: SubjectView, frames: Sequence[int]) -> HTML:
 
 
 def knee_axis_explorer(view, error: float = 0.0) -> widgets.VBox:
-    """A slider for the flexion-axis error (degrees) over a :class:`lib.sensitivity.KneeAxisView`."""
+    """A slider for the flexion-axis error (degrees) over a :class:`lib.given.sensitivity.KneeAxisView`."""
     slider = widgets.IntSlider(value=int(error), min=-15, max=15, step=1, description="axis error (deg)",
                                style={"description_width": "initial"})
     return _explorer(view, {"error": slider}, view.update, [[slider]])

@@ -7,13 +7,13 @@ In a notebook, right after an exercise::
 prints one line per public check (PASS/FAIL, what was checked, the worst
 difference) and, under each failure, what the mistake most likely is (one zh-TW
 sentence and a tag such as ``[transposed]``).  The function is looked up in
-``lib.rotations`` / ``lib.segments`` each time, so a saved change is checked at
+``lib.rotations``, ``lib.segments`` or ``lib.joints`` each time, so a saved change is checked at
 once (the notebooks also load ``autoreload``).  From a terminal, ``make check``
-(or ``python -m lib.selfcheck [FUNCTION ...]``) runs every public check, grouped
+(or ``python -m lib.given.selfcheck [FUNCTION ...]``) runs every public check, grouped
 by function, and ends with ``public checks: X/Y``.
 
 The checks and their expected results are the catalogue's public data
-(:mod:`lib.catalogue`); the instructor's grading runs these and hidden ones.
+(:mod:`lib.given.catalogue`); the instructor's grading runs these and hidden ones.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import importlib
 import sys
 from collections import defaultdict
 
-from lib.catalogue import FUNCTIONS, Outcome, load_checks, run_check
+from lib.given.catalogue import FUNCTIONS, Outcome, load_checks, run_check
 
 ALL_PASSED = ("所有公開檢查 (public checks) 都通過了。助教評分時還會執行更多不公開的檢查 (hidden checks),"
               "所以這不代表滿分:也請確認筆記本由上到下都能執行。")

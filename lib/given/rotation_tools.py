@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lib.checks import check_rotations, matrix_stack
+from lib.given.checks import check_rotations, matrix_stack
 
 __all__ = ["CARDAN_SEQUENCES", "PROPER_EULER_SEQUENCES", "SEQUENCES", "LOCK_TOL", "GimbalLockWarning",
            "parse_axes", "wrap180", "mean_rotation"]

@@ -4,7 +4,7 @@ Each view builds one matplotlib figure (closed in pyplot at once, so pyplot neve
 shows it by itself) and changes only the data of its artists in ``update``; that keeps
 a slider step (compute and redraw) well under 100 ms.  The plain functions
 ``draw_gimbal``, ``draw_euler_vs_fixed`` and ``draw_subject`` return the figure
-for one set of values; :mod:`lib.interactive` wires the same views to sliders
+for one set of values; :mod:`lib.given.interactive` wires the same views to sliders
 and to kernel-free players.  Frames are drawn as their axes: x red, y green,
 z blue.
 """
@@ -18,11 +18,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from lib.events import cycle_percent
-from lib.joints import JOINTS, clinical_angles, joints_from_frames
-from lib.rotation_tools import LOCK_TOL, GimbalLockWarning
+from lib.given.anatomy import JOINTS, SEGMENTS, clinical_angles
+from lib.given.events import cycle_percent
+from lib.given.limbs import segment_frames
+from lib.given.rotation_tools import LOCK_TOL, GimbalLockWarning
+from lib.joints import joint_rotations  # the student's
 from lib.rotations import Ang2Rot, Rot2Ang, RotAngConvFix
-from lib.segments import SEGMENTS, segment_frames
 
 #: x, y, z: Okabe & Ito's vermillion, bluish green and blue, apart for every colour vision (and labelled).
 AXIS_COLORS = ("#D55E00", "#009E73", "#0072B2")
@@ -270,7 +271,7 @@ class SubjectView:
         self.percent = cycle_percent(self.n_frames, *cycle) if cycle else None
         self.frames = {side: segment_frames(self.markers, side) for side in "LR"}
         self.angles = {(side, joint): clinical_angles(Rot2Ang(R, "zxy"), joint, side)
-                       for side in "LR" for joint, R in joints_from_frames(self.frames[side]).items()}
+                       for side in "LR" for joint, R in joint_rotations({s: R for s, (R, _) in self.frames[side].items()}).items()}
         points = dict(self.markers)
         for S in "LR":
             points[f"{S}KNEE"] = (points[f"{S}LFC"] + points[f"{S}MFC"]) / 2
@@ -370,7 +371,7 @@ def draw_jcs(A: np.ndarray, B: np.ndarray, origin, title: str = "", length: floa
     fig : matplotlib.figure.Figure
         With ``fig.alt_text``: the angle between e1 and e3 (90 deg minus the ab/adduction).
     """
-    from lib.jcs import jcs_axes
+    from lib.given.jcs import jcs_axes
 
     e1, e2, e3 = (v[0] for v in jcs_axes(A[np.newaxis], B[np.newaxis]))
     o = np.asarray(origin, dtype=float)

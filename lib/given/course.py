@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 COURSE_FILE = ROOT / "course.toml"
 
 #: handout function -> the module a student writes it in
@@ -36,11 +36,12 @@ FUNCTIONS = {
     "RotAngConvert": "lib.rotations", "RotAngConvFix": "lib.rotations", "JointAngOffset": "lib.rotations",
     "CoordPelvis": "lib.segments", "CoordThigh": "lib.segments", "CoordShank": "lib.segments",
     "CoordFoot": "lib.segments", "CoordG2L": "lib.segments", "CoordL2G": "lib.segments",
+    "joint_rotations": "lib.joints", "static_joint_rotations": "lib.joints", "largest_difference": "lib.joints",
 }
 #: the exercises of the handout whose functions are checked, in report order
 EXERCISES = ("習題一", "習題二", "習題三", "作業一座標系統")
 #: what a student hands in (``make submit`` packs them; the grader reads them)
-FILES = ("lib/rotations.py", "lib/segments.py")
+FILES = ("lib/rotations.py", "lib/segments.py", "lib/joints.py")
 #: the notebooks a submission holds, executed by ``make submit`` and again at grading
 NOTEBOOKS = ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")
 MANIFEST = "manifest.json"
@@ -81,6 +82,14 @@ CHECKS = (
     CheckSpec("fix-a2m", "RotAngConvFix", "習題二", "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)"),
     CheckSpec("fix-m2a", "RotAngConvFix", "習題二", "12 sequences, matrices -> fixed angles (rebuilt)"),
     CheckSpec("fix-three", "RotAngConvFix", "習題二", "three frames of fixed angles [3, 3] are angles"),
+    CheckSpec("joints-course", "joint_rotations", "習題二", "walking.c3d: hip, knee, ankle (rRp2t, rRt2s, rRs2f)"),
+    CheckSpec("joints-gaps", "joint_rotations", "習題二", "a NaN frame of the thigh gives NaN hip and knee frames, "
+              "the ankle untouched", advisory=True),
+    CheckSpec("static-course", "static_joint_rotations", "習題三", "subcali.c3d (one frame): Rs of the hip, knee, ankle"),
+    CheckSpec("static-frames", "static_joint_rotations", "習題三",
+              "six static frames, one with a NaN: the mean of the others, a rotation"),
+    CheckSpec("largest-diff", "largest_difference", "習題三",
+              "the frame of the largest |after - before| within the cycle (NaN frames never count), signed"),
     CheckSpec("offset-rc1", "JointAngOffset", "習題三", "Rc1 = Rs.T @ Rd (default), right knee of the course data"),
     CheckSpec("offset-rc2", "JointAngOffset", "習題三", "Rc2 = Rd @ Rs.T (method=2)"),
     CheckSpec("offset-gaps", "JointAngOffset", "習題三", "a NaN frame of Rd stays NaN", advisory=True),

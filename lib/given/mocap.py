@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 #: The course data shipped with the workbook.
-DATA_DIR = Path(__file__).resolve().parents[1] / "data"
+DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 
 GRAVITY = 9.81  # m/s², as in the course template
 

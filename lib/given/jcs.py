@@ -59,7 +59,7 @@ def jcs_angles(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     the proximal x), ab/adduction ``atan2(e3·e1, e3·(e1 × e2))`` (about ``e2``), and
     rotation ``atan2(e2·B e_z, e2·B e_x)`` (the distal x turned about ``e3`` from the
     floating axis): the ZXY Euler angles of ``R = Aᵀ B`` (same signs; right-hand rule in
-    the segment frames; ``lib.joints.clinical_angles`` maps both to clinical signs).
+    the segment frames; ``lib.given.anatomy.clinical_angles`` maps both to clinical signs).
     Returns the three angles ``[nframes, 3]`` in degrees: about ``e1``, ``e2``, ``e3``.
 
     Parameters

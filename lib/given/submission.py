@@ -1,9 +1,9 @@
 """Handing in the homework: what a submission holds, and ``make submit``.
 
-``make submit`` (``python -m lib.submission [--id ID]``, run in the student
+``make submit`` (``python -m lib.given.submission [--id ID]``, run in the student
 edition's folder) does, in order:
 
-1. runs the public checks (``python -m lib.selfcheck``, in its own process);
+1. runs the public checks (``python -m lib.given.selfcheck``, in its own process);
 2. executes the notebooks of :data:`NOTEBOOKS` top to bottom, each in a fresh kernel that
    imports this folder's ``lib``, each within :data:`NOTEBOOK_LIMIT` seconds;
 3. writes ``build/hw2-<ID>.zip``: :data:`FILES`, the executed notebooks and
@@ -32,9 +32,9 @@ from pathlib import Path
 
 import nbformat
 
-from lib import course
+from lib.given import course
 
-FILES, NOTEBOOKS, MANIFEST = course.FILES, course.NOTEBOOKS, course.MANIFEST  # the spec's (lib/course.py)
+FILES, NOTEBOOKS, MANIFEST = course.FILES, course.NOTEBOOKS, course.MANIFEST  # the spec's (lib/given/course.py)
 NOTEBOOK_LIMIT = course.current().limits.notebook_seconds  # the grader's too: course.toml's [limits]
 CHECK_LIMIT = course.current().limits.public_checks_seconds
 STUDENT_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,31}$")
@@ -78,7 +78,7 @@ def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env:
     """
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
-    from lib.nbrun import execute
+    from lib.given.nbrun import execute
 
     nb = nbformat.read(path, as_version=4)
     for cell in nb.cells:  # a fresh run: nothing of an earlier run survives
@@ -103,9 +103,9 @@ def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env:
 
 
 def public_score(root: Path, limit: float = CHECK_LIMIT) -> dict:
-    """Run ``python -m lib.selfcheck`` in ``root``; its last ``public checks: X/Y`` line as numbers."""
+    """Run ``python -m lib.given.selfcheck`` in ``root``; its last ``public checks: X/Y`` line as numbers."""
     try:
-        run = subprocess.run([sys.executable, "-m", "lib.selfcheck"], cwd=root, capture_output=True, text=True,
+        run = subprocess.run([sys.executable, "-m", "lib.given.selfcheck"], cwd=root, capture_output=True, text=True,
                              timeout=limit, env={**os.environ, "PYTHONPATH": str(root)})
     except subprocess.TimeoutExpired:
         return {"passed": 0, "total": None, "error": f"the public checks did not finish within {limit:g} s"}
@@ -179,7 +179,7 @@ def _ask_id() -> str:
     if value:
         return value
     if not sys.stdin.isatty():
-        raise ValueError("no student id: run STUDENT_ID=b12345678 make submit (or python -m lib.submission --id ...)")
+        raise ValueError("no student id: run STUDENT_ID=b12345678 make submit (or python -m lib.given.submission --id ...)")
     return input("學號 student id (e.g. b12345678): ").strip()
 
 

@@ -15,7 +15,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from lib.segments import CoordPelvis, get_markers, side_prefix
+from lib.given.anatomy import get_markers, side_prefix
+from lib.segments import CoordPelvis  # the student's
 
 
 def heel_ahead_of_pelvis(markers: Mapping, side) -> np.ndarray:

@@ -1,7 +1,7 @@
 """The homework's checks: how a result is judged, and what a failure most likely means.
 
 One catalogue serves three users: the ``check("Rot2Ang")`` cells of the notebooks
-and ``make check`` (the *public* checks, :mod:`lib.selfcheck`), and the
+and ``make check`` (the *public* checks, :mod:`lib.given.selfcheck`), and the
 instructor's grader (public + hidden checks).  What each check calls, with which
 inputs and for how many points, is defined once, in the instructor's workbook
 (``tools/check_cases.py``); the public part is stored here as data
@@ -39,13 +39,14 @@ from __future__ import annotations
 import itertools
 import json
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from lib import course
-from lib.checks import rotation_defects
+from lib.given import course
+from lib.given.checks import rotation_defects
 
 #: Largest accepted difference: matrix entries, or angles as the matrix they rebuild (radians).
 ATOL = 1e-6
@@ -58,7 +59,7 @@ DATA_DIR = Path(__file__).resolve().parent / "checkdata"
 PUBLIC = DATA_DIR / "public"
 
 #: The handout's functions in the order of the homework, and the module that defines each.
-FUNCTIONS = course.FUNCTIONS  # handout function -> its module (the spec, lib/course.py)
+FUNCTIONS = course.FUNCTIONS  # handout function -> its module (the spec, lib/given/course.py)
 
 #: Each diagnosis: one zh-TW sentence saying what to look at; printed with its tag in brackets.
 TAGS = {
@@ -94,6 +95,15 @@ TAGS = {
     "frame-shift": "結果錯開了一幀:你的第 k 幀是正確答案的第 k ± 1 幀(迴圈或切片的索引差了 1)。",
     "euler-sign": "兩個角的正負號(或象限)同時不對:你的角度是正確答案經過 t → −t 或 t → 180° − t 之後的值,"
                   "像是把另一個旋轉順序的公式正負號原封不動套用到這個順序(每個順序的正負號不一定相同)。",
+    "global-relative": "你的關節矩陣是在全局座標下表示的相對旋轉(R_g2d·R_g2pᵀ 或 R_g2p·R_g2dᵀ),"
+                       "不是遠端肢段在近端肢段座標下的方向 R_p2d。",
+    "segment-pair": "至少有一個關節的矩陣是另一對肢段之間的相對旋轉:那個關節的近端或遠端肢段不對。",
+    "static-first-frame": "你的 Rs 只用了靜態試驗的一幀(第一個有效幀),沒有用到其他有效的幀。",
+    "absolute-difference": "幀的位置是對的,但回傳的差是絕對值:差要帶正負號(after − before)。",
+    "difference-sign": "幀的位置是對的,但差的正負號反了:你的差是 before − after。",
+    "one-based": "差是對的,但幀號多了 1:你回傳的幀號是從 1 起算的(MATLAB 的習慣),這份作業的幀號是從 0 起算的陣列索引。",
+    "window-index": "差是對的,但幀號是在 `within` 篩選之後的陣列裡的位置,不是整個試驗的幀號。",
+    "outside-window": "你找到的幀在 `within` 之外:差最大的幀只能從 `within` 為 True 的幀裡找。",
     "missing-transpose": "Rs 少了轉置:扣除靜態姿勢要乘上它的反矩陣 Rsᵀ,你的結果是直接乘 Rs"
                          "(講義式 (二十二)、(二十三):`Rs.T`,不是 `Rs`)。",
 }
@@ -110,6 +120,12 @@ SENTENCES = {
                                          "(每次都繞全局的固定軸、依序左乘,notebook 01 §2)。",
     ("RotAngConvFix", "column-order"): "三個固定角的欄位順序不對:你的第 k 欄不是繞 `sequence` 第 k 個字母"
                                        "(第 k 次、繞固定軸)的角度。",
+    ("joint_rotations", "transposed"): "你的結果是 R_p2d 的轉置 R_d2p:近端與遠端肢段的角色對調了。",
+    ("static_joint_rotations", "transposed"): "你的 Rs 是正確答案的轉置 R_d2p:近端與遠端肢段的角色對調了。",
+    ("joint_rotations", "missing-transpose"): "你的關節矩陣是 R_g2p·R_g2d:近端的 R_g2p 少了轉置。",
+    ("static_joint_rotations", "missing-transpose"): "你的 Rs 是 R_g2p·R_g2d:近端的 R_g2p 少了轉置。",
+    ("static_joint_rotations", "not-a-rotation"): "你的 Rs 不是旋轉矩陣(不正交):幾個旋轉矩陣逐元素的平均,"
+                                                  "本身不是旋轉矩陣。",
     ("CoordG2L", "transposed"): "旋轉矩陣用反了:全局→局部要乘 R 的轉置,P_local = Rᵀ·(P − V),不是 R·(P − V)。",
     ("CoordL2G", "transposed"): "旋轉矩陣用反了:局部→全局要乘 R 本身,P = R·P_local + V,不是 Rᵀ·P_local + V。",
 }
@@ -145,7 +161,7 @@ class Call:
     kwargs: dict
     label: str
     judge: str | None
-    output: str = "array"  # how the result is normalised: 'array', 'formula' or 'frames'
+    output: str = "array"  # how the result is normalised: 'array', 'formula', 'frames', 'joint:<j>', 'static:<j>'
     data: dict = field(default_factory=dict)
     variants: dict = field(default_factory=dict)
     error_tag: str | None = None
@@ -263,7 +279,8 @@ def normalize(result, output: str, data: dict):
     ``'array'``: a float array.  ``'formula'``: ``{"symbols": [names], "shape": [3, 3],
     "values": [npoints, 3, 3]}``, the sympy matrix evaluated at ``data["points"]``
     (radians; ``t_k`` takes column ``k - 1``).  ``'frames'``: ``(R, V)`` from a
-    segment function's ``(Rg2x, Vg2x, ...)``.
+    segment function's ``(Rg2x, Vg2x, ...)``.  ``'joint:hip'``: the ``'hip'`` entry of a dict of
+    joint matrices, a float array.  ``'static:hip'``: the same entry, one ``(3, 3)`` matrix, as a stack of one.
 
     Raises
     ------
@@ -286,6 +303,18 @@ def normalize(result, output: str, data: dict):
         else:
             values = np.zeros((0, 3, 3))
         return {"symbols": names, "shape": list(result.shape), "values": values}
+    if output.startswith(("joint:", "static:")):
+        kind, key = output.split(":", 1)
+        if not isinstance(result, Mapping):
+            raise TypeError(f"expected a dict of joint matrices ('hip', 'knee', 'ankle'), got {type(result).__name__}")
+        if key not in result:
+            raise TypeError(f"the dict has no {key!r} (its keys: {', '.join(map(repr, result)) or 'none'})")
+        array = _as_array(result[key])
+        if kind == "static":
+            if array.shape != (3, 3):
+                raise TypeError(f"{key!r}: expected one matrix of shape (3, 3), got shape {list(array.shape)}")
+            array = array[np.newaxis]
+        return array
     if output == "frames":
         if not isinstance(result, (tuple, list)) or len(result) < 2:
             raise TypeError(f"expected a tuple (Rg2x, Vg2x, ...), got {type(result).__name__}")
@@ -465,6 +494,8 @@ def _judge_matrices(got, call: Call) -> Verdict:
     decided, worst, why = _compare(got, want, ATOL)
     if decided:
         return decided
+    if np.isnan(got).any() and call.error_tag == "nan-frames":  # an input's NaN frame reached the result
+        return Verdict(False, worst, "NaN in the result: an input's NaN frame was not left out", "nan-frames")
     frame_err = np.abs(got - want).reshape(len(want), -1).max(axis=1)
     bad = ~(frame_err <= ATOL) & ~_gap_rows(want)
     why += _first_frame(bad)
@@ -611,8 +642,27 @@ def _judge_points(got, call: Call) -> Verdict:
     return Verdict(False, worst, why)
 
 
+def _judge_largest(got, call: Call) -> Verdict:
+    """``(frame, difference)`` of :func:`lib.joints.largest_difference`: the frame exactly, the difference to 1e-9."""
+    want = call.data["expected"]
+    if got.shape != (2,):
+        return Verdict(False, None, f"a result of shape {list(got.shape)}, expected (frame, difference)")
+    frame, diff = got
+    if np.isnan(got).any():
+        return Verdict(False, None, f"frame {frame:g}, difference {diff:g}: NaN frames must not count", "nan-frames")
+    worst = abs(float(diff - want[1]))
+    if frame == want[0] and worst <= 1e-9 * max(1.0, abs(want[1])):
+        return Verdict(True, worst, _difference(worst, DEG) + " (difference), frame exact", unit=DEG)
+    why = f"frame {frame:g} with difference {diff:+.6g} deg; expected frame {int(want[0])} with {want[1]:+.6g} deg"
+    for tag, variants in call.variants.items():
+        if any(v[0] == frame and abs(v[1] - diff) <= 1e-9 * max(1.0, abs(v[1])) for v in variants):
+            return Verdict(False, worst, why, tag)
+    return Verdict(False, worst, why)
+
+
 JUDGES = {
     "matrices": _judge_matrices,
+    "largest": _judge_largest,
     "angles": _judge_angles,
     "branch": lambda got, call: _judge_angles(got, call, branch_only=True),
     "formula": _judge_formula,
@@ -628,10 +678,11 @@ def judge(call: Call, got) -> Verdict:
 
 
 def error_verdict(call: Call, kind: str, message: str) -> Verdict:
-    """The verdict of a call that raised ``kind`` (an exception's class name) or whose result was unusable."""
+    """The verdict of a call that raised ``kind`` (an exception's class name) or, with ``kind=""``, whose
+    result was unusable (then ``call.error_tag``, the diagnosis of a call that *raises*, does not apply)."""
     if kind == "NotImplementedError":
         return Verdict(False, None, "raised NotImplementedError", "not-implemented")
-    return Verdict(False, None, f"raised {kind}: {message}" if kind else message, call.error_tag)
+    return Verdict(False, None, f"raised {kind}: {message}" if kind else message, call.error_tag if kind else None)
 
 
 # --------------------------------------------------------------------------- results
@@ -742,9 +793,14 @@ def run_check(check: Check, function) -> Outcome:
             kwargs = {k: resolve(v, results) for k, v in call.kwargs.items()}
             with warnings.catch_warnings(), np.errstate(all="ignore"):
                 warnings.simplefilter("ignore")
-                got = normalize(function(*args, **kwargs), call.output, call.data)
+                result = function(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001 - anything the student's code raises is its failure
             run.raised(call, type(exc).__name__, str(exc))
+            break
+        try:
+            got = normalize(result, call.output, call.data)
+        except Exception as exc:  # noqa: BLE001 - a result of the wrong kind (the grader's worker says the same)
+            run.raised(call, "", str(exc))
             break
         results.append(got)
         run.took(call, got)
