@@ -10,7 +10,7 @@
 # # 講義之外:為什麼是 ZXY、換個順序會怎樣、角度有多可靠
 #
 # 作業二教你算出 ZXY 關節角度;這本筆記本在同一份資料(`walking.c3d`、`subcali.c3d`)上回答三個接著該問的問題。
-# 它不是作業,沒有要繳交的部分(學生版也是閱讀材料)。
+# 它不是作業,沒有要繳交的部分(學生版也是閱讀材料);它用到問答題二、三的結果,先完成 `04_questions` 再讀。
 #
 # **你將學到**
 #
@@ -63,15 +63,16 @@ def anatomical(R, sequence, joint, side):
 # ## 1. ZXY 就是關節座標系統 (JCS)
 #
 # Grood & Suntay (1983) 為膝關節提出、ISB 建議用於髖與踝 (Wu et al., 2002) 的關節座標系統,不是先算一個矩陣再分解,
-# 而是直接在兩個肢段上取三個**軸**:
-#
+# 而是直接在兩個肢段上取三個**軸**:$\mathbf e_1$ 固定在近端肢段上(屈曲/伸展繞它),$\mathbf e_3$ 固定在遠端肢段上
+# (內旋/外旋繞它),$\mathbf e_2$ 是同時垂直於兩者的**浮動軸** (floating axis)(內收/外展繞它)。
+# 三個角度都由這三條軸得到,而且逐幀等於關節矩陣 $R = A^{T}B$ 的 ZXY 尤拉角。$\mathbf e_1$、$\mathbf e_3$ 各是肢段的哪一條軸、
+# 用 $A$、$B$ 怎麼寫,正是問答題二 (a) 要你推導的;教師版在這裡寫出它們,並用資料確認六個關節、所有幀的差都在
+# $10^{-13}$ 度以下(由軸算角度的公式就是一個 ZXY 的 `Rot2Ang`,所以不在學生版)。
+
+# %% [markdown] tags=["instructor-only"]
 # * $\mathbf e_1$:近端肢段的 $z$ 軸,$A\,\mathbf e_z$——屈曲/伸展繞它;
 # * $\mathbf e_3$:遠端肢段的 $y$ 軸(長軸),$B\,\mathbf e_y$——內旋/外旋繞它;
-# * $\mathbf e_2 = \dfrac{\mathbf e_3 \times \mathbf e_1}{|\mathbf e_3 \times \mathbf e_1|}$:同時垂直於兩者的**浮動軸** (floating axis)
-#   ——內收/外展繞它。
-#
-# 三個角度都由這三條軸得到,而且逐幀等於關節矩陣 $R = A^{T}B$ 的 ZXY 尤拉角:教師版在這裡用資料確認,
-# 六個關節、所有幀的差都在 $10^{-13}$ 度以下(由軸算角度的公式就是一個 ZXY 的 `Rot2Ang`,所以不在學生版)。
+# * $\mathbf e_2 = \dfrac{\mathbf e_3 \times \mathbf e_1}{|\mathbf e_3 \times \mathbf e_1|}$:浮動軸。
 
 # %% [markdown] tags=["instructor-only"]
 # 三個角度都由軸的內積與 atan2 得到(`lib/given/jcs.py`):屈曲是浮動軸繞 $\mathbf e_1$ 離開近端 $x$ 的角度,

@@ -479,12 +479,13 @@ def test_the_edition_runs_with_nbconvert_once_the_solution_is_in(edition, tmp_pa
 #: the 12-sequence rule: none of them is in the edition's notebooks, library or README.
 HANDED_OUT = ["描述同一個矩陣", "有無限多組", "一整組不同的", "比值約掉", "A R_s)^{T} B", "columns reversed",
               "轉換兩次回到原矩陣", "'cba'", "_levi_civita", "gimbal_lock_mask", "sin(t2)\n",
-              "def jcs_angles", "def leak", "\\sin^{-1}(\\sin\\theta", "atan2(e2·A e_y"]
+              "def jcs_angles", "def leak", "\\sin^{-1}(\\sin\\theta", "atan2(e2·A e_y",
+              "A\\,\\mathbf e_z", "B\\,\\mathbf e_y", "relative_rotation", "def joints_from_frames"]
 
 
 def test_no_answer_is_handed_out(edition):
     found = []
-    for path in [*edition.glob("notebooks/*"), *edition.glob("lib/*.py"), edition / "README.md"]:
+    for path in [*edition.glob("notebooks/*"), *edition.glob("lib/**/*.py"), edition / "README.md"]:
         text = path.read_text(encoding="utf-8")
         found += [(path.name, phrase) for phrase in HANDED_OUT if phrase in text]
     assert not found, found
