@@ -44,7 +44,7 @@ def main() -> None:
     for name in FUNCTIONS:
         times = [timed(lambda: selfcheck.check(name)) for _ in range(args.repeat)]
         t = statistics.median(times)
-        print(f"  {name:15s} {t * 1e3:7.0f} ms   {'ok' if max(times) < 2 else 'OVER 2 s'}")
+        print(f"  {name:23s} {t * 1e3:7.0f} ms   {'ok' if max(times) < 2 else 'OVER 2 s'}")
     walls = []
     for _ in range(args.repeat):
         start = time.perf_counter()
