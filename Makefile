@@ -21,7 +21,8 @@ help:
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
 	@echo "make student    write the student edition (no solutions) into build/student/, its site into build/student/html/"
 	@echo "make grade SUBMISSION=hw2-ID.zip  grade one submission: a make-submit zip, a folder or one .py"
-	@echo "make grade-all DIR=folder         grade a class: reports, feedback, summary.csv, answers.html"
+	@echo "make grade-all DIR=folder [ROSTER= MARKS= EXTENSIONS=]  grade a class (a folder, a Canvas or Moodle download):"
+	@echo "                                  reports, feedback, summary.csv, canvas.csv, moodle.csv, answers.html, marking.html"
 	@echo "make bench      speed: Rot2Ang/Ang2Rot against scipy, slider steps, the self-check, grading"
 	@echo "make readme-twin run the README's commands without make (both editions) on a fresh clone"
 	@echo "make lock       regenerate constraints.txt from requirements.txt"
@@ -66,8 +67,8 @@ grade: $(STAMP)
 	$(BIN)/python tools/grade.py "$(SUBMISSION)"
 
 grade-all: $(STAMP)
-	@test -n "$(DIR)" || { echo "usage: make grade-all DIR=path/to/submissions"; exit 2; }
-	$(BIN)/python tools/grade.py --all "$(DIR)"
+	@test -n "$(DIR)" || { echo "usage: make grade-all DIR=folder-or-LMS-download [ROSTER=roster.csv] [MARKS=marks.csv] [EXTENSIONS=extensions.csv]"; exit 2; }
+	$(BIN)/python tools/grade.py --all "$(DIR)" $(if $(ROSTER),--roster "$(ROSTER)") $(if $(MARKS),--marks "$(MARKS)") $(if $(EXTENSIONS),--extensions "$(EXTENSIONS)")
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py

@@ -206,6 +206,8 @@ class Report:
     flags: list = field(default_factory=list)
     error: str | None = None  # the submission was refused or could not be graded
     sources: dict = field(default_factory=dict)  # submitted module -> its text (for the similarity list)
+    manifest_id: str | None = None  # the manifest's student id (checked against the file name or the roster)
+    created: str | None = None  # the manifest's time (ISO 8601), when make submit packed it
     uid: int | None = None  # the user id its sandboxes ran as (the tests look for its processes)
 
 
@@ -558,7 +560,7 @@ def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandb
     return statuses, answers
 
 
-def _flags(sub: Submission, report: Report, loaded: list = ()) -> list[str]:
+def _flags(sub: Submission, report: Report, loaded: list = (), identity: str | None = None) -> list[str]:
     found, notes = rotation_imports(sub)
     flags = [f"imports a rotation library ({where}: {lib})" for where, lib in found] + notes
     named = {lib for _, lib in found}
@@ -580,8 +582,9 @@ def _flags(sub: Submission, report: Report, loaded: list = ()) -> list[str]:
             if changed:
                 flags.append(f"changed after make submit: {', '.join(changed)}")
             student_id = sub.manifest.get("student_id")
-            if student_id != name_of(sub.source):
-                flags.append(f"the manifest's student id is {student_id!r}, the file is named {name_of(sub.source)}")
+            expected = name_of(sub.source) if identity is None else identity
+            if expected and student_id != expected:
+                flags.append(f"the manifest's student id is {student_id!r}, the file is named {expected}")
     if sub.ignored:
         flags.append(f"not graded (not part of the layout): {', '.join(sub.ignored[:5])}"
                      + (" …" if len(sub.ignored) > 5 else ""))
@@ -592,7 +595,7 @@ def _flags(sub: Submission, report: Report, loaded: list = ()) -> list[str]:
 
 def grade(submission: Path, checks: list[Check] | None = None, call_limit: float | None = None,
           notebooks: bool = True, notebook_limit: float = NOTEBOOK_LIMIT, inputs: Inputs | None = None,
-          sandboxed: bool = True, submission_limit: float = SUBMISSION_LIMIT) -> Report:
+          sandboxed: bool = True, submission_limit: float = SUBMISSION_LIMIT, identity: str | None = None) -> Report:
     """Grade one submission (a zip, a folder or one .py); returns the report (nothing printed).
 
     ``checks``: default every check of the catalogue (scored and 0-point); a
@@ -601,7 +604,9 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     ``submission_limit`` bounds the whole submission.  ``inputs``: the grading
     run's :class:`Inputs` (default: a folder of this submission's own).
     ``sandboxed=False`` runs the student's code without bubblewrap (the report
-    says so).  Every process of the submission has ended when this returns.
+    says so).  ``identity``: the id the manifest should carry (default: the one in the file's name; an LMS
+    download's names carry none, so the class run checks the manifest against the roster instead, and
+    passes ``""`` here to skip this check).  Every process of the submission has ended when this returns.
     Raises :class:`submissions.SubmissionError` for a submission refused, and
     :class:`sandbox.SandboxUnavailable` when no sandbox can be made.
     """
@@ -612,6 +617,8 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     sub = open_submission(submission)
     sub.sandboxed = sandboxed
     report = Report(submission=clean(str(submission)), name=sub.name, kind=sub.kind)
+    if sub.manifest is not None:
+        report.manifest_id, report.created = sub.manifest.get("student_id"), sub.manifest.get("created")
     # the grader's own reading is capped too: a 30 MiB module costs it no more than a 1 MiB one
     report.sources = {("lib/rotations.py" if key == "file" else key): source_text(path)[0]
                       for key, path in sub.modules.items()}
@@ -633,7 +640,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
         report.checks = [r for r in results if r.points > 0]
         report.notes = [r for r in results if r.points == 0]
         _totals(report)
-        report.flags = _flags(sub, report, checked.loaded)
+        report.flags = _flags(sub, report, checked.loaded, identity)
     finally:
         sub.close()
     return report
@@ -698,6 +705,11 @@ def main() -> None:
     parser.add_argument("--notebook-limit", type=float, default=NOTEBOOK_LIMIT, help="seconds per notebook")
     parser.add_argument("--submission-limit", type=float, default=SUBMISSION_LIMIT,
                         help="seconds for everything of one submission")
+    parser.add_argument("--roster", type=Path, help="the class list: Canvas's gradebook export, Moodle's grading "
+                        "worksheet or grade export, or a CSV with a student_id column")
+    parser.add_argument("--marks", type=Path, help="the TA's marks of the written exercises "
+                        "(student_id,exercise,points,comment; from marking.html)")
+    parser.add_argument("--extensions", type=Path, help="student_id,hours: extensions of the deadline")
     parser.add_argument("--unsandboxed", action="store_true",
                         help="run the students' code WITHOUT bubblewrap (unsafe; every report says so)")
     args = parser.parse_args()
@@ -726,31 +738,76 @@ def main() -> None:
         print(f"feedback: {grade_reports.write_feedback(report, name, args.out)}")
         print(f"score: {report.score}/{report.total}")
         return
-    found = grade_reports.submissions_in(args.all)
-    if not found:
+    if args.roster is None and (args.marks or args.extensions):
+        parser.error("--marks and --extensions need --roster (their rows name roster students)")
+    with tempfile.TemporaryDirectory(prefix="download-") as tmp:
+        grade_class(args, checks, options, inputs, Path(tmp), parser)
+
+
+def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
+    """``--all``: every submission of an LMS download or a folder, one gradebook row per student."""
+    import grade_reports
+    import lms
+    import semester
+
+    try:
+        roster = lms.read_roster(args.roster) if args.roster else None
+        if roster and args.extensions:
+            lms.read_extensions(args.extensions, roster)
+        folder = args.all
+        if folder.is_file() and folder.suffix.lower() == ".zip":  # Canvas's "Download Submissions" zip
+            folder = lms.unpack_download(folder, tmp / "download")
+    except ValueError as exc:
+        parser.error(str(exc))
+    entries, skipped = lms.collect(folder)
+    if not any(e.lms != "plain" for e in entries):  # a plain folder: its submissions as before
+        entries = [lms.Entry(path, name, "plain", file=path.name)
+                   for name, path in grade_reports.submissions_in(folder).items()]
+    if not entries:
         parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
 
-    def one(path):
+    def one(entry):
+        identity = None if entry.lms == "plain" else ("" if roster else name_of(Path(entry.file)))
         try:
-            return grade(path, checks, inputs=inputs, **options)
+            return grade(entry.path, checks, inputs=inputs, identity=identity, **options)
         except SubmissionError as exc:
-            return refused(path, str(exc), checks)
+            return refused(entry.path, str(exc), checks)
         except Exception as exc:  # noqa: BLE001 - one broken submission never stops the others
-            return refused(path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
+            return refused(entry.path, f"the grader failed on it ({type(exc).__name__}: {exc})", checks)
 
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        reports = list(pool.map(one, found.values()))
+        reports = list(pool.map(one, entries))
     # every submission's processes have ended: only now is anything written
-    named = grade_reports.unique_names([(key, r) for key, r in zip(found, reports)])
-    for name, report in named.items():
-        write_report(report, name, args.out)
-        grade_reports.write_feedback(report, name, args.out)
-        print(f"{name}: score {report.score}/{report.total}" + (f"  ({len(report.flags)} flag(s))" if report.flags else ""))
-    print(f"summary: {grade_reports.write_summary(named, args.out)}")
+    rows = semester.assemble(list(zip(entries, reports)), roster)
+    if args.marks:
+        try:
+            counts = semester.read_marks(args.marks, rows)
+        except (OSError, ValueError) as exc:
+            parser.error(str(exc))
+        print(f"marks: {counts['marked']} written answers marked ({args.marks})")
+    named = {}
+    for row in rows:
+        if row.report is None:
+            print(f"{row.key}: no submission")
+            continue
+        named[row.key] = row.report
+        write_report(row.report, row.key, args.out)
+        grade_reports.write_feedback(row.report, row.key, args.out, semester.feedback_lines(row))
+        late = "" if row.late is None else f", {semester.late_text(row.late)} (x{row.factor:g})"
+        note = f"  ({len(row.report.flags)} flag(s))" if row.report.flags else ""
+        status = "" if row.status == "graded" else f" [{row.status}]"
+        print(f"{row.key}: score {row.report.score}/{row.report.total}, final {row.final}{late}{status}{note}")
+    for line in skipped:
+        print(f"skipped: {clean(line)}")
+    print(f"summary: {semester.write_summary(rows, args.out)}")
+    for written in (semester.write_canvas(rows, args.out, roster), semester.write_moodle(rows, args.out, roster)):
+        if written:
+            print(f"gradebook: {written}")
     similar = grade_reports.write_similar(named, args.out)
-    print(f"similar code (to look at, not a verdict): {similar}")
+    print(f"similar code and answers (to look at, not a verdict): {similar}")
     if any(r.answers for r in named.values()):
         print(f"answers: {grade_reports.write_answers(named, args.out)}")
+        print(f"marking page: {grade_reports.write_marking(named, rows, args.out)}")
 
 
 if __name__ == "__main__":

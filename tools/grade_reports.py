@@ -4,8 +4,7 @@
   points per exercise, every check with PASS/FAIL and, for a failure, the
   catalogue's diagnosis (sentence and tag; never the expected answer of a hidden
   check), the 0-point convention checks, which notebooks ran, the flags.
-* ``summary.csv``: a row per student, a column per check (points earned),
-  subtotals per exercise, the total, the notebooks that ran, the flags.
+* ``summary.csv``, ``canvas.csv``, ``moodle.csv``: :mod:`semester` (the class's gradebook).
 * ``answers.html``: for each ✏️ cell of the notebooks, every student's answer one
   after another (Markdown and math rendered, code and its outputs), with jump
   lists by question and by student; offline (a local MathJax, no network), and
@@ -94,14 +93,17 @@ def unique_names(pairs) -> dict:
 # --------------------------------------------------------------------------- feedback
 
 
-def feedback(report, name: str) -> str:
-    """The student's feedback (zh-TW Markdown)."""
+def feedback(report, name: str, extra: list | None = None) -> str:
+    """The student's feedback (zh-TW Markdown); ``extra``: the class run's lines (total, written marks, lateness)."""
     lines = [f"# 作業二評分回饋:{name}", ""]
     if report.error:
         lines += [f"**這份繳交無法評分:** {report.error}", "",
                   "請用學生版的 `make submit` 重新打包(它會寫出 `build/hw2-<學號>.zip`),再上傳那個 zip。", ""]
-    lines += [f"**總分:{report.score}/{report.total}**", "", "| 部分 | 得分 |", "|---|---:|"]
+    lines += [f"**{'函式(自動評分)' if extra else '總分'}:{report.score}/{report.total}**", "", "| 部分 | 得分 |",
+              "|---|---:|"]
     lines += [f"| {ex} | {earned}/{total} |" for ex, (earned, total) in report.exercises.items()]
+    if extra:
+        lines += [""] + extra
     lines += ["", "## 檢查", "",
               "每一項列出檢查的內容與結果;沒通過的項目附上最可能的錯誤(一句說明與標籤,和 `check(...)` 的說法相同)。"
               "標示「hidden」的是不公開的檢查:只說明哪裡不對,不列出正確答案。", ""]
@@ -138,52 +140,131 @@ def _check_lines(results) -> list[str]:
     return lines
 
 
-def write_feedback(report, name: str, out: Path) -> Path:
+def write_feedback(report, name: str, out: Path, extra: list | None = None) -> Path:
     path = out / "feedback" / f"{name}.md"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(feedback(report, name), encoding="utf-8")
+    path.write_text(feedback(report, name, extra), encoding="utf-8")
     return path
 
 
 # --------------------------------------------------------------------------- the class
 
 
-def write_summary(named: dict, out: Path) -> Path:
-    """``summary.csv``: a row per student (see the module docstring)."""
-    spec = lib_course.current()
-    check_ids = [c.id for c in spec.checks if spec.points_of(c.id) > 0]
-    exercises = list(lib_course.EXERCISES)
-    path = out / "summary.csv"
-    out.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        writer = SafeWriter(fh)
-        writer.writerow(["submission", "file", "score", "total", *exercises, *check_ids, "notebooks ran", "flags",
-                         "failed checks"])
-        for name, report in named.items():
-            earned = {r.id: r.earned for r in report.checks}
-            ran = sum(bool(s.get("ran")) for s in report.notebooks.values())
-            writer.writerow([name, report.submission, report.score, report.total,
-                             *(f"{report.exercises[e][0]}/{report.exercises[e][1]}" if e in report.exercises else ""
-                               for e in exercises),
-                             *(earned.get(c, "") for c in check_ids),
-                             f"{ran}/{len(report.notebooks)}" if report.notebooks else "",
-                             "; ".join(report.flags),
-                             "; ".join(f"{r.function}: {r.case}" for r in report.checks if not r.passed)])
-    return path
+def written_text(report, exercise: str) -> str:
+    """A student's written answer to ``exercise`` (all its Markdown cells), normalised: NFKC, lower case, letters,
+    digits and math symbols only; empty when left as given."""
+    import unicodedata
+
+    parts = [a["source"] for a in report.answers if a.get("cell_type") == "markdown" and not a.get("blank")
+             and (a["id"] == exercise or a["id"].startswith(exercise + "-"))]
+    text = unicodedata.normalize("NFKC", "\n".join(parts)).lower()
+    return "".join(ch for ch in text if ch.isalnum() or ch in "+-*/=^_()[]{}<>|")
+
+
+#: written answers this alike (difflib's ratio of the normalised texts) are listed; shorter ones never
+WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.9, 30
+
+
+def similar_written(named: dict) -> list[tuple]:
+    """``(exercise, ratio, a, b)`` of written answers that are (nearly) the same text."""
+    import difflib
+
+    pairs = []
+    for exercise in lib_course.current().written:
+        texts = {n: t for n, r in named.items() if len(t := written_text(r, exercise)) >= WRITTEN_MIN_CHARS}
+        names = sorted(texts)
+        for i, a in enumerate(names):
+            for b in names[i + 1:]:
+                matcher = difflib.SequenceMatcher(None, texts[a], texts[b], autojunk=False)
+                if matcher.real_quick_ratio() < WRITTEN_SIMILAR or matcher.quick_ratio() < WRITTEN_SIMILAR:
+                    continue
+                ratio = matcher.ratio()
+                if ratio >= WRITTEN_SIMILAR:
+                    pairs.append((exercise, ratio, a, b))
+    return sorted(pairs, key=lambda p: -p[1])
+
+
+def clusters(pairs) -> list[list[str]]:
+    """Students joined by any pair (code or written), as groups of two or more, largest first (union-find)."""
+    parent: dict[str, str] = {}
+
+    def root(x):
+        parent.setdefault(x, x)
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for a, b in pairs:
+        parent[root(a)] = root(b)
+    groups: dict[str, list] = {}
+    for x in parent:
+        groups.setdefault(root(x), []).append(x)
+    return sorted((sorted(g) for g in groups.values() if len(g) > 1), key=lambda g: (-len(g), g))
 
 
 def write_similar(named: dict, out: Path) -> Path:
-    """``similar.csv``: near-identical submitted modules across the class, most alike first."""
+    """``similar.csv``: near-identical submitted modules and written answers across the class, most alike first,
+    each pair with its cluster; ``similar.html``: each cluster's shared lines side by side."""
+    code_pairs, shared = [], {}
+    for module in FILES:
+        files = {name: r.sources[module] for name, r in named.items() if module in r.sources}
+        template = stub_module((ROOT / module).read_text(encoding="utf-8"))
+        for score, a, b in similarity.similar_pairs(files, template):
+            code_pairs.append((module, score, a, b))
+            shared.setdefault((a, b), []).append((module, files[a], files[b], template))
+    written = similar_written(named)
+    for exercise, _, a, b in written:
+        shared.setdefault((a, b), []).append((exercise, "\n".join(x["source"] for x in named[a].answers
+                                                                  if x["id"].startswith(exercise)),
+                                               "\n".join(x["source"] for x in named[b].answers
+                                                         if x["id"].startswith(exercise)), ""))
+    groups = clusters([(a, b) for _, _, a, b in code_pairs + written])
+    group_of = {name: k + 1 for k, g in enumerate(groups) for name in g}
     path = out / "similar.csv"
+    out.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="", encoding="utf-8") as fh:
         writer = SafeWriter(fh)
-        writer.writerow(["file", "similarity", "student a", "student b", "note"])
-        for module in FILES:
-            files = {name: r.sources[module] for name, r in named.items() if module in r.sources}
-            template = stub_module((ROOT / module).read_text(encoding="utf-8"))
-            for score, a, b in similarity.similar_pairs(files, template):
-                writer.writerow([module, f"{score:.2f}", a, b, "to look at, not a verdict"])
+        writer.writerow(["file", "similarity", "student a", "student b", "cluster", "note"])
+        for what, score, a, b in code_pairs + written:
+            writer.writerow([what, f"{score:.2f}", a, b, group_of.get(a, ""), "to look at, not a verdict"])
+    _write_clusters(groups, shared, out / "similar.html")
     return path
+
+
+def _write_clusters(groups: list, shared: dict, path: Path) -> None:
+    """Each cluster: its members, and for each pair in it the lines both hold (beyond the template), side by side."""
+    body = ["<h1>Similar submissions: clusters</h1>",
+            "<p>Students joined by near-identical code or written answers (to look at, not a verdict). "
+            "For each pair, the lines both hold that the edition did not give.</p>"]
+    if not groups:
+        body.append("<p>No cluster.</p>")
+    for k, group in enumerate(groups, start=1):
+        body.append(f'<section><h2 id="cluster-{k}">Cluster {k}: {", ".join(html.escape(g) for g in group)}</h2>')
+        for (a, b), items in shared.items():
+            if a not in group:
+                continue
+            for what, text_a, text_b, template in items:
+                given = {ln.strip() for ln in template.splitlines()}
+                lines_b = {ln.strip() for ln in text_b.splitlines()}
+                where_b = {}
+                for j, ln in enumerate(text_b.splitlines(), start=1):
+                    where_b.setdefault(ln.strip(), j)
+                both = [(i, where_b[ln.strip()], ln) for i, ln in enumerate(text_a.splitlines(), start=1)
+                        if ln.strip() and ln.strip() in lines_b and ln.strip() not in given][:60]
+                body.append(f"<h3>{html.escape(a)} · {html.escape(b)} · {html.escape(what)} "
+                            f"({len(both)} shared line(s))</h3>")
+                body.append('<table><thead><tr><th scope="col">' + html.escape(a) + '</th><th scope="col">'
+                            + html.escape(b) + "</th></tr></thead><tbody>"
+                            + "".join(f"<tr><td><pre>{i}: {html.escape(ln)}</pre></td><td><pre>{j}: {html.escape(ln)}"
+                                      "</pre></td></tr>" for i, j, ln in both) + "</tbody></table>")
+        body.append("</section>")
+    page = ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+            f'<meta http-equiv="Content-Security-Policy" content="{CSP}"><title>HW2 similar submissions</title>'
+            '<meta name="viewport" content="width=device-width, initial-scale=1">'
+            f"<style>{STYLE}table{{border-collapse:collapse;width:100%}}td{{border:1px solid #ccc;vertical-align:top;"
+            "width:50%}td pre{margin:0}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+    path.write_text(page, encoding="utf-8")
 
 
 # --------------------------------------------------------------------------- the answers, side by side
@@ -309,6 +390,70 @@ def write_answers(named: dict, out: Path) -> Path:
             f'<script id="MathJax-script" src="{local_mathjax.SAFE_RELATIVE}"></script></head><body>\n'
             + "\n".join(body) + "\n</body></html>\n")
     path = out / "answers.html"
+    path.write_text(page, encoding="utf-8")
+    return path
+
+
+MARKING_JS = Path(__file__).resolve().parent / "marking.js"
+
+
+def write_marking(named: dict, rows: list, out: Path) -> Path:
+    """``marking.html``: each ✏️ written exercise of ``course.toml [written]``, one at a time across students, with a
+    points field and a comment per answer (pre-filled from the marks merged), saved as ``marks.csv`` by its own
+    script (``marking.js`` beside it; offline from ``file://``, inert like ``answers.html``)."""
+    spec = lib_course.current()
+    md = _markdown()
+    qs = questions()
+    by_q = {ex: next((q for q in qs if q["id"] == ex or q["id"].startswith(ex + "-")), None) for ex in spec.written}
+    written = {r.key: r.written for r in rows}
+    students = list(named)
+    body = ['<h1>作業二:問答評分 (marking)</h1>',
+            "<p>One written exercise at a time, every student's answer in turn. Enter the points and a comment, then "
+            "<b>Save marks.csv</b> and keep the file: <code>make grade-all … MARKS=marks.csv</code> adds the points "
+            "to the totals, the gradebooks and each student's feedback (grading again keeps them). "
+            "<b>Load</b> reads a marks.csv back into this page.</p>",
+            '<div class="bar"><button type="button" id="save">Save marks.csv</button> '
+            '<label>Load a marks.csv <input type="file" id="load" accept=".csv,text/csv"></label> '
+            '<span id="status" role="status" aria-live="polite"></span></div>',
+            '<nav><b>Exercises:</b> ' + " ".join(f'<a href="#mark-{html.escape(ex)}">{html.escape(ex)}</a>'
+                                                 for ex in spec.written) + "</nav>"]
+    for ex, maximum in spec.written.items():
+        q = by_q[ex] or {"title": ex, "prompt": "", "notebook": ""}
+        body.append(f'<section class="q" id="mark-{html.escape(ex)}"><h2>{html.escape(ex)} · '
+                    f'{html.escape(q.get("notebook", ""))} · {md.renderInline(q.get("title", ""))} '
+                    f'(0–{lib_course.tidy(maximum)})</h2>')
+        if q.get("prompt"):
+            body.append(f'<div class="prompt">{md.render(q["prompt"])}</div>')
+        for s in students:
+            cells = [a for a in named[s].answers if a["id"] == ex or a["id"].startswith(ex + "-")]
+            shown = "\n".join(_answer_html(a, md) for a in cells)[:ANSWERS_PER_STUDENT] or "<p>(no such cell)</p>"
+            blank = bool(cells) and all(a.get("blank") for a in cells)
+            points, comment = written.get(s, {}).get(ex, ("", ""))
+            ident = html.escape(f"{s}--{ex}")
+            body.append(
+                f'<article class="answer{" blank" if blank else ""}" data-student="{html.escape(s)}" '
+                f'data-exercise="{html.escape(ex)}"><h3>{html.escape(s)}{" (left as given)" if blank else ""}</h3>'
+                f"{shown}"
+                f'<div class="mark"><label for="p-{ident}">Points</label> <input id="p-{ident}" class="points" '
+                f'type="number" min="0" max="{lib_course.tidy(maximum)}" step="0.5" inputmode="decimal" '
+                f'value="{html.escape(str(lib_course.tidy(points)) if points != "" else "")}"> / {lib_course.tidy(maximum)} '
+                f'<label for="c-{ident}">Comment</label> <textarea id="c-{ident}" class="comment" rows="2">'
+                f"{html.escape(comment)}</textarea></div></article>")
+        body.append("</section>")
+    local_mathjax.copy_safe_into(out)
+    (out / MARKING_JS.name).write_text(MARKING_JS.read_text(encoding="utf-8"), encoding="utf-8")
+    page = ('<!DOCTYPE html>\n<html lang="zh-Hant"><head><meta charset="utf-8">'
+            f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
+            '<meta name="referrer" content="no-referrer"><title>HW2 marking</title>'
+            '<meta name="viewport" content="width=device-width, initial-scale=1">'
+            f"<style>{STYLE}.bar{{position:sticky;top:0;background:#fff;padding:.5em 0;border-bottom:1px solid #ccc}}"
+            ".mark{background:#fffbe6;padding:.4em;margin:.5em 0}.mark textarea{width:100%}"
+            "input[aria-invalid=true]{outline:3px solid #c00}</style>"
+            f'<script src="{local_mathjax.SAFE_CONFIG}"></script>'
+            f'<script id="MathJax-script" src="{local_mathjax.SAFE_RELATIVE}"></script>'
+            f'<script src="{MARKING_JS.name}" defer></script></head><body>\n'
+            + "\n".join(body) + "\n</body></html>\n")
+    path = out / "marking.html"
     path.write_text(page, encoding="utf-8")
     return path
 
