@@ -31,6 +31,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the planted mistakes live with the tests
+from lib.given import course  # noqa: E402
+from lib.given.course import FILES  # noqa: E402
 from tests.planted import PLANTED  # noqa: E402
 
 
@@ -81,12 +83,51 @@ def hostile_class(folder: Path, n: int, each: int) -> None:
         (folder / f"s{2 * each + k:03d}.py").write_text(big, encoding="utf-8")
 
 
+def lms_class(folder: Path, n: int, tmp: Path) -> tuple[Path, Path, Path]:
+    """A Canvas download of ``n`` packed submissions (the solution, and copies with each planted mistake of
+    lib/rotations.py), 5 of them resubmitted and 5 LATE, its gradebook export with 3 more students who did not
+    submit, and a TA's marks of every written exercise of every student."""
+    import hashlib
+    import json
+    import zipfile
+
+    reference = {name: (ROOT / name).read_bytes() for name in FILES}
+    variants = [b""] + [source.encode() for _, _, path, source in PLANTED if path == "lib/rotations.py"]
+    download = folder / "submissions.zip"
+    roster = ["Student,ID,SIS User ID,SIS Login ID,Section,HW2 (1)", "    Points Possible,,,,,"]
+    marks = ["student_id,exercise,points,comment"]
+    with zipfile.ZipFile(download, "w") as outer:
+        for k in range(n):
+            sid, uid = f"s{k:04d}", 20000 + k
+            contents = dict(reference)
+            contents["lib/rotations.py"] = reference["lib/rotations.py"] + variants[k % len(variants)]
+            manifest = {"student_id": sid, "created": f"2026-12-{30 + (k % 5 == 4):02d}T10:00:00+08:00",
+                        "public_checks": None, "notebooks": {},
+                        "files": {m: hashlib.sha256(d).hexdigest() for m, d in contents.items()}}
+            contents["manifest.json"] = json.dumps(manifest).encode()
+            inner = tmp / "inner.zip"
+            with zipfile.ZipFile(inner, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+                for name, data in contents.items():
+                    zf.writestr(name, data)
+            late = "LATE_" if k % 60 == 1 else ""
+            outer.write(inner, f"student{k}_{late}{uid}_{50000 + k}_hw2-{sid}.zip")
+            if k % 60 == 2:  # a resubmission: the first one is graded too, then set aside
+                outer.write(inner, f"student{k}_{uid}_{40000 + k}_hw2-{sid}.zip")
+            roster.append(f"Student {k},{uid},{sid},{sid},S1,")
+            marks += [f"{sid},{ex},{points / 2:g},ok" for ex, points in course.current().written.items()]
+        for k in range(n, n + 3):
+            roster.append(f"Student {k},{20000 + k},s{k:04d},s{k:04d},S1,")
+    (folder / "roster.csv").write_text("\n".join(roster) + "\n", encoding="utf-8")
+    (folder / "marks.csv").write_text("\n".join(marks) + "\n", encoding="utf-8")
+    return download, folder / "roster.csv", folder / "marks.csv"
+
+
 def zips(folder: Path, n: int, tmp: Path) -> None:
     edition = tmp / "edition"
     subprocess.run([sys.executable, "tools/make_student.py", "--out", str(edition)], cwd=ROOT, check=True,
                    capture_output=True)
-    for name in ("rotations.py", "segments.py"):
-        shutil.copy2(ROOT / "lib" / name, edition / "lib" / name)
+    for name in FILES:
+        shutil.copy2(ROOT / name, edition / name)
     subprocess.run([sys.executable, "-m", "lib.given.submission", "--id", "b00000000"], cwd=edition, check=True,
                    capture_output=True, env={**os.environ, "PYTHONPATH": str(edition)})
     for k in range(n):
@@ -97,17 +138,27 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=300, help="one-file submissions, graded without notebooks")
     parser.add_argument("--with-notebooks", type=int, default=3, help="make-submit zips, graded with notebooks")
+    parser.add_argument("--lms", type=int, default=300,
+                        help="a Canvas download of this many packed submissions, with a roster and marks")
     parser.add_argument("--overhead", type=int, default=40, help="one-file submissions, with and without sandbox")
     parser.add_argument("--hostile", type=int, default=10,
                         help="of the --n, this many spin at import, as many sleep forever, as many are 30 MiB")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench-grading-"))
     try:
-        (tmp / "class").mkdir()
-        one_file_class(tmp / "class", args.n)
-        cpu, wall = grade_all(tmp / "class", tmp / "out")
-        print(f"grade-all, {args.n} one-file submissions, no notebooks, 2 jobs: "
-              f"{cpu / args.n:.2f} s CPU per submission (goal <= 1), {wall:.0f} s wall (goal < 180 for 300)")
+        if args.n:
+            (tmp / "class").mkdir()
+            one_file_class(tmp / "class", args.n)
+            cpu, wall = grade_all(tmp / "class", tmp / "out")
+            print(f"grade-all, {args.n} one-file submissions, no notebooks, 2 jobs: "
+                  f"{cpu / args.n:.2f} s CPU per submission (goal <= 1), {wall:.0f} s wall (goal < 180 for 300)")
+        if args.lms:
+            (tmp / "lms").mkdir()
+            download, roster, marks = lms_class(tmp / "lms", args.lms, tmp)
+            cpu, wall = grade_all(download, tmp / "out-lms", "--roster", str(roster), "--marks", str(marks))
+            print(f"grade-all, a Canvas download of {args.lms} packed submissions (all {len(FILES)} files, no "
+                  f"notebooks) with a roster of {args.lms + 3} and {args.lms * len(course.current().written)} marks, "
+                  f"2 jobs: {wall:.0f} s wall (goal < 180 for 300), {cpu / args.lms:.2f} s CPU per submission")
         if args.hostile:
             (tmp / "hostile").mkdir()
             hostile_class(tmp / "hostile", args.n, args.hostile)

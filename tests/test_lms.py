@@ -237,3 +237,17 @@ def test_an_extension_moves_the_deadline():
     excused = semester.Row("b1", student, "graded", Report(), entry)
     semester._lateness(excused, spec)
     assert excused.late is None and excused.factor == 1
+
+
+@needs_sandbox
+def test_a_plain_folder_of_two_zips_is_one_student_with_one_grade(tmp_path):
+    folder = tmp_path / "class"
+    (folder / "b1").mkdir(parents=True)
+    (folder / "b1" / "hw2-b1.zip").write_bytes(packed("b1", "2026-12-30T18:00:00+08:00"))
+    (folder / "b1" / "hw2-b1-old.zip").write_bytes(packed("b1", "2026-12-29T18:00:00+08:00", broken=True))
+    (folder / "hw2-b2.zip").write_bytes(packed("b2", "2026-12-30T18:00:00+08:00"))
+    run = grade_all(folder, tmp_path / "grades")
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = rows_of(tmp_path / "grades" / "summary.csv")
+    assert list(rows) == ["b2", "b1"] and rows["b1"]["score"] == str(POINTS["total"])  # the later zip
+    assert rows["b1"]["other submissions"] == "b1/hw2-b1-old.zip" and "manifest" not in rows["b2"]["flags"]

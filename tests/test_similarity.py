@@ -65,3 +65,37 @@ def test_rotation_library_imports_are_found(tools, tmp_path):
         assert submissions.rotation_imports(sub) == ([("Function.py", "scipy.spatial.transform")], [])
     finally:
         sub.close()
+
+
+def _report(sources=None, written=None):
+    sys.path.insert(0, str(ROOT / "tools"))
+    import grade
+
+    answers = [{"id": ex, "notebook": "04_questions", "cell": 1, "cell_type": "markdown", "source": text,
+                "outputs": [], "blank": False} for ex, text in (written or {}).items()]
+    return grade.Report(submission="x", sources=sources or {}, answers=answers)
+
+
+def test_three_who_share_one_source_are_one_cluster_and_written_answers_count(tools, tmp_path):
+    import grade_reports
+
+    reference = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
+    own = {"g": _report({"lib/rotations.py": OTHER_BRANCH})}  # an independent solution: like none of them
+    shared_answer = "兩組解:t2 與 180° − t2,t1、t3 跟著加 180°;矩陣相同,所以答案不唯一。"
+    named = {"a": _report({"lib/rotations.py": reference}), "b": _report({"lib/rotations.py": reference}),
+             "c": _report({"lib/rotations.py": re.sub(r"\btheta\b", "angles", reference)}),
+             "d": _report(written={"ex-04-q1a": shared_answer}),
+             "e": _report(written={"ex-04-q1a": shared_answer.replace("。", ".") + " "}),  # punctuation, spaces
+             "f": _report(written={"ex-04-q1a": "只有一組解。" * 3})} | own
+    path = grade_reports.write_similar(named, tmp_path)
+    import csv
+
+    rows = list(csv.DictReader(path.open(encoding="utf-8")))
+    pairs = {(r["student a"], r["student b"]): r for r in rows}
+    assert {("a", "b"), ("a", "c"), ("b", "c")} <= set(pairs)
+    assert len({pairs[p]["cluster"] for p in (("a", "b"), ("a", "c"), ("b", "c"))}) == 1  # one group of three
+    assert pairs[("d", "e")]["file"] == "ex-04-q1a"  # identical written answers, once normalised
+    assert not [p for p in pairs if "f" in p or any(s in p for s in own)]
+    assert grade_reports.clusters([("a", "b"), ("b", "c"), ("d", "e")]) == [["a", "b", "c"], ["d", "e"]]
+    page = (tmp_path / "similar.html").read_text(encoding="utf-8")
+    assert "Cluster 1: a, b, c" in page and "shared line(s)" in page and "Cluster 2: d, e" in page

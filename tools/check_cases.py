@@ -369,7 +369,10 @@ def builds(*check_ids: str):
 
 @builds("formula-zxy", "formula-yxy", "formula-12", "formula-any")
 def _formula(b, rng, hidden, h, check_id):
-    sequences = {"formula-zxy": ["zxy"], "formula-yxy": ["yxy"], "formula-12": list(SEQUENCES),
+    # hidden, the 12 sequences' formulas are not asked again in full: six of them, drawn, at other points
+    # (a symbolic result is the same wherever it is evaluated; RotFormula's sympy work is most of a grading)
+    twelve = [str(s) for s in rng.choice(SEQUENCES, 6, replace=False)] if hidden else list(SEQUENCES)
+    sequences = {"formula-zxy": ["zxy"], "formula-yxy": ["yxy"], "formula-12": twelve,
                  "formula-any": ["zyxzy", "yy", "xzxzxz", "z"] if hidden else ["xyzx", "zz", "x"]}[check_id]
     return b.formula(rng, sequences, hidden)
 

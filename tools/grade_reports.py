@@ -232,8 +232,13 @@ def write_similar(named: dict, out: Path) -> Path:
     return path
 
 
+#: pairs shown per cluster in similar.html (the most alike first; similar.csv lists them all)
+PAIRS_SHOWN = 12
+
+
 def _write_clusters(groups: list, shared: dict, path: Path) -> None:
-    """Each cluster: its members, and for each pair in it the lines both hold (beyond the template), side by side."""
+    """Each cluster: its members, and for its first pairs (:data:`PAIRS_SHOWN`) the lines both hold beyond the
+    template, side by side, with their line numbers."""
     body = ["<h1>Similar submissions: clusters</h1>",
             "<p>Students joined by near-identical code or written answers (to look at, not a verdict). "
             "For each pair, the lines both hold that the edition did not give.</p>"]
@@ -241,9 +246,11 @@ def _write_clusters(groups: list, shared: dict, path: Path) -> None:
         body.append("<p>No cluster.</p>")
     for k, group in enumerate(groups, start=1):
         body.append(f'<section><h2 id="cluster-{k}">Cluster {k}: {", ".join(html.escape(g) for g in group)}</h2>')
-        for (a, b), items in shared.items():
-            if a not in group:
-                continue
+        members = set(group)
+        pairs = [(key, items) for key, items in shared.items() if key[0] in members][:PAIRS_SHOWN]
+        if len(pairs) == PAIRS_SHOWN:
+            body.append(f"<p>The first {PAIRS_SHOWN} pairs of this cluster (similar.csv lists every pair).</p>")
+        for (a, b), items in pairs:
             for what, text_a, text_b, template in items:
                 given = {ln.strip() for ln in template.splitlines()}
                 lines_b = {ln.strip() for ln in text_b.splitlines()}

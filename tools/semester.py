@@ -129,6 +129,19 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
     for student in (roster.students if roster else []):
         ordered.append(by_id.get(student.student_id) or Row(student.student_id, student, "no submission"))
     used = {r.key for r in ordered}
+    same: dict[tuple, list] = {}  # without a roster, one LMS id (or one student's folder) is one student
+    for pair in loose:
+        entry = pair[0]
+        ident = (entry.lms, entry.lms_id or entry.person) if (entry.lms_id or entry.person) else (id(pair),)
+        same.setdefault(ident, []).append(pair)
+    loose, extra = [], {}
+    for pairs in same.values():
+        pairs.sort(key=latest)
+        loose.append(pairs[-1])
+        extra[id(pairs[-1][1])] = [e.label for e, _ in pairs[:-1]]
+        if len(pairs) > 1:
+            pairs[-1][1].flags.append(f"{len(pairs)} submissions: graded the latest ({pairs[-1][0].label}); "
+                                      "not graded: " + ", ".join(e.label for e, _ in pairs[:-1]))
     for entry, report in loose:
         key, k = _name(entry), 2
         base = key
@@ -136,7 +149,7 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
             key, k = f"{base}-{k}", k + 1
         used.add(key)
         status = "refused" if report.error else ("not on the roster" if roster else "graded")
-        row = Row(key, None, status, report, entry)
+        row = Row(key, None, status, report, entry, others=extra.get(id(report), []))
         if roster:
             report.flags.append(f"matches no roster student (LMS id {entry.lms_id or 'none'}, manifest id "
                                 f"{report.manifest_id!r})")
@@ -147,9 +160,10 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
 
 
 def _name(entry: Entry) -> str:
-    """A submission's row name without a roster: the id in ``hw2-<id>.zip``, else the file's own name."""
+    """A submission's row name without a roster: the id in ``hw2-<id>.zip``, else the file's own name (a student's
+    folder of several zips: the folder's name)."""
     if entry.lms == "plain":
-        return name_of(entry.path)
+        return entry.person or name_of(entry.path)
     return name_of(Path(entry.file)) if entry.file else name_of(entry.path)
 
 
