@@ -297,12 +297,26 @@ def test_no_csv_cell_can_be_a_formula(grader, tmp_path):
 
     report = grader.Report(submission="=cmd|' /C calc'!A0", flags=['=HYPERLINK("http://x","y") did not run',
                                                                  "+1", "-2+3", "@SUM(A1)", "\tx", "\rx"])
+    import lms
+    import semester
+
     named = {"=HYPERLINK(\"http://evil\")": report, "+plus": grader.Report(submission="ok")}
-    path = grade_reports.write_summary(named, tmp_path)
-    rows = list(csv.reader(path.open(encoding="utf-8")))
-    cells = [c for row in rows[1:] for c in row]
+    rows = [semester.Row(k, None, "graded", r, lms.Entry(Path(r.submission), r.submission, "plain"))
+            for k, r in named.items()]
+    path = semester.write_summary(rows, tmp_path)
+    table = list(csv.reader(path.open(encoding="utf-8")))
+    cells = [c for row in table[1:] for c in row]
     assert cells and not [c for c in cells if c[:1] in ("=", "+", "-", "@", "\t", "\r")], cells
-    assert rows[1][0] == "'=HYPERLINK(\"http://evil\")"
+    assert table[1][0] == "'=HYPERLINK(\"http://evil\")"
+    # the gradebooks too: a roster's names and ids are text from the LMS, shown as text
+    student = lms.Student("=1+1", "=HYPERLINK(\"http://evil\")", "123", login="@x", section="+s",
+                          row={"SIS User ID": "-2", "Identifier": "Participant 123"})
+    for kind, write in (("canvas", semester.write_canvas), ("moodle-worksheet", semester.write_moodle),
+                        ("plain", semester.write_moodle)):
+        roster = lms.Roster(kind, [student], ["Student", "ID"])
+        gradebook = write([semester.Row("=1+1", student, "graded", report)], tmp_path, roster)
+        cells = [c for row in list(csv.reader(gradebook.open(encoding="utf-8")))[1:] for c in row]
+        assert not [c for c in cells if c[:1] in ("=", "+", "@", "\t", "\r") or c.startswith("-2")], (kind, cells)
     assert cell(-3) == -3 and cell("-3") == "'-3" and cell("ok") == "ok"
 
 

@@ -301,11 +301,11 @@ def _limit(check: Check, call_limit: float | None) -> float:
     return call_limit or (2 * CALL_LIMIT if check.function == "RotFormula" else CALL_LIMIT)
 
 
-def _prepare(sub: Submission, folder: Path, data: bool = True) -> tuple[str, dict]:
+def _prepare(sub: Submission, folder: Path) -> tuple[str, dict]:
     """The submission's read-only part of its box: the student edition's lib with the student's modules
     over it (and the one ``.py``); returns the worker's mode and the box's read-only binds."""
     lib = folder / "lib"
-    write_student_lib(lib, data)  # imports of lib find stubs, never the solution (data: for the notebooks' check())
+    write_student_lib(lib)  # imports of lib find stubs, never the solution
     ro = {"lib": lib, "course.toml": lib_course.COURSE_FILE, "grader/grade_worker.py": WORKER}
     if "file" in sub.modules:
         shutil.copyfile(sub.modules["file"], folder / "submission.py")
@@ -626,7 +626,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
         with tempfile.TemporaryDirectory(prefix="grade-") as tmp, sandbox.SLOTS.take() as slot:
             report.uid = sandbox.UID_BASE + slot if os.geteuid() == 0 and sandboxed else None
             own = inputs or Inputs()
-            mode, ro = _prepare(sub, Path(tmp), data=notebooks and bool(sub.notebooks))
+            mode, ro = _prepare(sub, Path(tmp))
             box = sandbox.Box(ro=ro, slot=slot, sandboxed=sandboxed)
             missing = tuple(m for m in set(FUNCTIONS.values()) if f"{m.replace('.', '/')}.py" not in sub.modules)
             try:
@@ -761,7 +761,7 @@ def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
         parser.error(str(exc))
     entries, skipped = lms.collect(folder)
     if not any(e.lms != "plain" for e in entries):  # a plain folder: its submissions as before
-        entries = [lms.Entry(path, name, "plain", file=path.name)
+        entries = [lms.Entry(path, name, "plain", person=name, file=path.name)
                    for name, path in grade_reports.submissions_in(folder).items()]
         for sub_folder in sorted(p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()
                                  and not (p / "lib").is_dir() and not (p / "manifest.json").is_file()):

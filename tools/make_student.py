@@ -147,15 +147,14 @@ def student_sources() -> tuple:
                  for m in sorted(lib.rglob("*.py")) if "__pycache__" not in m.parts)
 
 
-def write_student_lib(dest: Path, data: bool = True) -> None:
+def write_student_lib(dest: Path) -> None:
     """The student edition of ``lib/`` into ``dest``: every module through :func:`stub_module`,
-    and (``data``) the public check data (``check(...)`` cells read it; the grader's workers do not)."""
+    and the public check data (``check(...)`` cells read it)."""
     dest.mkdir(parents=True)
     for name, source in student_sources():
         (dest / name).parent.mkdir(parents=True, exist_ok=True)
         (dest / name).write_text(source, encoding="utf-8")
-    if data:
-        shutil.copytree(DATA_DIR, dest / DATA_DIR.relative_to(ROOT / "lib"))
+    shutil.copytree(DATA_DIR, dest / DATA_DIR.relative_to(ROOT / "lib"))
 
 
 def build(out: Path) -> None:
