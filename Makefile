@@ -19,7 +19,7 @@ help:
 	@echo "make check      run the public checks of the homework's functions (as students do)"
 	@echo "make check-data rewrite lib/given/checkdata/ (the public checks) from tools/check_cases.py"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
-	@echo "make student    write the student edition (no solutions) into build/student/, its site into build/student/html/"
+	@echo "make student    the student edition: build/student/ (a git repository), build/student.zip, its site build/student-site/"
 	@echo "make grade SUBMISSION=hw2-ID.zip  grade one submission: a make-submit zip, a folder or one .py"
 	@echo "make grade-all DIR=folder [ROSTER= MARKS= EXTENSIONS=]  grade a class (a folder, a Canvas or Moodle download):"
 	@echo "                                  reports, feedback, summary.csv, canvas.csv, moodle.csv, answers.html, marking.html"
@@ -60,7 +60,7 @@ notebooks: $(STAMP)
 student: $(STAMP)
 	$(BIN)/python tools/course_docs.py --write README.md
 	$(BIN)/python tools/make_student.py --out build/student
-	$(BIN)/python tools/build_book.py --out build/student/html --no-execute --edition student build/student/notebooks/*.ipynb
+	$(BIN)/python tools/build_book.py --out build/student-site --no-execute --edition student build/student/notebooks/*.ipynb
 
 grade: $(STAMP)
 	@test -n "$(SUBMISSION)" || { echo "usage: make grade SUBMISSION=path/to/hw2-ID.zip (or a folder, or one .py)"; exit 2; }

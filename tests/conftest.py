@@ -41,4 +41,5 @@ def student_edition(tmp_path_factory, worker_id) -> Path:
     out = tmp_path_factory.mktemp("student") / "edition"
     shutil.copytree(built / "edition", out, symlinks=True)
     shutil.copy2(built / "make_student.log", out.parent / "make_student.log")
+    shutil.copy2(built / "edition.zip", out.parent / "edition.zip")
     return out

@@ -45,10 +45,11 @@ def split_lines(source: str, names) -> tuple[set[str], set[str]]:
 
 
 def test_make_student_is_quiet(edition):
-    """One line per notebook and the folder: no kernel noise (TCP warning, ZMQ traceback)."""
+    """One line per notebook, the folder with its zip, the git repository: no kernel noise (TCP warning, ZMQ
+    traceback)."""
     log = (edition.parent / "make_student.log").read_text(encoding="utf-8")
     assert "encryption" not in log and "Traceback" not in log and "WARNING" not in log, log
-    assert len(log.splitlines()) == len(list((ROOT / "notebooks").glob("*.py"))) + 1, log
+    assert len(log.splitlines()) == len(list((ROOT / "notebooks").glob("*.py"))) + 2, log
 
 
 def test_layout(edition):
@@ -589,3 +590,28 @@ def test_no_given_function_does_a_students_work(edition):
     found = json.loads(run.stdout.strip().splitlines()[-1])
     assert found["candidates"] > 100 and found["tried"] > 200, found  # the search reached the given code
     assert found["passed"] == [], found["passed"]
+
+
+def test_the_edition_is_clean_light_and_ready_to_hand_out(edition):
+    """Only what a student needs: no build output, a .gitignore, the student's own environment (no Sphinx,
+    Playwright or axe), a small first install for make check, a zip for an LMS and a git repository."""
+    names = {p.name for p in edition.iterdir()}
+    assert not names & {"html", "jupyter_execute", "build", ".venv"} and not [n for n in names if "egg-info" in n]
+    assert ".venv/" in (edition / ".gitignore").read_text() and "*.egg-info/" in (edition / ".gitignore").read_text()
+    wanted = (edition / "requirements.txt").read_text()
+    for package in ("sphinx", "playwright", "axe-playwright-python", "myst-nb", "jieba", "nbval", "pytest-xdist"):
+        assert f"\n{package}==" not in wanted and f"- {package}==" not in (edition / "environment.yml").read_text()
+    for package in ("numpy", "sympy", "jupyterlab", "ipykernel", "nbclient", "pytest", "scipy"):
+        assert f"\n{package}==" in "\n" + wanted, package
+    first = [ln for ln in (edition / "requirements-check.txt").read_text().splitlines() if "==" in ln]
+    assert [ln.split("==")[0] for ln in first] == ["numpy", "sympy"]
+    makefile = (edition / "Makefile").read_text()
+    assert "check: $(CHECK_STAMP)" in makefile and "lab: $(STAMP)" in makefile
+    archive = edition.parent / f"{edition.name}.zip"
+    with zipfile.ZipFile(archive) as zf:
+        inside = zf.namelist()
+    assert f"{edition.name}/lib/rotations.py" in inside and not [n for n in inside if "/.git/" in n]
+    assert archive.stat().st_size < 4 * 2**20
+    log = subprocess.run(["git", "-C", str(edition), "log", "--oneline"], capture_output=True, text=True)
+    status = subprocess.run(["git", "-C", str(edition), "status", "--porcelain"], capture_output=True, text=True)
+    assert log.returncode == 0 and len(log.stdout.splitlines()) == 1 and status.stdout == ""

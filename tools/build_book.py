@@ -3,7 +3,7 @@
 Usage::
 
     python tools/build_book.py --out build/html notebooks/*.ipynb            # make book
-    python tools/build_book.py --out build/student/html --no-execute --edition student build/student/notebooks/*.ipynb
+    python tools/build_book.py --out build/student-site --no-execute --edition student build/student/notebooks/*.ipynb
 
 Each notebook is executed afresh in its own folder (the stored outputs are not
 trusted; ``--no-execute`` keeps the notebooks as they are, for the student

@@ -30,7 +30,9 @@ import argparse
 import ast
 import functools
 import os
+import re
 import shutil
+import subprocess
 from pathlib import Path
 
 import jupytext
@@ -45,6 +47,45 @@ ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "course.toml", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
 STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_checks.py", "test_rotations.py", "test_segments.py"]
 TEMPLATES = Path(__file__).resolve().parent / "student_template"
+#: what only the instructor runs (the sites, the browser tests, tests on two cores, nbval): not in the edition's
+#: environment, which holds what students run (JupyterLab, the notebooks' packages, pytest and scipy for lib's tests)
+INSTRUCTOR_ONLY = {"sphinx", "myst-nb", "sphinx-book-theme", "sphinx-copybutton", "jieba", "django-static-mathjax",
+                   "playwright", "axe-playwright-python", "pytest-xdist", "pyyaml", "nbval"}
+#: what ``make check`` imports (the self-check and the student's three files): the edition's first, small install
+CHECK_PACKAGES = ("numpy", "sympy")
+GITIGNORE = ".venv/\nbuild/\n*.egg-info/\n__pycache__/\n.ipynb_checkpoints/\n.jupyter/\n"
+
+
+def _package(line: str) -> str | None:
+    """The package a pin line names (``numpy==2.4.6``, ``  - matplotlib-base==3.10.9``), else None."""
+    m = re.match(r"^\s*(?:-\s*)?([A-Za-z0-9_.\-]+)\s*==", line)
+    return m.group(1).lower() if m else None
+
+
+def student_requirements(text: str) -> str:
+    """``requirements.txt`` (or ``environment.yml``) without the instructor's packages and their comments."""
+    kept, comments = [], []
+    for line in text.splitlines():
+        if line.lstrip().startswith("#"):
+            comments.append(line)
+            continue
+        name = _package(line)
+        if name and name.replace("matplotlib-base", "matplotlib") in INSTRUCTOR_ONLY:
+            comments = []
+            continue
+        kept += comments + [line]
+        comments = []
+    while kept and kept[0].lstrip().startswith("#"):  # the workbook's header speaks of its own tests
+        kept.pop(0)
+    header = ("# The student edition's environment: what students run (JupyterLab, the notebooks' packages, pytest and\n"
+              "# scipy for the tests of lib/), pinned as in the instructor's workbook (make student writes this file).\n")
+    return header + "\n".join(kept) + "\n"
+
+
+def check_requirements(text: str) -> str:
+    pins = [line for line in text.splitlines() if _package(line) in CHECK_PACKAGES]
+    return ("# What make check needs (installed first, in seconds); make lab and make submit add requirements.txt.\n"
+            + "\n".join(pins) + "\n")
 
 
 def _marked(tree: ast.Module, name: str) -> tuple[str, ...]:
@@ -167,6 +208,11 @@ def build(out: Path) -> None:
     (out / "tests").mkdir()
     for name in STUDENT_TESTS:
         shutil.copy2(ROOT / "tests" / name, out / "tests" / name)
+    for name in ("requirements.txt", "environment.yml"):  # what students run, no more
+        (out / name).write_text(student_requirements((ROOT / name).read_text(encoding="utf-8")), encoding="utf-8")
+    (out / "requirements-check.txt").write_text(
+        check_requirements((ROOT / "requirements.txt").read_text(encoding="utf-8")), encoding="utf-8")
+    (out / ".gitignore").write_text(GITIGNORE, encoding="utf-8")
     for template in TEMPLATES.iterdir():
         if template.suffix == ".md":  # the course's facts (points, notebooks, limits) from course.toml
             (out / template.name).write_text(course_docs.render(template.read_text(encoding="utf-8")),
@@ -195,7 +241,14 @@ def build(out: Path) -> None:
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
         print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
               f"(first error: {first_error})")
-    print(f"student edition: {out}")
+    archive = shutil.make_archive(str(out.parent / out.name), "zip", root_dir=out.parent, base_dir=out.name)
+    print(f"student edition: {out}; for an LMS: {archive} ({Path(archive).stat().st_size / 2**20:.1f} MiB)")
+    if shutil.which("git"):  # a repository ready to push (GitHub Classroom, a hub's nbgitpuller)
+        env = {**os.environ, "GIT_AUTHOR_NAME": "HMA course", "GIT_AUTHOR_EMAIL": "course@localhost",
+               "GIT_COMMITTER_NAME": "HMA course", "GIT_COMMITTER_EMAIL": "course@localhost"}
+        for cmd in (["init", "-q", "-b", "main"], ["add", "-A"], ["commit", "-q", "-m", "Student edition"]):
+            subprocess.run(["git", *cmd], cwd=out, check=True, env=env, capture_output=True)
+        print(f"git repository: {out} (branch main, one commit): git -C {out} push <the class repository> main")
 
 
 def main() -> None:

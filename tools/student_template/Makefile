@@ -19,7 +19,7 @@ help:
 lab: $(STAMP)
 	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
 
-check: $(STAMP)
+check: $(CHECK_STAMP)
 	@$(BIN)/python -m lib.given.selfcheck
 
 submit: $(STAMP)

@@ -1,0 +1,21 @@
+# The student's environment (.venv): what make check needs first (numpy, sympy: seconds to install), then the
+# rest for make lab, make submit and make test (JupyterLab, the notebooks' packages, pytest).
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+CHECK_STAMP := $(VENV)/.check-installed
+STAMP  := $(VENV)/.installed
+PIP    := $(BIN)/python -m pip --disable-pip-version-check
+
+.PHONY: env
+env: $(STAMP)
+
+$(CHECK_STAMP): requirements-check.txt constraints.txt pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet -r requirements-check.txt -c constraints.txt
+	$(PIP) install --quiet --no-deps -e .
+	@touch $@
+
+$(STAMP): requirements.txt constraints.txt pyproject.toml $(CHECK_STAMP)
+	$(PIP) install --quiet -r requirements.txt -c constraints.txt
+	@touch $@
