@@ -5,12 +5,15 @@ Driven by Playwright through Debian's Chromium (skipped with a message where it 
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
+import subprocess
 import sys
 import time
 from pathlib import Path
 
+import pytest
 
 from tests.browser import browser, jupyter_lab, needs_chromium
 
@@ -97,3 +100,13 @@ def test_student_edition_lab_opens_lib_rotations(student_edition, tmp_path):
         first_line = (student_edition / "lib" / "rotations.py").read_text(encoding="utf-8").splitlines()[0]
         page.wait_for_function("line => document.querySelector('.jp-FileEditor .cm-content').innerText.includes(line)",
                                arg=first_line.strip('"'), timeout=20000)
+
+
+@pytest.mark.parametrize("folder", ["workbook", "edition"])
+def test_make_lab_as_root_says_so_and_starts(folder, student_edition):
+    """As root (a container) JupyterLab needs --allow-root: make lab adds it and says why, only as root."""
+    where = ROOT if folder == "workbook" else student_edition
+    run = subprocess.run(["make", "-n", "lab"], cwd=where, capture_output=True, text=True, timeout=60)
+    root = os.geteuid() == 0
+    assert run.returncode == 0, run.stderr
+    assert ("--allow-root" in run.stdout) == root and ("running as root" in run.stdout) == root

@@ -16,8 +16,12 @@ help:
 	@echo "STUDENT_ID=b12345678 make submit  pack build/hw2-b12345678.zip to hand in"
 	@echo "make test                        run the unit tests of lib/"
 
+# as root (a container, a VM's only user) JupyterLab refuses to start without --allow-root: said, then allowed
+ROOT_FLAG = $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
+
 lab: $(STAMP)
-	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)"
+	@$(if $(ROOT_FLAG),echo "make lab: running as root (a container?): JupyterLab starts with --allow-root")
+	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)" $(ROOT_FLAG)
 
 check: $(CHECK_STAMP)
 	@$(BIN)/python -m lib.given.selfcheck
