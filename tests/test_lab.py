@@ -82,10 +82,10 @@ def test_make_lab_runs_notebook_01_and_its_sliders(tmp_path):
 
 def test_student_edition_lab_opens_lib_rotations(student_edition, tmp_path):
     makefile = (student_edition / "Makefile").read_text()
-    recipe = re.search(r"^lab: .*\n\t(.+)$", makefile, flags=re.M).group(1)
+    recipe = re.search(r"^lab: .*\n(?:\t@.*\n)*\t(.+jupyter lab.+)$", makefile, flags=re.M).group(1)
     lab_url = re.search(r"^LAB_URL := (.+)$", makefile, flags=re.M).group(1)
     command = shlex.split(recipe.replace("$(BIN)", str(Path(sys.executable).parent))
-                          .replace("$(LAB_URL)", lab_url))
+                          .replace("$(LAB_URL)", lab_url).replace("$(ROOT_FLAG)", ""))  # the config allows root
     env = {"PYTHONPATH": str(student_edition)}
     with jupyter_lab(command, student_edition, tmp_path, env) as url, browser() as b:
         page = b.new_page(viewport={"width": 1300, "height": 900})
