@@ -79,6 +79,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_views.py
 	$(BIN)/python bench/bench_checks.py
 	$(BIN)/python bench/bench_grading.py
+	$(BIN)/python bench/bench_student_env.py
 
 lock:
 	rm -rf build/lockvenv && $(PYTHON) -m venv build/lockvenv
