@@ -266,12 +266,9 @@ def _write_clusters(groups: list, shared: dict, path: Path) -> None:
                             + "".join(f"<tr><td><pre>{i}: {html.escape(ln)}</pre></td><td><pre>{j}: {html.escape(ln)}"
                                       "</pre></td></tr>" for i, j, ln in both) + "</tbody></table>")
         body.append("</section>")
-    page = ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f'<meta http-equiv="Content-Security-Policy" content="{CSP}"><title>HW2 similar submissions</title>'
-            '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<style>{STYLE}table{{border-collapse:collapse;width:100%}}td{{border:1px solid #ccc;vertical-align:top;"
-            "width:50%}td pre{margin:0}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
-    path.write_text(page, encoding="utf-8")
+    path.write_text(page("HW2 similar submissions", body, lang="en", math=False,
+                         style="table{border-collapse:collapse;width:100%}td{border:1px solid #ccc;"
+                               "vertical-align:top;width:50%}td pre{margin:0}"), encoding="utf-8")
 
 
 # --------------------------------------------------------------------------- the answers, side by side
@@ -340,6 +337,22 @@ CSP = ("default-src 'none'; script-src 'self'; style-src 'self' 'unsafe-inline';
 ANSWERS_PER_STUDENT = 2**20  # bytes of one student's answers in answers.html; the rest is cut, saying so
 
 
+def page(title: str, body: list, lang: str = "zh-Hant", style: str = "", scripts: tuple = (),
+         math: bool = True) -> str:
+    """One of the grader's pages for the TA (answers, marking, similar): :data:`CSP`, no referrer, :data:`STYLE`
+    and ``style``; with ``math`` MathJax's safe local build (:mod:`local_mathjax`); ``scripts``: its own local
+    files, deferred."""
+    head = [f'<meta http-equiv="Content-Security-Policy" content="{CSP}">',
+            f'<meta name="referrer" content="no-referrer"><title>{html.escape(title)}</title>',
+            '<meta name="viewport" content="width=device-width, initial-scale=1">', f"<style>{STYLE}{style}</style>"]
+    if math:
+        head += [f'<script src="{local_mathjax.SAFE_CONFIG}"></script>',
+                 f'<script id="MathJax-script" src="{local_mathjax.SAFE_RELATIVE}"></script>']
+    head += [f'<script src="{html.escape(name)}" defer></script>' for name in scripts]
+    return (f'<!DOCTYPE html>\n<html lang="{lang}"><head><meta charset="utf-8">' + "".join(head) + "</head><body>\n"
+            + "\n".join(body) + "\n</body></html>\n")
+
+
 def write_answers(named: dict, out: Path) -> Path:
     """``answers.html``: every student's answer to each ✏️ cell (see the module docstring)."""
     md = _markdown()
@@ -388,16 +401,8 @@ def write_answers(named: dict, out: Path) -> Path:
         body.append(f'<p id="student-{html.escape(s)}"><b>{html.escape(s)}</b>: {links or "(no notebooks)"}</p>')
     body.append("</section>")
     local_mathjax.copy_safe_into(out)
-    page = ('<!DOCTYPE html>\n<html lang="zh-Hant"><head><meta charset="utf-8">'
-            f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
-            '<meta name="referrer" content="no-referrer"><title>HW2 answers</title>'
-            '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<style>{STYLE}</style>"
-            f'<script src="{local_mathjax.SAFE_CONFIG}"></script>'
-            f'<script id="MathJax-script" src="{local_mathjax.SAFE_RELATIVE}"></script></head><body>\n'
-            + "\n".join(body) + "\n</body></html>\n")
     path = out / "answers.html"
-    path.write_text(page, encoding="utf-8")
+    path.write_text(page("HW2 answers", body), encoding="utf-8")
     return path
 
 
@@ -449,19 +454,11 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
         body.append("</section>")
     local_mathjax.copy_safe_into(out)
     (out / MARKING_JS.name).write_text(MARKING_JS.read_text(encoding="utf-8"), encoding="utf-8")
-    page = ('<!DOCTYPE html>\n<html lang="zh-Hant"><head><meta charset="utf-8">'
-            f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
-            '<meta name="referrer" content="no-referrer"><title>HW2 marking</title>'
-            '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<style>{STYLE}.bar{{position:sticky;top:0;background:#fff;padding:.5em 0;border-bottom:1px solid #ccc}}"
-            ".mark{background:#fffbe6;padding:.4em;margin:.5em 0}.mark textarea{width:100%}"
-            "input[aria-invalid=true]{outline:3px solid #c00}</style>"
-            f'<script src="{local_mathjax.SAFE_CONFIG}"></script>'
-            f'<script id="MathJax-script" src="{local_mathjax.SAFE_RELATIVE}"></script>'
-            f'<script src="{MARKING_JS.name}" defer></script></head><body>\n'
-            + "\n".join(body) + "\n</body></html>\n")
     path = out / "marking.html"
-    path.write_text(page, encoding="utf-8")
+    path.write_text(page("HW2 marking", body, scripts=(MARKING_JS.name,),
+                         style=".bar{position:sticky;top:0;background:#fff;padding:.5em 0;border-bottom:1px solid #ccc}"
+                               ".mark{background:#fffbe6;padding:.4em;margin:.5em 0}.mark textarea{width:100%}"
+                               "input[aria-invalid=true]{outline:3px solid #c00}"), encoding="utf-8")
     return path
 
 

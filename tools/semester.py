@@ -103,20 +103,11 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
         students[student.student_id] = student
         how[id(report)] = found
 
-    def latest(pair):
-        entry, report = pair
-        when = _when(report.created)
-        return (entry.order, when.timestamp() if when else float("-inf"), entry.label)
-
     rows = []
     for sid, pairs in groups.items():
-        pairs.sort(key=latest)
-        entry, report = pairs[-1]
+        entry, report, others = _latest(pairs)
         row = Row(sid, students[sid], "refused" if report.error else "graded", report, entry, how[id(report)],
-                  others=[e.label for e, _ in pairs[:-1]])
-        if row.others:
-            report.flags.append(f"{len(pairs)} submissions: graded the latest ({entry.label}); not graded: "
-                                + ", ".join(row.others))
+                  others=others)
         manifest = (report.manifest_id or "").strip().lower()
         if report.manifest_id is not None and manifest not in row.student.ids():
             report.flags.append(f"the manifest's student id is {report.manifest_id!r}, the roster's student is "
@@ -134,22 +125,14 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
         entry = pair[0]
         ident = (entry.lms, entry.lms_id or entry.person) if (entry.lms_id or entry.person) else (id(pair),)
         same.setdefault(ident, []).append(pair)
-    loose, extra = [], {}
-    for pairs in same.values():
-        pairs.sort(key=latest)
-        loose.append(pairs[-1])
-        extra[id(pairs[-1][1])] = [e.label for e, _ in pairs[:-1]]
-        if len(pairs) > 1:
-            pairs[-1][1].flags.append(f"{len(pairs)} submissions: graded the latest ({pairs[-1][0].label}); "
-                                      "not graded: " + ", ".join(e.label for e, _ in pairs[:-1]))
-    for entry, report in loose:
+    for entry, report, others in (_latest(pairs) for pairs in same.values()):
         key, k = _name(entry), 2
         base = key
         while key in used:
             key, k = f"{base}-{k}", k + 1
         used.add(key)
         status = "refused" if report.error else ("not on the roster" if roster else "graded")
-        row = Row(key, None, status, report, entry, others=extra.get(id(report), []))
+        row = Row(key, None, status, report, entry, others=others)
         if roster:
             report.flags.append(f"matches no roster student (LMS id {entry.lms_id or 'none'}, manifest id "
                                 f"{report.manifest_id!r})")
@@ -157,6 +140,23 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
     for row in ordered:
         _lateness(row, spec)
     return ordered
+
+
+def _latest(pairs: list) -> tuple:
+    """One student's ``(entry, report)`` pairs: the latest (LMS order, then the manifest's time, then the name)
+    and the labels of the others; the latest's report says what was set aside."""
+    def when(pair):
+        entry, report = pair
+        t = _when(report.created)
+        return (entry.order, t.timestamp() if t else float("-inf"), entry.label)
+
+    ordered = sorted(pairs, key=when)
+    entry, report = ordered[-1]
+    others = [e.label for e, _ in ordered[:-1]]
+    if others:
+        report.flags.append(f"{len(ordered)} submissions: graded the latest ({entry.label}); not graded: "
+                            + ", ".join(others))
+    return entry, report, others
 
 
 def _name(entry: Entry) -> str:
