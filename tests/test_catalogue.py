@@ -339,3 +339,16 @@ def test_more_mistakes_are_named_or_their_first_frame_is(tag, function, path, so
 
 def test_no_sentence_points_to_instructor_only_material():
     assert not [t for t, text in catalogue.TAGS.items() if "§5" in text]
+
+
+def test_a_kept_nan_frame_is_not_called_a_nan_mistake(monkeypatch):
+    """A joint mistake on the gap check (whose expected result has its NaN frame) is named as that mistake, not
+    as a NaN frame left in: only NaN where the expected result has none is [nan-frames]."""
+    import lib.joints as joints
+
+    def missing_transpose(Rg2):
+        return {j: np.asarray(Rg2[p]) @ np.asarray(Rg2[d]) for j, (p, d) in joints.JOINTS.items()}
+
+    monkeypatch.setattr(joints, "joint_rotations", missing_transpose)
+    failed = {o.id: o.tag for o in selfcheck.run("joint_rotations") if not o.passed}
+    assert failed == {"joints-course": "missing-transpose", "joints-gaps": "missing-transpose"}, failed

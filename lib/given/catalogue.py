@@ -496,7 +496,7 @@ def _judge_matrices(got, call: Call) -> Verdict:
     decided, worst, why = _compare(got, want, ATOL)
     if decided:
         return decided
-    if np.isnan(got).any() and call.error_tag == "nan-frames":  # an input's NaN frame reached the result
+    if call.error_tag == "nan-frames" and (_gap_rows(got) & ~_gap_rows(want)).any():  # an input's NaN frame
         return Verdict(False, worst, "NaN in the result: an input's NaN frame was not left out", "nan-frames")
     frame_err = np.abs(got - want).reshape(len(want), -1).max(axis=1)
     bad = ~(frame_err <= ATOL) & ~_gap_rows(want)
