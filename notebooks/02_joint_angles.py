@@ -29,32 +29,45 @@
 import numpy as np
 
 from lib.given.anatomy import COURSE_NAMES, JOINTS, SEGMENTS, clinical_angles
-from lib.given.events import cycle_percent, foot_strikes
+from lib.given.events import cycle_percent, first_cycle, foot_strikes
 from lib.given.interactive import subject_explorer, subject_player
 from lib.given.limbs import segment_frames
 from lib.given.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
-from lib.given.plots import plot_gait_angles, show
+from lib.given.plots import SIDE_NAMES, plot_gait_angles, show
 from lib.given.rotation_tools import wrap180
 from lib.given.selfcheck import check
+from lib.given.trials import trial_parameters
 from lib.given.views3d import SubjectView
 from lib.joints import joint_rotations
 from lib.rotations import RotAngConvert, RotAngConvFix
 
+# %% [markdown]
+# **參數 (parameters)**:這本筆記本跑在哪一筆資料上。預設是課程的資料(`course.toml` 的 `[trial]`);
+# 要換成你的實驗室的資料,改 `course.toml`,或設定環境變數 `HMA_TRIAL`、`HMA_STATIC`、`HMA_MARKERSET`(見 `06_your_lab_data`)。
+# 只對課程資料成立的 `assert`(哪隻腳踩哪塊力板、沒有缺漏)只在 `params.is_course_trial` 時執行;下面的文字描述的也是課程資料,
+# 換了資料時以程式的輸出為準。
 
+# %% tags=["parameters"]
+params = trial_parameters()  # course.toml [trial]; HMA_TRIAL, HMA_STATIC, HMA_MARKERSET override it
+print(params.describe())
 
 # %% [markdown]
 # ## 1. 讀取資料
 #
 # `walking.c3d`:受試者 A(73.5 kg,資料說明見 `data/README.md`)平地行走,159 幀、約 1.25 個步態週期(第 5 節找出完整的一個);
 # 28 顆下肢標記點與兩塊力板,標記點與力板皆以 120 Hz 取樣。座標單位 mm,力 N。`load_trial` 把每顆標記點讀成
-# `[nframes, 3]` 的陣列(缺漏為 NaN)。本書的幀號 (frame) 都是從 0 起算的陣列索引:索引 $k$ 是 C3D 檔的第 $k+1$ 幀。
+# `[nframes, 3]` 的陣列(缺漏為 NaN);給了標記點組 (marker set) 時,`walk.markers` 是作業一用到的 24 個標記點
+# (兩側各 12 個,名稱同課程資料),由標記點組的檔案 `lib/given/markersets/*.toml` 對應或建構。本書的幀號 (frame) 都是從 0 起算的陣列索引:索引 $k$ 是 C3D 檔的第 $k+1$ 幀。
 
 # %%
-walk = load_trial(course_file("walking.c3d"))
+walk = load_trial(params.dynamic, params.markerset)
 print(f"{walk.name}: {walk.n_frames} frames at {walk.point_rate:g} Hz, body mass {walk.body_mass} kg")
 print(f"{len(walk.markers)} markers:", " ".join(walk.markers))
 print(f"{len(walk.analogs)} analog channels at {walk.analog_rate:g} Hz:", " ".join(walk.analogs))
-assert all(np.isfinite(m).all() for m in walk.markers.values())  # this trial has no gaps
+complete = np.all([np.isfinite(m).all(axis=1) for m in walk.markers.values()], axis=0)  # frames with every marker
+print(f"{complete.sum()} of {walk.n_frames} frames have every marker")
+if params.is_course_trial:
+    assert complete.all()  # the course trial has no gaps
 
 # %% [markdown]
 # ## 2. 肢段座標系統(作業一)
@@ -78,12 +91,13 @@ frames = {side: segment_frames(walk.markers, side) for side in "LR"}
 for side in "LR":
     for segment in SEGMENTS:
         R, origin = frames[side][segment]
+        R = R[np.isfinite(R).all(axis=(1, 2))]  # a frame missing a marker is NaN as a whole
         orthonormal = np.abs(R @ np.transpose(R, (0, 2, 1)) - np.eye(3)).max()
         assert orthonormal < 1e-12 and np.allclose(np.linalg.det(R), 1.0)
-print("all 8 segment frames: orthonormal and right-handed in every frame")
+print("all 8 segment frames: orthonormal and right-handed in every frame with its markers")
 
-# the subject walks toward -y in the lab: each segment's x (anterior) points roughly along -y
-mean_x = {seg: frames["R"][seg][0][:, :, 0].mean(axis=0) for seg in SEGMENTS}
+# the course's subject walks toward -y in the lab: each segment's x (anterior) points roughly along -y
+mean_x = {seg: np.nanmean(frames["R"][seg][0][:, :, 0], axis=0) for seg in SEGMENTS}
 print("mean anterior axis (lab x, y, z):", {seg: np.round(v, 2).tolist() for seg, v in mean_x.items()})
 
 # %% [markdown] tags=["prompt", "ex-coord", "in-lib"]
@@ -131,7 +145,8 @@ joint_R = {side: joint_rotations(Rg2[side]) for side in "LR"}
 course = {COURSE_NAMES[side, joint]: joint_R[side][joint] for side in "LR" for joint in JOINTS}
 lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f = (course[k] for k in ("lRp2t", "rRp2t", "lRt2s", "rRt2s", "lRs2f", "rRs2f"))
 for name, R in course.items():
-    assert R.shape == (walk.n_frames, 3, 3) and np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3))
+    R = R[np.isfinite(R).all(axis=(1, 2))]
+    assert np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3))
 print("six joint matrices lRp2t ... rRs2f:", ", ".join(course), f"each [{walk.n_frames}, 3, 3], all rotations")
 
 # %%
@@ -146,9 +161,9 @@ check("joint_rotations")
 # %%
 zxy = {name: RotAngConvert(R, "zxy") for name, R in course.items()}
 for name, theta in zxy.items():
-    print(f"{name}: {course[name].shape} -> ZXY angles {theta.shape}, range z [{theta[:, 0].min():6.1f}, "
-          f"{theta[:, 0].max():6.1f}]  x [{theta[:, 1].min():6.1f}, {theta[:, 1].max():6.1f}]  "
-          f"y [{theta[:, 2].min():6.1f}, {theta[:, 2].max():6.1f}] deg")
+    low, high = np.nanmin(theta, axis=0), np.nanmax(theta, axis=0)
+    print(f"{name}: {course[name].shape} -> ZXY angles {theta.shape}, range z [{low[0]:6.1f}, {high[0]:6.1f}]  "
+          f"x [{low[1]:6.1f}, {high[1]:6.1f}]  y [{low[2]:6.1f}, {high[2]:6.1f}] deg")
 
 # %%
 check("RotAngConvert")
@@ -166,7 +181,7 @@ check("RotAngConvert")
 # BEGIN SOLUTION
 # starter: back = ...
 back = RotAngConvert(RotAngConvert(rRp2t, "zxy"), "zxy")
-diff_i = np.abs(back - rRp2t).max()
+diff_i = np.nanmax(np.abs(back - rRp2t))  # nanmax: frames missing a marker are NaN in both
 print(f"(i) max |rebuilt - rRp2t| over {rRp2t.shape[0]} frames: {diff_i:.1e}")
 assert diff_i < 1e-12
 # END SOLUTION
@@ -193,7 +208,7 @@ rRt2p = np.transpose(rRp2t, (0, 2, 1))
 angles_p2t = RotAngConvert(rRp2t, "zxy")  # columns: z, x, y
 angles_t2p = RotAngConvert(rRt2p, "yxz")  # columns: y, x, z
 by_axis = angles_t2p[:, ::-1]  # reorder to z, x, y
-diff_ii = np.abs(wrap180(by_axis + angles_p2t)).max()
+diff_ii = np.nanmax(np.abs(wrap180(by_axis + angles_p2t)))
 print(f"(ii) max |yxz angles of rRt2p (by axis) + zxy angles of rRp2t|: {diff_ii:.1e} deg")
 assert diff_ii < 1e-9
 # END SOLUTION
@@ -228,7 +243,7 @@ rRg2t = frames["R"]["thigh"][0]
 # BEGIN SOLUTION
 euler_zxy = RotAngConvert(rRg2t, "zxy")  # columns: z, x, y
 fixed_yxz = RotAngConvFix(rRg2t, "yxz")  # columns: y, x, z
-diff_iii = np.abs(wrap180(fixed_yxz[:, ::-1] - euler_zxy)).max()
+diff_iii = np.nanmax(np.abs(wrap180(fixed_yxz[:, ::-1] - euler_zxy)))
 print(f"(iii) max |fixed yxz (by axis) - Euler zxy| of rRg2t: {diff_iii:.1e} deg")
 assert diff_iii < 1e-9
 # END SOLUTION
@@ -247,8 +262,11 @@ assert diff_iii < 1e-9
 # 先看是哪一隻腳踩在哪一塊力板上:在力板受力的幀中,哪一個腳跟標記點位於力板上方、而且貼近地面(高度 < 100 mm)?
 
 # %%
+plates = walk.plate_corners if walk.body_mass else {}  # the course's rule needs the body mass
+if not plates:
+    print(f"{walk.name}: no body mass or no plate geometry in the file: the coordinate rule below finds the strikes")
 contact = {plate: plate_contact(walk.analogs, plate, walk.body_mass, walk.point_rate, walk.analog_rate)
-           for plate in walk.plate_corners}
+           for plate in plates}
 foot_on_plate = {}
 for plate, (first, last) in contact.items():
     share = {}
@@ -258,7 +276,8 @@ for plate, (first, last) in contact.items():
     foot_on_plate[plate] = max(share, key=share.get)
     print(f"plate {plate}: loaded in frames {first}-{last}; heel on the plate and on the ground in "
           + ", ".join(f"{share[s]:.0%} of them ({s}HEE)" for s in "LR"))
-assert foot_on_plate == {1: "R", 2: "L"}
+if params.is_course_trial:
+    assert foot_on_plate == {1: "R", 2: "L"}  # the course trial's plates
 plate_of = {side: plate for plate, side in foot_on_plate.items()}
 
 # %% [markdown]
@@ -269,16 +288,19 @@ plate_of = {side: plate for plate, side in foot_on_plate.items()}
 
 # %%
 strikes = {side: foot_strikes(walk.markers, side) for side in "LR"}
-plate_strike = {side: contact[plate_of[side]][0] for side in "LR"}
+plate_strike = {side: contact[plate_of[side]][0] for side in plate_of}
 for side in "LR":
     print(f"{side} foot strikes (heel farthest ahead of the pelvis): frames {strikes[side].tolist()}; "
-          f"force plate: frame {plate_strike[side]}")
-lead = {side: plate_strike[side] - strikes[side][0] for side in "LR"}
-assert all(0 <= d <= 5 for d in lead.values())  # the coordinate rule leads the plate by a few frames
-start, end = strikes["L"][:2]
+          f"force plate: frame {plate_strike.get(side, '-')}")
+if params.is_course_trial:
+    lead = {side: plate_strike[side] - strikes[side][0] for side in "LR"}
+    assert all(0 <= d <= 5 for d in lead.values())  # on the course trial the coordinate rule leads the plate
+cycle_side, start, end = first_cycle(walk.markers)  # the left cycle (the course trial's), else the right
 percent = cycle_percent(walk.n_frames, start, end)
-print(f"left gait cycle: frames {start} -> {end} ({(end - start) / walk.point_rate:.2f} s); "
-      f"right strike at {percent[strikes['R'][0]]:.1f}% of it")
+first_strike = {side: int(next(k for k in strikes[side] if start <= k < end)) for side in "LR"}  # in the cycle
+other = "R" if cycle_side == "L" else "L"
+print(f"{SIDE_NAMES[cycle_side]} gait cycle: frames {start} -> {end} ({(end - start) / walk.point_rate:.2f} s); "
+      f"{SIDE_NAMES[other]} strike at {percent[first_strike[other]]:.1f}% of it")
 
 # %% [markdown]
 # 這份資料中座標法比力板早 3–4 幀(約 30 ms),比 Zeni et al. (2008) 報告的差距(多半在兩幀之內,沒有固定的先後)大一些;
@@ -305,14 +327,14 @@ assert (start_frame, end_frame) == (1, 110)
 
 # %% tags=["illustration"]
 subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=walk.plate_corners)
-subject.update(int(strikes["R"][0]))
+subject.update(first_strike[other])
 show(subject.fig, subject.alt_text)
 
 # %% [markdown]
 # **自己動手**(在 JupyterLab 執行):拖動時間滑桿,或按播放鍵。
 
 # %% tags=["nbval-ignore-output"]
-subject_explorer(subject, frame=int(strikes["R"][0]))
+subject_explorer(subject, frame=first_strike[other])
 
 # %% [markdown]
 # 不需要 kernel 的版本:左腳週期內每 6 幀一張。
@@ -331,10 +353,11 @@ subject_player(subject, range(start, end + 1, 6))
 # %% tags=["illustration"]
 clinical = {(side, joint): clinical_angles(RotAngConvert(joint_R[side][joint], "zxy"), joint, side)
             for side in "LR" for joint in JOINTS}
-off_plate = {side: contact[plate_of[side]][1] for side in "LR"}
-events = {f"{side} strike": (percent[strikes[side][0]], "-") for side in "LR"}
-events |= {f"{side} off plate": (percent[off_plate[side]], "--") for side in "LR"}
-fig = plot_gait_angles(percent, clinical, events, title="walking.c3d: joint angles over the left gait cycle")
+off_plate = {side: contact[plate_of[side]][1] for side in plate_of}
+events = {f"{side} strike": (percent[first_strike[side]], "-") for side in "LR"}
+events |= {f"{side} off plate": (percent[frame], "--") for side, frame in off_plate.items()}
+fig = plot_gait_angles(percent, clinical, events,
+                       title=f"{walk.name}: joint angles over the {SIDE_NAMES[cycle_side]} gait cycle")
 show(fig)
 
 in_cycle = (percent >= 0) & (percent <= 100)

@@ -28,15 +28,24 @@
 import numpy as np
 
 from lib.given.anatomy import COURSE_NAMES, JOINTS, clinical_angles
-from lib.given.events import cycle_percent, foot_strikes
+from lib.given.events import cycle_percent, first_cycle
 from lib.given.limbs import segment_rotations
-from lib.given.mocap import course_file, load_trial
 from lib.given.plots import SIDE_NAMES, plot_offset, show
 from lib.given.selfcheck import check
+from lib.given.trials import trial_parameters
 from lib.joints import joint_rotations, largest_difference, static_joint_rotations
 from lib.rotations import JointAngOffset, RotAngConvert
 
 SIDES = "LR"
+
+# %% [markdown]
+# **參數**:資料與 `02_joint_angles` 相同(`course.toml` 的 `[trial]`,或環境變數 `HMA_TRIAL`、`HMA_STATIC`、`HMA_MARKERSET`)。
+# 沒有靜態試驗時 (`HMA_STATIC=`),動態試驗第一個標記點齊全的幀代替它:扣除的就是相對那一幀的變化,而不是相對解剖中立姿勢。
+# 只對課程資料成立的 `assert` 只在 `params.is_course_trial` 時執行。
+
+# %% tags=["parameters"]
+params = trial_parameters()  # course.toml [trial]; HMA_TRIAL, HMA_STATIC, HMA_MARKERSET override it
+print(params.describe())
 
 # %% [markdown]
 # ## 1. 靜態姿勢的關節矩陣 $R_s$
@@ -51,9 +60,8 @@ SIDES = "LR"
 # 下一格算出兩側的 $R_s$ 與動態的 $R_d$,並印出站立時的 ZXY 角度——也就是要扣除的「初始角度」。
 
 # %%
-static = load_trial(course_file("subcali.c3d"))
-walk = load_trial(course_file("walking.c3d"))
-print(f"{static.name}: {static.n_frames} frame, {len(static.markers)} markers; {walk.name}: {walk.n_frames} frames")
+walk, static = params.load()
+print(f"{static.name}: {static.n_frames} frame(s), {len(static.markers)} markers; {walk.name}: {walk.n_frames} frames")
 
 Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in SIDES}
 Rd = {side: joint_rotations(segment_rotations(walk.markers, side)) for side in SIDES}
@@ -93,7 +101,8 @@ Rc2 = {side: {j: JointAngOffset(Rs[side][j], Rd[side][j], method=2) for j in JOI
 for side in SIDES:
     for joint in JOINTS:
         S = Rs[side][joint]
-        assert np.allclose(Rc1[side][joint], S.T @ Rd[side][joint]) and np.allclose(Rc2[side][joint], Rd[side][joint] @ S.T)
+        assert np.allclose(Rc1[side][joint], S.T @ Rd[side][joint], equal_nan=True)  # NaN frames stay NaN
+        assert np.allclose(Rc2[side][joint], Rd[side][joint] @ S.T, equal_nan=True)
         for method in (1, 2):
             assert np.allclose(JointAngOffset(S, S[np.newaxis], method), np.eye(3))  # standing -> 0 deg
 print("Rc1 = Rs.T @ Rd and Rc2 = Rd @ Rs.T for all six joints; both are the identity for the standing posture")
@@ -113,7 +122,7 @@ check("JointAngOffset")
 # X(冠狀面)、Y(水平面)。
 
 # %%
-start, end = foot_strikes(walk.markers, "L")[:2]
+cycle_side, start, end = first_cycle(walk.markers)  # the left cycle, else the right
 percent = cycle_percent(walk.n_frames, start, end)
 
 
@@ -161,7 +170,7 @@ for side in SIDES:
     for joint in JOINTS:
         standing = zxy_clinical(Rs[side][joint][np.newaxis], joint, side)[0]
         naive = before[side, joint] - standing
-        gap = np.abs(after1[side, joint] - naive)[in_cycle].max(axis=0)
+        gap = np.nanmax(np.abs(after1[side, joint] - naive)[in_cycle], axis=0)
         print(f"{COURSE_NAMES[side, joint]}: |matrix offset - (angles - standing angles)| up to "
               f"Z {gap[0]:4.1f}, X {gap[1]:4.1f}, Y {gap[2]:4.1f} deg")
 # END SOLUTION
@@ -184,7 +193,7 @@ for side in SIDES:
 worst = (None, 0.0)
 for side in SIDES:
     for joint in JOINTS:
-        matrix_gap = np.abs(Rc1[side][joint] - Rc2[side][joint])[in_cycle].max()
+        matrix_gap = np.nanmax(np.abs(Rc1[side][joint] - Rc2[side][joint])[in_cycle])
         parts = []
         for k, axis in enumerate("ZXY"):
             frame, d = largest_difference(after1[side, joint][:, k], after2[side, joint][:, k], within=in_cycle)
@@ -208,7 +217,8 @@ theta = after1["R", "knee"][peak, 0]
 leak = np.degrees(np.arcsin(np.sin(np.radians(theta)) * np.sin(np.radians(phi))))
 print(f"right knee: axis tilted by {phi:.1f} deg; at {theta:.1f} deg of flexion (peak, {percent[peak]:.0f}%) "
       f"the leak is asin(sin theta sin phi) = {leak:.1f} deg; Rc1's X angle there is {after1['R', 'knee'][peak, 1]:.1f} deg")
-assert abs(abs(after1["R", "knee"][peak, 1]) - leak) < 3  # the tilted axis explains the false valgus
+if params.is_course_trial:
+    assert abs(abs(after1["R", "knee"][peak, 1]) - leak) < 3  # the course trial: the tilted axis explains the valgus
 # END SOLUTION
 
 # %% [markdown] tags=["solution"]

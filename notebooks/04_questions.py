@@ -25,22 +25,28 @@ import numpy as np
 import sympy as sp
 
 from lib.given.anatomy import COURSE_NAMES, JOINTS
-from lib.given.events import cycle_percent, foot_strikes
+from lib.given.events import cycle_percent, first_cycle
 from lib.given.limbs import segment_frames, segment_rotations
-from lib.given.mocap import course_file, load_trial
-from lib.joints import joint_rotations, static_joint_rotations
 from lib.given.rotation_tools import wrap180
+from lib.given.trials import trial_parameters
+from lib.joints import joint_rotations, static_joint_rotations
 from lib.rotations import Ang2Rot, JointAngOffset, Rot2Ang, RotFormula
 
-walk = load_trial(course_file("walking.c3d"))
-static = load_trial(course_file("subcali.c3d"))
-start, end = foot_strikes(walk.markers, "L")[:2]
+# %% [markdown]
+# **參數**:資料與 `02_joint_angles` 相同(`course.toml` 的 `[trial]`,或環境變數 `HMA_TRIAL`、`HMA_STATIC`、`HMA_MARKERSET`);
+# 只對課程資料成立的 `assert` 只在 `params.is_course_trial` 時執行。
+
+# %% tags=["parameters"]
+params = trial_parameters()  # course.toml [trial]; HMA_TRIAL, HMA_STATIC, HMA_MARKERSET override it
+print(params.describe())
+
+# %% tags=["hide-input"]
+walk, static = params.load()
+cycle_side, start, end = first_cycle(walk.markers)  # the left cycle, else the right
 percent = cycle_percent(walk.n_frames, start, end)
 in_cycle = (percent >= 0) & (percent <= 100)
 Rd = {side: joint_rotations(segment_rotations(walk.markers, side)) for side in "LR"}
 Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in "LR"}
-
-
 
 # %% [markdown]
 # ## 問題一:尤拉角是否為唯一解?
@@ -73,11 +79,12 @@ rRp2t = Rd["R"]["hip"]
 # BEGIN SOLUTION
 sol1 = Rot2Ang(rRp2t, "zxy", solution=1)
 sol2 = Rot2Ang(rRp2t, "zxy", solution=2)
-print("frame 0, solution 1:", np.round(sol1[0], 2), "  solution 2:", np.round(sol2[0], 2))
-assert np.abs(Ang2Rot(sol1, "zxy") - rRp2t).max() < 1e-12
-assert np.abs(Ang2Rot(sol2, "zxy") - rRp2t).max() < 1e-12
+k = int(np.flatnonzero(np.isfinite(sol1).all(axis=1))[0])  # the first frame with every marker
+print(f"frame {k}, solution 1:", np.round(sol1[k], 2), "  solution 2:", np.round(sol2[k], 2))
+assert np.nanmax(np.abs(Ang2Rot(sol1, "zxy") - rRp2t)) < 1e-12  # nanmax: frames missing a marker stay NaN
+assert np.nanmax(np.abs(Ang2Rot(sol2, "zxy") - rRp2t)) < 1e-12
 expected_2 = np.column_stack([sol1[:, 0] + 180, 180 - sol1[:, 1], sol1[:, 2] + 180])
-assert np.abs(wrap180(sol2 - expected_2)).max() < 1e-9
+assert np.nanmax(np.abs(wrap180(sol2 - expected_2))) < 1e-9
 print(f"both solutions rebuild rRp2t in all {rRp2t.shape[0]} frames; solution 2 = (t1+180, 180-t2, t3+180)")
 # END SOLUTION
 
@@ -120,7 +127,7 @@ def near_lock(R, seq, within=10.0):
         warnings.simplefilter("ignore")  # frames at lock are what is being counted
         t2 = np.deg2rad(Rot2Ang(R, seq)[:, 1])
     distance = np.abs(np.sin(t2)) if seq[0] == seq[2] else np.abs(np.cos(t2))  # proper: lock at 0/180
-    return distance <= np.sin(np.deg2rad(within))
+    return (distance <= np.sin(np.deg2rad(within)))[np.isfinite(t2)]  # the frames with every marker
 
 
 for name, seq in (("Cardan zxy", "zxy"), ("proper Euler yxy", "yxy")):
@@ -186,12 +193,13 @@ for side in "LR":
         variants = {"Rc1": (A @ S, B), "Rc2": (A, B @ S.T)}
         for label, (A2, B2) in variants.items():
             expected = JointAngOffset(S, Rd[side][joint], method=1 if label == "Rc1" else 2)
-            assert np.allclose(np.transpose(A2, (0, 2, 1)) @ B2, expected)  # the frames really give Rc
+            assert np.allclose(np.transpose(A2, (0, 2, 1)) @ B2, expected, equal_nan=True)  # they give Rc
         before = zxy_axes(A, B)
         row = []
         for label, (A2, B2) in variants.items():
             after = zxy_axes(A2, B2)
-            row.append(label + " " + " / ".join(f"{angle_between(a, b)[in_cycle].mean():5.1f}" for a, b in zip(after, before)))
+            row.append(label + " " + " / ".join(f"{np.nanmean(angle_between(a, b)[in_cycle]):5.1f}"
+                                                for a, b in zip(after, before)))
         print(f"  {COURSE_NAMES[side, joint]}:  " + "    ".join(row))
 # END SOLUTION
 
@@ -229,10 +237,10 @@ for side in "LR":
     for joint in JOINTS:
         S, D = Rs[side][joint], Rd[side][joint]
         Rc1, Rc2 = JointAngOffset(S, D, 1), JointAngOffset(S, D, 2)
-        assert np.allclose(Rc2, D @ Rc1 @ np.transpose(D, (0, 2, 1)))  # similar matrices
-        assert np.allclose(rotation_angle(Rc1), rotation_angle(Rc2))  # same amount of rotation
-        dtheta = np.abs(wrap180(Rot2Ang(Rc2, "zxy") - Rot2Ang(Rc1, "zxy")))[in_cycle].max(axis=0)
-        print(f"{COURSE_NAMES[side, joint]}: max |Rc1 - Rc2| = {np.abs(Rc1 - Rc2)[in_cycle].max():.3f}, "
+        assert np.allclose(Rc2, D @ Rc1 @ np.transpose(D, (0, 2, 1)), equal_nan=True)  # similar matrices
+        assert np.allclose(rotation_angle(Rc1), rotation_angle(Rc2), equal_nan=True)  # same amount of rotation
+        dtheta = np.nanmax(np.abs(wrap180(Rot2Ang(Rc2, "zxy") - Rot2Ang(Rc1, "zxy")))[in_cycle], axis=0)
+        print(f"{COURSE_NAMES[side, joint]}: max |Rc1 - Rc2| = {np.nanmax(np.abs(Rc1 - Rc2)[in_cycle]):.3f}, "
               f"same rotation angle; ZXY angles differ by up to {dtheta.round(1).tolist()} deg")
 # END SOLUTION
 

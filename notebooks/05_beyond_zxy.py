@@ -29,27 +29,34 @@
 import numpy as np
 
 from lib.given.anatomy import COURSE_NAMES, JOINTS, clinical_angles
-from lib.given.events import cycle_percent, foot_strikes
+from lib.given.events import cycle_percent, first_cycle
 from lib.given.interactive import knee_axis_explorer, knee_axis_player
 from lib.given.jcs import jcs_axes
 from lib.given.limbs import segment_frames, segment_rotations
-from lib.given.mocap import course_file, load_trial
 from lib.given.plots import plot_angle_sets, show
 from lib.given.rotation_tools import wrap180
 from lib.given.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
+from lib.given.trials import trial_parameters
 from lib.given.views3d import draw_jcs
 from lib.joints import joint_rotations, static_joint_rotations
 from lib.rotations import JointAngOffset, Rot2Ang
 
+# %% [markdown]
+# **參數**:資料與 `02_joint_angles` 相同(`course.toml` 的 `[trial]`,或環境變數 `HMA_TRIAL`、`HMA_STATIC`、`HMA_MARKERSET`);
+# 只對課程資料成立的 `assert` 只在 `params.is_course_trial` 時執行。
+
+# %% tags=["parameters"]
+params = trial_parameters()  # course.toml [trial]; HMA_TRIAL, HMA_STATIC, HMA_MARKERSET override it
+print(params.describe())
+
+# %% tags=["hide-input"]
 rng = np.random.default_rng(2026)
-walk = load_trial(course_file("walking.c3d"))
-static = load_trial(course_file("subcali.c3d"))
-start, end = foot_strikes(walk.markers, "L")[:2]
+walk, static = params.load()
+cycle_side, start, end = first_cycle(walk.markers)  # the left cycle, else the right
 percent = cycle_percent(walk.n_frames, start, end)
 in_cycle = (percent >= 0) & (percent <= 100)
 frames = {side: segment_frames(walk.markers, side) for side in "LR"}
 Rd = {side: joint_rotations({s: R for s, (R, _) in frames[side].items()}) for side in "LR"}
-
 
 
 def anatomical(R, sequence, joint, side):
@@ -91,7 +98,7 @@ for side in "LR":
         A, B = frames[side][proximal][0], frames[side][distal][0]
         from_axes = jcs_angles(A, B)
         from_matrix = Rot2Ang(Rd[side][joint], "zxy")
-        gap = np.abs(wrap180(from_axes - from_matrix)).max()
+        gap = np.nanmax(np.abs(wrap180(from_axes - from_matrix)))  # frames missing a marker are NaN in both
         worst = max(worst, gap)
         assert gap < 1e-9, (side, joint, gap)
 print(f"JCS angles from the axes vs ZXY angles of the joint matrix: all {walk.n_frames} frames, "
@@ -123,7 +130,8 @@ show(draw_jcs(A, B, centre, title=f"right knee at its peak flexion ({knee[peak, 
 for joint, (proximal, distal) in JOINTS.items():
     A, B = frames["L"][proximal][0], frames["L"][distal][0]
     signs = clinical_angles(np.ones((1, 3)), joint, "L")[0]
-    assert np.allclose(jcs_angles(A, B) * signs, clinical_angles(Rot2Ang(Rd["L"][joint], "zxy"), joint, "L"))
+    assert np.allclose(jcs_angles(A, B) * signs, clinical_angles(Rot2Ang(Rd["L"][joint], "zxy"), joint, "L"),
+                       equal_nan=True)
     print(f"left {joint}: clinical = JCS angles x {signs.astype(int).tolist()}")
 
 # %% [markdown]
@@ -141,7 +149,7 @@ for side in "LR":
         cells = []
         for seq in others:
             diff = np.abs(wrap180(anatomical(Rd[side][joint], seq, joint, side) - ref))
-            diff[~in_cycle] = 0.0
+            diff[~in_cycle | ~np.isfinite(diff).all(axis=1)] = 0.0  # outside the cycle, or a frame with a gap
             largest[side, joint, seq] = diff.max(axis=0)
             where = percent[diff.argmax(axis=0)]
             cells.append(f"{seq}: " + " ".join(f"{d:4.1f}@{w:3.0f}%" for d, w in zip(diff.max(axis=0), where)))
@@ -151,7 +159,8 @@ frontal_transverse = max(max(v[1], v[2]) for v in largest.values())
 knee_ft = max(max(largest[s, "knee", q][1:]) for s in "LR" for q in others)
 print(f"largest difference: flexion {flexion:.1f} deg; adduction or rotation {frontal_transverse:.1f} deg "
       f"(knee {knee_ft:.1f})")
-assert flexion < 6 and knee_ft > 2 * max(largest[s, "knee", q][0] for s in "LR" for q in others)
+if params.is_course_trial:  # the course trial's numbers
+    assert flexion < 6 and knee_ft > 2 * max(largest[s, "knee", q][0] for s in "LR" for q in others)
 
 # %% [markdown]
 # 右膝的三個角度,四種順序畫在一起:屈曲(上)幾乎重合;內收/外展與旋轉(中、下)在擺盪期膝屈曲最大時分開最多。
@@ -180,7 +189,7 @@ errors = (-10, -5, 5, 10)
 turned = {(side, e): knee_angles(turned_epicondyles(walk.markers, side, e), side) for side in "LR" for e in errors}
 for side in "LR":
     for e in errors:
-        change = np.abs(turned[side, e] - reference[side])[in_cycle].max(axis=0)
+        change = np.nanmax(np.abs(turned[side, e] - reference[side])[in_cycle], axis=0)
         print(f"{side} knee, axis turned {e:+3d} deg: largest change flexion {change[0]:4.1f}, "
               f"adduction {change[1]:4.1f}, rotation {change[2]:4.1f} deg")
 
@@ -193,7 +202,8 @@ measured = turned["R", 10][k, 1] - reference["R"][k, 1]
 predicted = leak(reference["R"][k, 0], 10)
 print(f"right knee at peak flexion ({reference['R'][k, 0]:.0f} deg): the 10-deg axis error adds "
       f"{measured:+.1f} deg of ab/adduction; asin(sin flexion sin 10 deg) = {predicted:.1f} deg")
-assert abs(abs(measured) - predicted) < 1.5
+if params.is_course_trial:  # at the course trial's 60 deg of flexion
+    assert abs(abs(measured) - predicted) < 1.5
 
 # %% [markdown]
 # 轉動屈曲軸時,旋轉角整體平移了約同樣的角度(大腿的座標系統本身轉了),而內收/外展的改變隨屈曲變大(上表、下圖):
@@ -235,11 +245,12 @@ spread = {}
 for sigma in (1.0, 2.0):
     runs = noisy_knee_angles(walk.markers, "R", sigma, 30, rng)
     spread[sigma] = runs.std(axis=0)[in_cycle]
-    mean_sd, max_sd = spread[sigma].mean(axis=0), spread[sigma].max(axis=0)
+    mean_sd, max_sd = np.nanmean(spread[sigma], axis=0), np.nanmax(spread[sigma], axis=0)
     print(f"{sigma:.0f} mm noise: SD over 30 runs, mean (max) per frame: flexion {mean_sd[0]:.2f} ({max_sd[0]:.2f}), "
           f"adduction {mean_sd[1]:.2f} ({max_sd[1]:.2f}), rotation {mean_sd[2]:.2f} ({max_sd[2]:.2f}) deg")
-axis_effect = np.abs(turned["R", 5] - reference["R"])[in_cycle].max(axis=0)
-assert np.all(spread[1.0].mean(axis=0) < axis_effect)  # 1 mm of noise matters less than a 5-deg axis error
+axis_effect = np.nanmax(np.abs(turned["R", 5] - reference["R"])[in_cycle], axis=0)
+if params.is_course_trial:  # on the course trial 1 mm of noise matters less than a 5-deg axis error
+    assert np.all(np.nanmean(spread[1.0], axis=0) < axis_effect)
 
 # %% [markdown]
 # 1 mm 的雜訊讓每一幀的角度有十分之幾度到約一度的標準差(旋轉最大:小腿與大腿的標記點彼此很近,決定長軸旋轉的標記點間距最短);
@@ -262,8 +273,9 @@ for side in "LR":
     for joint, (proximal, distal) in JOINTS.items():
         A, B, S = frames[side][proximal][0], frames[side][distal][0], Rs[side][joint]
         At = np.transpose(A @ S, (0, 2, 1))
-        assert np.allclose(JointAngOffset(S, Rd[side][joint], method=1), At @ B)
-        assert np.allclose(JointAngOffset(S, Rd[side][joint], method=2), np.transpose(A, (0, 2, 1)) @ (B @ S.T))
+        assert np.allclose(JointAngOffset(S, Rd[side][joint], method=1), At @ B, equal_nan=True)
+        assert np.allclose(JointAngOffset(S, Rd[side][joint], method=2), np.transpose(A, (0, 2, 1)) @ (B @ S.T),
+                           equal_nan=True)
         versions = {"without offset": clinical_angles(Rot2Ang(Rd[side][joint], "zxy"), joint, side),
                     "Rc1 = Rs^T Rd": clinical_angles(Rot2Ang(JointAngOffset(S, Rd[side][joint], 1), "zxy"), joint, side),
                     "Rc2 = Rd Rs^T": clinical_angles(Rot2Ang(JointAngOffset(S, Rd[side][joint], 2), "zxy"), joint, side)}

@@ -196,6 +196,8 @@ def write_student_lib(dest: Path) -> None:
         (dest / name).parent.mkdir(parents=True, exist_ok=True)
         (dest / name).write_text(source, encoding="utf-8")
     shutil.copytree(DATA_DIR, dest / DATA_DIR.relative_to(ROOT / "lib"))
+    for data in (ROOT / "lib").rglob("*.toml"):  # the marker sets (lib/given/markersets/*.toml)
+        shutil.copy2(data, dest / data.relative_to(ROOT / "lib"))
 
 
 def build(out: Path) -> None:

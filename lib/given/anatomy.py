@@ -54,10 +54,11 @@ def get_markers(Pcoord: Mapping, names, segment: str) -> list[np.ndarray]:
     segment : str
         What the markers are for (used in the message).
     """
-    missing = [n for n in names if n not in Pcoord]
+    missing = list(dict.fromkeys(n for n in names if n not in Pcoord))  # each named once
     if missing:
         raise ValueError(
-            f"{segment}: missing marker(s) {', '.join(missing)}; available: {', '.join(sorted(Pcoord)) or 'none'}"
+            f"{segment}: missing marker(s) {', '.join(missing)}; available: {', '.join(sorted(Pcoord)) or 'none'} "
+            f"(a trial with another marker set: load_trial(path, markerset='plugin-gait') builds these names)"
         )
     arrays = []
     for name in names:

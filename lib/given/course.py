@@ -160,6 +160,7 @@ class Course:
     limits: Limits
     late: LatePolicy
     public_seed: int
+    trial: dict = field(default_factory=dict)  # [trial]: dynamic, static, markerset (lib.given.trials)
     checks: tuple = CHECKS
     source: Path = COURSE_FILE
     _split: dict = field(default_factory=dict, repr=False)
@@ -256,11 +257,15 @@ def load(path: Path | str = COURSE_FILE) -> Course:
                          f"(e.g. 2026-12-31T23:59:00+08:00), got {due!r}")
     late = LatePolicy(due, float(deadline.get("grace_minutes", 0)), float(deadline.get("late_penalty_per_day", 0)),
                       float(deadline["late_max_days"]) if "late_max_days" in deadline else None)
+    trial = data.get("trial", {})
+    bad = sorted(set(trial) - {"dynamic", "static", "markerset"})
+    if bad or not all(isinstance(v, str) for v in trial.values()):
+        raise ValueError(f"{path}: [trial] takes the strings dynamic, static and markerset, got {trial!r}")
     return Course(name=str(course.get("name", "")), name_en=str(course.get("name_en", "")),
                   assignment=str(course.get("assignment", "")), assignment_en=str(course.get("assignment_en", "")),
                   term=str(course.get("term", "")), language=str(course.get("language", "zh-TW")),
                   points=points, written=written, limits=limits, late=late,
-                  public_seed=int(data.get("checks", {}).get("public_seed", 0)), source=path)
+                  public_seed=int(data.get("checks", {}).get("public_seed", 0)), trial=trial, source=path)
 
 
 _loaded: dict = {}

@@ -63,6 +63,36 @@ def foot_strikes(markers: Mapping, side) -> np.ndarray:
     return k[peak]
 
 
+def first_cycle(markers: Mapping, prefer: str = "L") -> tuple[str, int, int]:
+    """The first complete gait cycle: a side with two foot strikes, ``prefer`` first.
+
+    Parameters
+    ----------
+    markers : mapping of str to ndarray, shape (nframes, 3)
+    prefer : {'L', 'R'}
+        The side tried first (the course's figures use the left cycle).
+
+    Returns
+    -------
+    side : {'L', 'R'}
+    start, end : int
+        The side's first two strikes (0-based frames).
+
+    Raises
+    ------
+    ValueError
+        Neither side has two strikes; the message gives the strikes found.
+    """
+    first = side_prefix(prefer)
+    found = {}
+    for side in (first, "R" if first == "L" else "L"):
+        found[side] = foot_strikes(markers, side)
+        if found[side].size >= 2:
+            return side, int(found[side][0]), int(found[side][1])
+    raise ValueError("no complete gait cycle: a cycle needs two strikes of one foot, found "
+                     + ", ".join(f"{s} {v.tolist()}" for s, v in found.items()))
+
+
 def cycle_percent(n_frames: int, start_frame: int, end_frame: int) -> np.ndarray:
     """Each frame's position in the gait cycle ``start_frame -> end_frame`` (0 to 100 %).
 

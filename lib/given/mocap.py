@@ -9,7 +9,7 @@ with the handout's variable definitions, for students who follow the template.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +50,13 @@ class Trial:
         when the file does not publish the plate geometry.
     name : str
         File name, for messages and titles.
+    points : dict of str to ndarray, shape (nframes, 3)
+        Every point of the file (markers and model outputs), subject prefix removed.
+        Without a marker set ``markers`` is this same dict.
+    markerset : str
+        The marker set that built ``markers`` (``''``: the file's own points).
+    subject : str
+        The subject's label prefix without the colon (``'Matt'`` for ``Matt:LASI``), or ``''``.
     """
 
     markers: dict[str, np.ndarray]
@@ -59,6 +66,9 @@ class Trial:
     body_mass: float | None = None
     plate_corners: dict[int, np.ndarray] = field(default_factory=dict)
     name: str = ""
+    points: dict[str, np.ndarray] = field(default_factory=dict)
+    markerset: str = ""
+    subject: str = ""
 
     @property
     def n_frames(self) -> int:
@@ -122,12 +132,17 @@ def _param(params, group: str, name: str, default=None):
         return default
 
 
-def load_trial(path) -> Trial:
+def load_trial(path, markerset=None) -> Trial:
     """Read a C3D file.
 
     Parameters
     ----------
     path : str or Path
+    markerset : str, Path or MarkerSet, optional
+        ``None``: ``markers`` holds the file's points under their own names.  A marker
+        set (``'course'``, ``'plugin-gait'``, a ``.toml`` path; ``'auto'``: the first
+        built-in set the file fits): ``markers`` holds the workbook's landmarks built
+        by that set (:mod:`lib.given.markersets`), and ``points`` the file's points.
 
     Returns
     -------
@@ -138,9 +153,17 @@ def load_trial(path) -> Trial:
     ------
     ValueError
         The file does not exist, is not a C3D file, or ezc3d cannot read it; the
-        message names the file and the cause.
+        message names the file and the cause.  With a marker set: the markers it
+        needs and the file lacks, each named once.
     """
-    return _trial_from(_read_c3d(path), path)
+    trial = _trial_from(_read_c3d(path), path)
+    if markerset is None:
+        return trial
+    from lib.given import markersets
+
+    mset = markersets.detect(trial.points) if markerset == "auto" else markersets.load(markerset)
+    built = mset.build(trial.points, trial=trial.name)
+    return replace(trial, markers=built, markerset=mset.name)
 
 
 def _trial_from(c3d, path) -> Trial:
@@ -153,6 +176,10 @@ def _trial_from(c3d, path) -> Trial:
     xyz = np.transpose(points, (1, 2, 0)).copy()  # [npoints, nframes, 3]
     xyz[gaps] = np.nan
     markers = dict(zip(labels, xyz))
+    prefixes = [p.rstrip(":") for p in _param(params, "SUBJECTS", "LABEL_PREFIXES", []) if p.strip()]
+    raw = list(_param(params, "POINT", "LABELS", []))
+    found = [r.split(":")[0] for r in raw if ":" in r]
+    subject = prefixes[0] if prefixes else (max(set(found), key=found.count) if found else "")
 
     analog = np.asarray(data["analogs"], dtype=float)
     analog = analog[0] if analog.size else np.empty((0, 0))
@@ -169,6 +196,8 @@ def _trial_from(c3d, path) -> Trial:
         body_mass=float(mass[0]) if mass is not None and len(mass) else None,
         plate_corners=plates,
         name=Path(path).name,
+        points=markers,
+        subject=subject,
     )
 
 

@@ -1,0 +1,202 @@
+"""A lab's own data: marker sets as files, the trial as a parameter, and the model's angles reproduced."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lib.given import labdata, markersets
+from lib.given.events import first_cycle
+from lib.given.mocap import course_file, load_trial
+from lib.given.trials import static_posture, trial_parameters
+from lib.segments import CoordFoot, CoordPelvis, CoordShank, CoordThigh
+
+ROOT = Path(__file__).resolve().parents[1]
+PIG = course_file("pig_sub_labels.c3d")
+BUILDERS = {"pelvis": CoordPelvis, "thigh": CoordThigh, "shank": CoordShank, "foot": CoordFoot}
+
+
+@pytest.fixture(scope="module")
+def pig_report():
+    return labdata.compare(PIG)
+
+
+def test_from_axes_reproduces_the_models_hip_and_knee(pig_report):
+    """The course's ZXY on the file's own PiG axes gives PiG's hip and knee angles to the file's resolution."""
+    assert pig_report["markerset"] == "plugin-gait" and pig_report["subject"] == "Matt"
+    assert pig_report["resolution"] == pytest.approx(0.0805, abs=1e-4)
+    for side in "LR":
+        for joint in ("Hip", "Knee"):
+            row = pig_report["from_axes"][f"{side}{joint}"]
+            assert row["frames"] >= 200, row
+            assert max(row["rms_deg"]) <= 0.1, (side, joint, row)
+            assert max(row["max_deg"]) <= 0.2, (side, joint, row)
+    # the ankle is reported, with the reason it is not expected to agree
+    assert max(pig_report["from_axes"]["RAnkle"]["rms_deg"]) > 1 and any("ankle" in n for n in pig_report["notes"])
+
+
+def test_from_markers_differs_where_the_constructions_differ(pig_report):
+    """The workbook's frames from PiG's markers: the hip as PiG's (same hip centre, same knee line), the knee's
+    rotation off by a constant (the malleoli, not the knee axis, turn the shank: tibial torsion)."""
+    for side in "LR":
+        assert max(pig_report["from_markers"][f"{side}Hip"]["rms_deg"]) < 0.2
+        rotation = pig_report["from_markers"][f"{side}Knee"]
+        assert rotation["rms_deg"][2] > 5 and abs(abs(rotation["mean_deg"][2]) - rotation["rms_deg"][2]) < 0.1
+        assert rotation["rms_deg"][0] < 3  # flexion stays close
+
+
+def test_the_command_prints_json_and_a_table():
+    run = subprocess.run([sys.executable, "-m", "lib.labdata", "compare", str(PIG), "--json"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    report = json.loads(run.stdout)
+    assert set(report["from_axes"]) == {"LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle"}
+    assert report["components"] == ["flexion", "adduction", "rotation"]
+    run = subprocess.run([sys.executable, "-m", "lib.labdata", "compare", str(PIG), "--markerset", "plugin-gait"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and "RMS difference" in run.stdout
+    rows = [line.split() for line in run.stdout.splitlines() if line.split()[0] in report["model_angles"]]
+    assert [r[0] for r in rows] == ["LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle"]
+    assert all(len(r) == 8 for r in rows) and max(map(float, rows[0][2:5])) <= 0.1  # LHip from_axes
+
+
+def test_the_command_says_what_it_cannot_compare(tmp_path):
+    report = labdata.compare(course_file("walking.c3d"))
+    assert report["markerset"] == "course" and report["from_axes"] == {} and report["from_markers"] == {}
+    assert any("no model joint angles" in c for c in report["cannot_compare"])
+    bad = tmp_path / "broken.c3d"
+    bad.write_bytes(b"not a c3d file at all")
+    run = subprocess.run([sys.executable, "-m", "lib.labdata", "compare", str(bad)], cwd=ROOT, capture_output=True,
+                         text=True, timeout=60)
+    assert run.returncode == 2 and "broken.c3d" in run.stderr and "not a C3D file" in run.stderr
+    points = dict(load_trial(PIG).points)
+    del points["LFEP"]
+    with pytest.raises(ValueError, match="no model segment axes LFEP"):
+        labdata.model_frames(points, markersets.load("plugin-gait"), "L")
+
+
+def test_builtin_marker_sets_are_files_with_every_landmark():
+    assert markersets.names() == ["course", "plugin-gait"]
+    for name in markersets.names():
+        mset = markersets.load(name)
+        assert mset.source.suffix == ".toml" and mset.source.parent.name == "markersets"
+        assert set(mset.landmarks) == set(markersets.LANDMARKS) and mset.title
+        described = mset.describe()
+        assert all(f"  {n} " in described or f"  {n:<4}" in described for n in markersets.LANDMARKS)
+
+
+@pytest.mark.parametrize("name", ["course", "plugin-gait"])
+def test_each_segment_uses_the_landmarks_its_file_lists(name):
+    """The [segments.*] tables say which landmarks each frame uses: the student's Coord* agree, both ways."""
+    mset = markersets.load(name)
+    trial = load_trial(course_file("walking.c3d") if name == "course" else PIG, name)
+    used = set()
+    for segment, table in mset.segments.items():
+        listed = set(table["landmarks"])
+        used |= listed
+        for side in "LR":
+            for landmark in markersets.LANDMARKS:
+                markers = {k: v for k, v in trial.markers.items() if k[1:] != landmark}
+                if landmark in listed:
+                    with pytest.raises(ValueError, match="missing marker"):
+                        BUILDERS[segment](markers, side)
+                else:
+                    BUILDERS[segment](markers, side)
+    assert used == set(markersets.LANDMARKS)
+
+
+def test_the_course_set_gives_the_files_own_markers():
+    raw = load_trial(course_file("walking.c3d"))
+    built = load_trial(course_file("walking.c3d"), "course")
+    assert built.markerset == "course" and len(built.markers) == 24 and len(built.points) == 28
+    for name, value in built.markers.items():
+        np.testing.assert_array_equal(value, raw.markers[name])
+    assert load_trial(course_file("walking.c3d"), "auto").markerset == "course"
+    assert load_trial(PIG, "auto").markerset == "plugin-gait"
+
+
+def test_plugin_gait_constructions():
+    trial = load_trial(PIG, "plugin-gait")
+    p, m = trial.points, trial.markers
+    np.testing.assert_allclose(m["LMFC"], 2 * p["LFEO"] - p["LKNE"])  # KNE mirrored through the knee centre
+    np.testing.assert_array_equal(m["RTRO"], p["RFEP"])  # the model's hip centre
+    np.testing.assert_array_equal(m["LHEE"], p["LTIO"])  # no heel recorded: the ankle centre
+    np.testing.assert_allclose((m["RLMA"] + m["RMMA"]) / 2, p["RTIO"])  # the mirrored malleolus
+    np.testing.assert_array_equal(m["LPSI"], p["SACR"])
+    # without the model's hip centre, the Harrington regression from the pelvis markers
+    points = {k: v for k, v in p.items() if k not in ("LFEP", "RFEP")}
+    built = markersets.landmarks(points, "plugin-gait")
+    for side in "LR":
+        gap = np.nanmedian(np.linalg.norm(built[f"{side}TRO"] - p[f"{side}FEP"], axis=1))
+        assert 5 < gap < 40, (side, gap)  # Harrington vs PiG's Davis: tens of mm apart, as published
+
+
+def test_a_missing_marker_is_named_once_with_the_set():
+    points = {k: v for k, v in load_trial(PIG).points.items() if k != "LKNE"}
+    with pytest.raises(ValueError) as caught:
+        markersets.landmarks(points, "plugin-gait", trial="pig.c3d")
+    needs = str(caught.value).split("; the file has")[0]
+    assert needs.startswith("pig.c3d: marker set 'plugin-gait' needs ") and needs.count("LKNE") == 1
+    assert "LLFC" in needs and "RKNE" not in needs
+    with pytest.raises(ValueError, match="marker set 'course' needs") as caught:
+        load_trial(PIG, "course")
+    assert str(caught.value).count("LTRO (") == 1
+    # the student's functions: each missing marker named once (RASI was listed twice)
+    with pytest.raises(ValueError) as caught:
+        CoordPelvis({"LPSI": np.zeros((1, 3))}, "R")
+    missing = str(caught.value).split(";")[0]
+    assert missing == "pelvis: missing marker(s) RASI, LASI, RPSI"
+
+
+def test_a_marker_set_file_is_checked(tmp_path):
+    text = markersets.load("plugin-gait").source.read_text(encoding="utf-8")
+    cases = {
+        "weights": (text.replace('MFC = {"@KJC" = 2, "{S}KNE" = -1}', 'MFC = {"@KJC" = 2, "{S}KNE" = -0.5}'),
+                    r"\[landmarks\] MFC: the weights must add up to 1"),
+        "point": (text.replace('TRO = "@HJC"', 'TRO = "@HIP"'), r"\[landmarks\] TRO: @HIP names no point"),
+        "landmark": (text.replace('TT = "@KJC"', ''), "missing TT"),
+        "type": (text.replace('TT = "@KJC"', 'TT = 3'), r"\[landmarks\] TT: expected a marker name"),
+    }
+    for name, (body, message) in cases.items():
+        path = tmp_path / f"{name}.toml"
+        path.write_text(body, encoding="utf-8")
+        with pytest.raises(ValueError, match=message):
+            markersets.load(path)
+    with pytest.raises(ValueError, match="built-in sets: course, plugin-gait"):
+        markersets.load("vicon-full-body")
+    good = tmp_path / "mine.toml"
+    good.write_text(text.replace('name = "plugin-gait"', 'name = "my-lab"'), encoding="utf-8")
+    assert load_trial(PIG, good).markerset == "my-lab"
+
+
+def test_the_trial_is_a_parameter():
+    course = trial_parameters({})
+    assert course.is_course_trial and course.dynamic.name == "walking.c3d" and course.static.name == "subcali.c3d"
+    pig = trial_parameters({"HMA_TRIAL": "pig_sub_labels.c3d", "HMA_STATIC": "", "HMA_MARKERSET": "plugin-gait"})
+    assert not pig.is_course_trial and pig.static is None and "not the course trial" in pig.describe()
+    walk, static = pig.load()
+    assert static.n_frames == 1 and static.name.startswith("pig_sub_labels.c3d frame ")
+    k = int(static.name.split()[-1])
+    assert all(np.isfinite(v[k]).all() for v in walk.markers.values())
+    assert not all(np.isfinite(v[:k]).all() for v in walk.markers.values()) or k == 0
+    np.testing.assert_array_equal(static_posture(walk).markers["LTRO"][0], walk.markers["LTRO"][k])
+    assert trial_parameters({}, {"dynamic": "walking.c3d", "markerset": "auto"}).markerset == "auto"
+    with pytest.raises(ValueError, match="trial dynamic: no file 'nothere.c3d'"):
+        trial_parameters({"HMA_TRIAL": "nothere.c3d"})
+    with pytest.raises(ValueError, match="no such set"):
+        trial_parameters({"HMA_MARKERSET": "nope"})
+
+
+def test_the_first_complete_cycle_of_either_foot():
+    assert first_cycle(load_trial(course_file("walking.c3d"), "course").markers) == ("L", 1, 125)
+    side, start, end = first_cycle(load_trial(course_file("walking_3fp.c3d"), "course").markers)
+    assert side == "R" and 0 < start < end  # subject B's left foot strikes once in the trial
+    markers = dict(load_trial(course_file("walking.c3d"), "course").markers)
+    markers = {k: v[:60] for k, v in markers.items()}
+    with pytest.raises(ValueError, match="no complete gait cycle"):
+        first_cycle(markers)
