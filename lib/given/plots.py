@@ -279,3 +279,44 @@ def plot_angle_sets(percent, sets: dict, joint: str, side: str, title: str | Non
                     f"over the gait cycle, {len(sets)} versions ({', '.join(sets)}); the largest spread between them "
                     f"is {spread[0]:.1f} deg in Z, {spread[1]:.1f} in X and {spread[2]:.1f} in Y.")
     return fig
+
+
+def plot_differences(frames, differences: dict, step: float | None = None, title: str = ""):
+    """Differences of angles from a reference (e.g. a model's), per frame, one panel per angle component.
+
+    Parameters
+    ----------
+    frames : ndarray, shape (nframes,)
+        The x axis (frame numbers).
+    differences : dict
+        ``label -> ndarray [nframes, 3]`` in degrees (flexion, adduction, rotation), at most six curves.
+    step : float, optional
+        The reference's resolution (degrees); a grey band of ± half a step is drawn.
+    title : str
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        ``fig.alt_text`` gives the largest difference of each component.
+    """
+    if not 1 <= len(differences) <= len(STYLES):
+        raise ValueError(f"differences: expected 1 to {len(STYLES)} curves, got {len(differences)}")
+    names = ("flexion", "adduction", "rotation")
+    largest = np.nanmax(np.abs(np.stack(list(differences.values()))), axis=(0, 1))
+    with plt.rc_context(FONT):
+        fig, axs = plt.subplots(3, 1, figsize=(6.8, 6.4), sharex=True)
+        for col, ax in enumerate(axs):
+            if step:
+                ax.axhspan(-step / 2, step / 2, color="0.88", lw=0, label=f"± half the file's step ({step:.2f} deg)")
+            for k, (label, d) in enumerate(differences.items()):
+                ax.plot(frames, d[:, col], color=PALETTE[k], ls=STYLES[k], lw=1.2, label=label)
+            ax.set_ylabel(f"{names[col]}\ndifference (deg)", fontsize=8)
+            ax.set_title(f"{names[col]}: largest |difference| {largest[col]:.2f} deg", fontsize=9)
+        axs[-1].set_xlabel("frame")
+        fig.suptitle(title)
+        fig.tight_layout(rect=(0, 0.07, 1, 1))
+        fig.legend(*axs[0].get_legend_handles_labels(), fontsize=7, ncol=3, loc="lower center", frameon=False)
+    fig.alt_text = (f"{title}: differences per frame of {', '.join(differences)}; the largest is "
+                    f"{largest[0]:.2f} deg in flexion, {largest[1]:.2f} in adduction, {largest[2]:.2f} in rotation"
+                    + (f", against a file resolution of {step:.2f} deg." if step else "."))
+    return fig
