@@ -119,5 +119,5 @@ def test_unreadable_files_name_the_file(tmp_path):
         load_trial(damaged)
     with pytest.raises(ValueError, match=r"missing\.c3d: no such file"):
         readc3d(tmp_path / "missing.c3d")
-    with pytest.raises(ValueError, match=r"'nope\.c3d' is not in .*available: subcali\.c3d, walking\.c3d"):
+    with pytest.raises(ValueError, match=r"'nope\.c3d' is not in .*available: pig_sub_labels\.c3d, subcali\.c3d, walking\.c3d"):
         course_file("nope.c3d")

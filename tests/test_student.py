@@ -496,9 +496,10 @@ def test_the_student_rotations_holds_only_the_handout_functions(edition):
     tree = ast.parse((edition / "lib" / "rotations.py").read_text(encoding="utf-8"))
     defined = [n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))]
     assert defined == ["RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset"]
-    # the student sees their three files and one package of given code
+    # the student sees their three files, one package of given code and the given command python -m lib.labdata
     assert sorted(p.name for p in (edition / "lib").iterdir() if p.name != "__pycache__") == \
-        sorted(["__init__.py", "given", *(Path(f).name for f in FILES)])
+        sorted(["__init__.py", "given", "labdata.py", *(Path(f).name for f in FILES)])
+    assert "from lib.given.labdata import compare, main" in (edition / "lib" / "labdata.py").read_text(encoding="utf-8")
     exercises = {}  # student module -> the functions the student writes in it
     for name in FILES:
         tree = ast.parse((edition / name).read_text(encoding="utf-8"))
