@@ -200,3 +200,13 @@ def test_the_first_complete_cycle_of_either_foot():
     markers = {k: v[:60] for k, v in markers.items()}
     with pytest.raises(ValueError, match="no complete gait cycle"):
         first_cycle(markers)
+
+
+def test_cgm_names_are_found_by_their_suffix():
+    """pyCGM2 writes LHipAngles_PyCGM1 (and its own LHJC/LKJC/LAJC): the outputs and centres are found."""
+    points = {(k + "_PyCGM1" if k.endswith("Angles") else k): v for k, v in load_trial(PIG).points.items()}
+    points["LHJC"] = points.pop("LFEP")
+    names = labdata.model_angle_names(points, markersets.load("plugin-gait"))
+    assert names["LHip"] == "LHipAngles_PyCGM1" and names["RAnkle"] == "RAnkleAngles_PyCGM1" and len(names) == 6
+    built = markersets.landmarks(points, "plugin-gait")
+    np.testing.assert_array_equal(built["LTRO"], points["LHJC"])

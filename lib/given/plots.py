@@ -64,6 +64,55 @@ def _range_note(values, percent) -> str:
     return f"{values[k_max]:.0f} deg at {percent[k_max]:.0f}% (largest), {values[k_min]:.0f} at {percent[k_min]:.0f}%"
 
 
+def saved_region(fig, renderer):
+    """The part of ``fig`` that :func:`show` saves, in display pixels: the tight box, or the figure itself when
+    the tight box is wider than the figure (3-D labels far outside)."""
+    from matplotlib.transforms import Bbox
+
+    tight = fig.get_tightbbox(renderer)
+    if tight.width > fig.get_figwidth() + 1e-6:
+        return fig.bbox
+    return Bbox(fig.dpi_scale_trans.transform(tight.get_points()))
+
+
+def text_layout(fig) -> dict:
+    """Where a figure's text falls: the smallest text, text cut off, and pairs of texts that overlap.
+
+    Every visible, non-empty :class:`matplotlib.text.Text` counts (titles, labels, tick labels, legends,
+    annotations, 3-D labels).  Sizes are CSS pixels of the figure shown at its own size (1 pt = 1/72 in at
+    the figure's dpi, as :func:`show` displays it).
+
+    Returns
+    -------
+    layout : dict
+        ``min_text_px`` (float), ``cut`` (list of str: texts not wholly inside the saved image) and
+        ``overlaps`` (list of [str, str]: texts whose boxes share more than a fifth of the smaller one).
+    """
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    region = saved_region(fig, renderer)
+    texts = []
+    for t in fig.findobj(Text):
+        if not t.get_visible() or not t.get_text().strip() or (t.axes is not None and not t.axes.get_visible()):
+            continue
+        box = t.get_window_extent(renderer)
+        if box.width <= 0 or box.height <= 0:
+            continue
+        texts.append((t.get_text().strip().replace("\n", " "), box, t.get_fontsize() * fig.dpi / 72))
+    cut = [name for name, box, _ in texts
+           if box.x0 < region.x0 - 1 or box.y0 < region.y0 - 1 or box.x1 > region.x1 + 1 or box.y1 > region.y1 + 1]
+    overlaps = []
+    for i, (a, box_a, _) in enumerate(texts):
+        for b, box_b, _ in texts[i + 1:]:
+            w = min(box_a.x1, box_b.x1) - max(box_a.x0, box_b.x0)
+            h = min(box_a.y1, box_b.y1) - max(box_a.y0, box_b.y0)
+            if w > 0 and h > 0 and w * h > 0.2 * min(box_a.width * box_a.height, box_b.width * box_b.height):
+                overlaps.append([a, b])
+    return {"min_text_px": round(min((px for *_, px in texts), default=0.0), 2), "cut": cut, "overlaps": overlaps}
+
+
 def show(fig, alt: str | None = None) -> None:
     """Display ``fig`` in the notebook as a 2x PNG (sharp on high-density screens and when zoomed), shown at
     its own size, with ``alt`` (default ``fig.alt_text``) as the image's text alternative; then close it.
@@ -79,13 +128,14 @@ def show(fig, alt: str | None = None) -> None:
         fig.savefig(buffer, format="png", dpi=2 * fig.dpi, facecolor="white", **kwargs)
         return PILImage.open(io.BytesIO(buffer.getvalue())).convert("RGB")
 
+    layout = text_layout(fig)  # measured on the figure as saved: the site and the tests read it
     picture = render(bbox_inches="tight")
     if picture.size[0] > 2 * fig.get_figwidth() * fig.dpi:  # text beyond the figure (3-D labels): keep its width
         picture = render()
     plt.close(fig)
     width, height = picture.size
     text = alt if alt is not None else getattr(fig, "alt_text", None)
-    meta = {"width": width // 2, "height": height // 2} | ({"alt": text} if text else {})
+    meta = {"width": width // 2, "height": height // 2, "layout": layout} | ({"alt": text} if text else {})
     display(Image(data=light_png(picture), format="png"), metadata={"image/png": meta})
 
 
