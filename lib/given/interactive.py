@@ -27,7 +27,7 @@ import numpy as np
 from IPython.display import HTML
 from matplotlib.animation import FuncAnimation
 
-from lib.given.plots import light_png
+from lib.given.plots import light_png, text_layout
 from lib.given.rotation_tools import SEQUENCES
 from lib.given.views3d import EulerFixedView, GimbalView, SubjectView
 
@@ -160,13 +160,20 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
     """
     view.fig.set_dpi(PLAYER_DPI)
     alts = [""] * len(values)
+    layouts = []
 
     def draw(k):
         view.update(*values[k])
         alts[k] = f"{k + 1}/{len(values)}: {view.alt_text}"
+        layouts.append(text_layout(view.fig, whole=True))
 
     animation = FuncAnimation(view.fig, draw, frames=len(values), interval=interval, repeat=False)
     page = animation.to_jshtml(default_mode="once")
+    worst = {"min_text_px": min(L["min_text_px"] for L in layouts)}
+    for key in ("cut", "overlaps", "on_curves"):  # over all frames, each text or pair once
+        worst[key] = list({json.dumps(x): x for L in layouts for x in L[key]}.values())
+    page = page.replace('<div class="animation">',
+                        f'<div class="animation" data-text-layout="{html.escape(json.dumps(worst), quote=True)}">', 1)
     return HTML(accessible(page, alts, title or type(view).__name__))
 
 

@@ -41,22 +41,42 @@ def angle_label(joint: str, k: int, lines: int = 1) -> str:
     return f"{pos} (+)" + ("\n" if lines == 2 else " ") + f"/ {neg} (deg)"
 
 
-def _mark_events(ax, events, named: bool = False):
-    """Vertical lines at the events (side colour, the event's style); ``named`` writes the event at the top."""
+def _mark_events(ax, events):
+    """Vertical lines at the events (side colour, the event's style); the legend names them."""
+    lines = {}
     for label, (x, style) in (events or {}).items():
-        ax.axvline(x, color=SIDE_COLORS.get(label[:1], "0.5"), ls=style, lw=0.9, alpha=0.9)
-        if named and 0 <= x <= 100:  # the event's name along its line, inside the top of the panel
-            ax.text(x, 0.98, label + " ", transform=ax.get_xaxis_transform(), rotation=90, ha="right", va="top",
-                    fontsize=8, color="0.2", bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=0.5))
+        line = ax.axvline(x, color=SIDE_COLORS.get(label[:1], "0.5"), ls=style, lw=0.9, alpha=0.9)
+        if 0 <= x <= 100:  # the legend names only the events the panels show
+            lines[label] = line
+    return lines
 
 
 def _label_end(ax, x, y, side):
-    """``L`` or ``R`` beside the last point of a curve, in the side's colour."""
+    """``L`` or ``R`` beside the last point of a curve, in the side's colour (moved apart later by
+    :func:`_spread_end_labels` when two ends meet)."""
     finite = np.flatnonzero(np.isfinite(y))
     if finite.size:
         k = finite[-1]
-        ax.annotate(side, (x[k], y[k]), xytext=(3, 0), textcoords="offset points", va="center", fontsize=9,
-                    weight="bold", color=SIDE_COLORS[side])
+        return ax.annotate(side, (x[k], y[k]), xytext=(3, 0), textcoords="offset points", va="center", fontsize=9,
+                           weight="bold", color=SIDE_COLORS[side])
+    return None
+
+
+def _spread_end_labels(fig, labels) -> None:
+    """Move the end labels of one panel apart vertically where they would overlap (after the layout is set)."""
+    labels = [a for a in labels if a is not None]
+    if len(labels) < 2:
+        return
+    fig.canvas.draw()
+    gap = 1.15 * max(a.get_fontsize() for a in labels) * fig.dpi / 72  # pixels between two labels' centres
+    ys = [a.axes.transData.transform(a.xy)[1] for a in labels]
+    order = np.argsort(ys)
+    placed = [ys[order[0]]]
+    for k in order[1:]:
+        placed.append(max(ys[k], placed[-1] + gap))
+    shift = (np.mean(ys) - np.mean(placed))  # keep the pair centred where the curves end
+    for k, y in zip(order, placed):
+        labels[k].xyann = (3, (y + shift - ys[k]) * 72 / fig.dpi)
 
 
 def _range_note(values, percent) -> str:
@@ -75,29 +95,39 @@ def saved_region(fig, renderer):
     return Bbox(fig.dpi_scale_trans.transform(tight.get_points()))
 
 
-def text_layout(fig) -> dict:
+def text_layout(fig, whole: bool = False) -> dict:
     """Where a figure's text falls: the smallest text, text cut off, and pairs of texts that overlap.
 
     Every visible, non-empty :class:`matplotlib.text.Text` counts (titles, labels, tick labels, legends,
     annotations, 3-D labels).  Sizes are CSS pixels of the figure shown at its own size (1 pt = 1/72 in at
-    the figure's dpi, as :func:`show` displays it).
+    the figure's dpi, as :func:`show` displays it).  ``whole``: the image is the whole figure (a player's
+    frame), not the part :func:`show` saves.
 
     Returns
     -------
     layout : dict
-        ``min_text_px`` (float), ``cut`` (list of str: texts not wholly inside the saved image) and
-        ``overlaps`` (list of [str, str]: texts whose boxes share more than a fifth of the smaller one).
+        ``min_text_px`` (float), ``cut`` (list of str: texts not wholly inside the saved image),
+        ``overlaps`` (list of [str, str]: texts whose boxes share more than a fifth of the smaller one) and
+        ``on_curves`` (list of str: texts inside a 2-D plot that a data curve runs through).
     """
     from matplotlib.text import Text
 
-    fig.canvas.draw()
+    drawn, draw = [], Text.draw
+
+    def record(self, renderer):  # only what is drawn counts (tick labels beyond the limits are not), where it is
+        draw(self, renderer)  # drawn (a 3-D label's 2-D position holds only while it is drawn)
+        if self.get_visible() and self.get_text().strip():
+            drawn.append((self, self.get_window_extent(renderer)))
+
+    Text.draw = record
+    try:
+        fig.canvas.draw()
+    finally:
+        Text.draw = draw
     renderer = fig.canvas.get_renderer()
-    region = saved_region(fig, renderer)
+    region = fig.bbox if whole else saved_region(fig, renderer)
     texts = []
-    for t in fig.findobj(Text):
-        if not t.get_visible() or not t.get_text().strip() or (t.axes is not None and not t.axes.get_visible()):
-            continue
-        box = t.get_window_extent(renderer)
+    for t, box in drawn:
         if box.width <= 0 or box.height <= 0:
             continue
         texts.append((t.get_text().strip().replace("\n", " "), box, t.get_fontsize() * fig.dpi / 72))
@@ -110,7 +140,23 @@ def text_layout(fig) -> dict:
             h = min(box_a.y1, box_b.y1) - max(box_a.y0, box_b.y0)
             if w > 0 and h > 0 and w * h > 0.2 * min(box_a.width * box_a.height, box_b.width * box_b.height):
                 overlaps.append([a, b])
-    return {"min_text_px": round(min((px for *_, px in texts), default=0.0), 2), "cut": cut, "overlaps": overlaps}
+    on_curves = []  # a note or label inside a plot that sits on a data curve (a line of 10 points or more)
+    for t, box in drawn:
+        ax = t.axes
+        if ax is None or ax.name == "3d" or not ax.bbox.contains(*box.get_points().mean(axis=0)):
+            continue
+        inner = box.expanded(0.9, 0.8)
+        for line in ax.get_lines():
+            xy = line.get_xydata()
+            if not line.get_visible() or len(xy) < 10:
+                continue
+            points = line.get_transform().transform(xy)
+            points = points[np.isfinite(points).all(axis=1)]
+            if inner.count_contains(points):
+                on_curves.append(t.get_text().strip())
+                break
+    return {"min_text_px": round(min((px for *_, px in texts), default=0.0), 2), "cut": cut, "overlaps": overlaps,
+            "on_curves": on_curves}
 
 
 def show(fig, alt: str | None = None) -> None:
@@ -172,31 +218,36 @@ def plot_gait_angles(percent, angles: dict, events: dict | None = None, title: s
     with plt.rc_context(FONT):
         fig, axs = plt.subplots(3, 3, figsize=(6.8, 8.4), sharex=True)
         shown = (percent >= 0) & (percent <= 100)
-        notes = []
+        notes, ends, handles = [], [], {}
         for row, joint in enumerate(JOINTS):
             for col, (axis, plane) in enumerate(AXES):
                 ax = axs[row, col]
+                panel = []
                 for side in "LR":
                     if (side, joint) in angles:
                         y = angles[side, joint][shown, col]
-                        ax.plot(percent[shown], y, color=SIDE_COLORS[side], ls=SIDE_STYLES[side], lw=1.6,
-                                label=SIDE_NAMES[side])
-                        _label_end(ax, percent[shown], y, side)
+                        handles[SIDE_NAMES[side]] = ax.plot(percent[shown], y, color=SIDE_COLORS[side],
+                                                            ls=SIDE_STYLES[side], lw=1.6)[0]
+                        panel.append(_label_end(ax, percent[shown], y, side))
                         if col == 0:
                             notes.append(f"{SIDE_NAMES[side]} {joint} {CLINICAL_LABELS[joint][0][0]}: "
                                          + _range_note(y, percent[shown]))
+                ends.append(panel)
                 ax.axhline(0, color="0.75", lw=0.6)
-                _mark_events(ax, events, named=row == 0)
+                handles |= _mark_events(ax, events)
                 ax.set_ylabel(f"{joint}\n{angle_label(joint, col)}", fontsize=8)
                 if row == 0:
                     ax.set_title(f"{axis}: {plane} plane")
                 if row == 2:
                     ax.set_xlabel("% gait cycle")
                 ax.set_xlim(0, 100)
-        axs[0, 0].legend(fontsize=8, handlelength=2.6, loc="best")
         if title:
             fig.suptitle(title)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.06, 1, 1))  # the legend (sides and events) below the grid, off the curves
+        fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=3, fontsize=8, handlelength=2.6,
+                   frameon=False)
+        for panel in ends:
+            _spread_end_labels(fig, panel)
     sides = " and ".join(f"{SIDE_NAMES[s]} ({'solid' if SIDE_STYLES[s] == '-' else 'dashed'}, "
                          f"{'blue' if s == 'L' else 'orange'})" for s in "LR")
     events_text = "; ".join(f"{label} at {x:.0f}%" for label, (x, _) in (events or {}).items())
@@ -259,24 +310,22 @@ def plot_offset(percent, before: np.ndarray, after: np.ndarray, joint: str, side
             ax.plot(percent[in_cycle], before[in_cycle, col], color=color, ls="--", lw=1.3, label=labels[0])
             ax.plot(percent[in_cycle], after[in_cycle, col], color=color, lw=2.0, label=labels[1])
             k = marks[col]
+            title = f"{axis}: {plane}"
             if k is not None:
                 d = after[k, col] - before[k, col]
                 ax.annotate("", xy=(percent[k], after[k, col]), xytext=(percent[k], before[k, col]),
                             arrowprops=dict(arrowstyle="->", color="black", lw=1.2))
-                late = percent[k] > 70  # put the text on the side with room
-                ax.annotate(f"{d:+.1f} deg at {percent[k]:.0f}%",
-                            xy=(percent[k], (before[k, col] + after[k, col]) / 2),
-                            xytext=(-6 if late else 6, 0), textcoords="offset points", va="center",
-                            ha="right" if late else "left", fontsize=9)
+                title += f";  arrow: {d:+.1f} deg at {percent[k]:.0f}%"  # the note in the title, off the curves
                 notes.append(f"{axis} ({CLINICAL_LABELS[joint][col][0]}) {d:+.1f} deg at {percent[k]:.0f}%")
             ax.axhline(0, color="0.75", lw=0.6)
-            ax.set_title(f"{axis}: {plane}", fontsize=9)
+            ax.set_title(title, fontsize=9)
             ax.set_ylabel(angle_label(joint, col, lines=2), fontsize=8)
             ax.set_xlim(0, 100)
         axs[-1].set_xlabel("% gait cycle")
-        axs[0].legend(fontsize=8, handlelength=2.6)
         fig.suptitle(f"{SIDE_NAMES[side]} {joint}")
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.05, 1, 1))
+        fig.legend(*axs[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8, handlelength=2.6,
+                   frameon=False)
     fig.alt_text = (f"{SIDE_NAMES[side]} {joint}: its three ZXY angles over the gait cycle, {labels[0]} (dashed) "
                     f"and {labels[1]} (solid)" + (f"; arrows at: {', '.join(notes)}." if notes else "; no arrows."))
     return fig
@@ -322,9 +371,11 @@ def plot_angle_sets(percent, sets: dict, joint: str, side: str, title: str | Non
             ax.set_ylabel(angle_label(joint, col, lines=2), fontsize=8)
             ax.set_xlim(0, 100)
         axs[-1].set_xlabel("% gait cycle")
-        axs[0].legend(fontsize=8, handlelength=3.2, ncol=2)
         fig.suptitle(title or f"{SIDE_NAMES[side]} {joint}")
-        fig.tight_layout()
+        rows = (len(sets) + 1) // 2
+        fig.tight_layout(rect=(0, 0.035 * rows + 0.01, 1, 1))  # the legend below, off the curves
+        fig.legend(*axs[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8, handlelength=3.2,
+                   frameon=False)
     fig.alt_text = (f"{title or SIDE_NAMES[side] + ' ' + joint}: the three ZXY angles of the {SIDE_NAMES[side]} {joint} "
                     f"over the gait cycle, {len(sets)} versions ({', '.join(sets)}); the largest spread between them "
                     f"is {spread[0]:.1f} deg in Z, {spread[1]:.1f} in X and {spread[2]:.1f} in Y.")

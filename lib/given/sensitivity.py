@@ -99,10 +99,11 @@ class KneeAxisView:
                 ax.set_title(f"{axis}: {plane}", fontsize=9)
                 ax.axhline(0, color="0.8", lw=0.6)
                 ax.set_xlim(0, 100)
-            self.axs[0].legend(fontsize=8, loc="upper left", handlelength=2.6)
             self.axs[-1].set_xlabel("% gait cycle")
             self.title = self.fig.suptitle("")
-            self.fig.tight_layout()
+            self.fig.tight_layout(rect=(0, 0.05, 1, 1))  # the legend below the panels, off the curves
+            self.fig.legend(*self.axs[0].get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8,
+                            handlelength=2.6, frameon=False)
 
     def update(self, error: float = 0.0) -> KneeAxisView:
         """Redraw with the flexion axis turned by ``error`` degrees about the thigh's long axis."""

@@ -65,9 +65,10 @@ def _unit_cube(ax, half: float = 1.0) -> None:
 class _FramePlot:
     """A coordinate frame in a 3-D axes: three coloured axes with labels, updated in place."""
 
-    def __init__(self, ax, names=("x", "y", "z"), lw=2.5, alpha=1.0, ls="-"):
+    def __init__(self, ax, names=("x", "y", "z"), lw=2.5, alpha=1.0, ls="-", ha="left"):
         self.lines = [ax.plot([0, 0], [0, 0], [0, 0], color=c, lw=lw, alpha=alpha, ls=ls)[0] for c in AXIS_COLORS]
-        self.labels = [ax.text(0, 0, 0, n, color=c, fontsize=TEXT, alpha=alpha) for n, c in zip(names, AXIS_COLORS)]
+        self.labels = [ax.text(0, 0, 0, n, color=c, fontsize=TEXT, alpha=alpha, ha=ha)
+                       for n, c in zip(names, AXIS_COLORS)]
 
     def set(self, R: np.ndarray, origin=(0.0, 0.0, 0.0), length: float = 1.0) -> None:
         o = np.asarray(origin, dtype=float)
@@ -100,8 +101,8 @@ class GimbalView:
         for k, name in enumerate("XYZ"):
             end = np.eye(3)[k]
             self.ax.plot([0, end[0]], [0, end[1]], [0, end[2]], color="0.7", lw=1)
-            self.ax.text(*(1.1 * end), name, color="0.35", fontsize=TEXT)
-        self.frame = _FramePlot(self.ax, ("x'", "y'", "z'"))
+            self.ax.text(*(1.1 * end), name + " ", color="0.35", fontsize=TEXT, ha="right")  # left of its tip
+        self.frame = _FramePlot(self.ax, ("x'", "y'", "z'"))  # right of its tip: a coinciding pair stays apart
         styles = (("black", "--", "1st axis"), ("#E69F00", "-.", "2nd axis"), ("#CC79A7", ":", "3rd axis"))
         self.rot_axes = [self.ax.plot([0, 0], [0, 0], [0, 0], color=c, ls=ls, lw=1.8, label=n)[0]
                          for c, ls, n in styles]
@@ -195,9 +196,9 @@ class EulerFixedView:
                 ax.plot([0, end[0]], [0, end[1]], [0, end[2]], color="0.75", lw=1)
             self.steps.append([_FramePlot(ax, ("", "", ""), lw=1.4, alpha=0.45, ls="--") for _ in range(2)])
             self.frames.append(_FramePlot(ax))
-        self.note = self.fig.text(0.5, 0.02, "", ha="center", fontsize=TEXT)
-        self.fig.text(0.5, 0.09, "dashed: the frame after the first and after the second rotation", ha="center",
-                      fontsize=TEXT, color="0.3")
+        self.note = self.fig.text(0.5, 0.01, "", ha="center", va="bottom", fontsize=TEXT, linespacing=1.3)
+        self.caption = self.fig.text(0.5, 0.09, "dashed: the frame after the first and after the second rotation",
+                                     ha="center", va="bottom", fontsize=TEXT, color="0.3")
         self.fig.subplots_adjust(left=0.0, right=1.0, top=0.86, bottom=0.1, wspace=0.0)
 
     def update(self, sequence: str = "zxy", t1: float = 30.0, t2: float = 40.0, t3: float = 20.0,
@@ -222,12 +223,14 @@ class EulerFixedView:
             self.axes[k].set_title(title, fontsize=TEXT)
             self.axes[k].set_visible(k < 2 or show_equivalence)
             width = 1 / 3 if show_equivalence else 1 / 2  # two panels share the width when the third is off
-            self.axes[k].set_position([k * width, 0.1, width, 0.76])
+            bottom = 0.19 if show_equivalence else 0.13  # above the caption and the one or two lines of the note
+            self.axes[k].set_position([k * width, bottom, width, 0.86 - bottom])
+        self.caption.set_y(0.135 if show_equivalence else 0.075)
         same = np.abs(panels[0][0] - panels[2][0]).max()
         differ = np.abs(panels[0][0] - panels[1][0]).max()
-        self.note.set_text(
+        self.note.set_text(  # the third panel's comparison on a line of its own: one line would not fit
             f"(t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg;  max |Euler - fixed '{sequence}'| = {differ:.3f}"
-            + (f";  max |Euler '{sequence}' - fixed '{reverse}' reversed| = {same:.0e}" if show_equivalence else "")
+            + (f"\nmax |Euler '{sequence}' - fixed '{reverse}' reversed| = {same:.0e}" if show_equivalence else "")
         )
         self.alt_text = (f"Frames rotated by (t1, t2, t3) = ({t1:.0f}, {t2:.0f}, {t3:.0f}) deg, in 3-D: as Euler angles "
                          f"'{sequence}' (about the rotating axes) and as fixed angles '{sequence}' (about the fixed "
@@ -264,7 +267,7 @@ class SubjectView:
     """
 
     def __init__(self, markers: Mapping, rate: float, cycle: tuple[int, int] | None = None,
-                 plates: Mapping | None = None, figsize=(6.8, 5.0), dpi=100, axis_length: float = 120.0):
+                 plates: Mapping | None = None, figsize=(6.8, 3.8), dpi=100, axis_length: float = 120.0):
         self.markers = {k: np.asarray(v, dtype=float) for k, v in markers.items()}
         self.n_frames = next(iter(self.markers.values())).shape[0]
         self.rate = rate
@@ -285,13 +288,21 @@ class SubjectView:
         self.fig = _detached_figure(figsize, dpi)
         grid = self.fig.add_gridspec(1, 2, width_ratios=(1.3, 1.0))
         self.ax = self.fig.add_subplot(grid[0], projection="3d")
-        self.ax.set_box_aspect((1, 1, 1), zoom=1.15)
+        stack = np.stack(list(self.markers.values()))  # [markers, frames, 3]; gaps are NaN
+        finite = np.isfinite(stack)
+        spread = np.where(finite, stack, -np.inf).max(axis=0) - np.where(finite, stack, np.inf).min(axis=0)
+        spread = np.where(np.isfinite(spread), spread, 0.0)  # a frame with no marker at all spreads nothing
+        self.half = 0.5 * spread.max(axis=0) + 120.0  # per axis, over the whole trial (mm)
+        self.ax.set_box_aspect(2 * self.half, zoom=1.3)  # one scale on all axes, a box the subject's shape
         self.ax.set_axis_off()  # panes, grid and ticks cost about 40 ms per redraw
         self.ax.view_init(elev=12, azim=20)  # mostly from the subject's left: the sagittal plane
+        self.plate_labels = []
         for number, corners in (plates or {}).items():
             ring = np.vstack([corners, corners[:1]])
             self.ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], color="0.6", lw=1)
-            self.ax.text(*corners.mean(axis=0), f"plate {number}", color="0.35", fontsize=TEXT)
+            centre = corners.mean(axis=0)
+            self.plate_labels.append((centre, self.ax.text(*centre, f"plate {number}", color="0.35", fontsize=TEXT,
+                                                           ha="center")))
         self.dots = self.ax.plot([], [], [], ls="none", marker=".", ms=4, color="0.35")[0]
         styles = {"pelvis": ("0.15", "-"), "L": ("0.15", "-"), "R": ("0.45", "--")}
         self.sticks = {key: self.ax.plot([], [], [], color=styles[key][0], ls=styles[key][1], lw=2)[0]
@@ -317,9 +328,10 @@ class SubjectView:
             dirs = np.array([self.frames[s][seg][0][frame][:, k] for s in "LR" for seg in SEGMENTS])
             line.set_data_3d(*_segments_line(origins, origins + self.axis_length * dirs))
         centre = np.nanmean(xyz, axis=0)
-        half = 0.5 * np.nanmax(np.ptp(xyz, axis=0)) + 150.0
-        for setter, c in zip((self.ax.set_xlim, self.ax.set_ylim, self.ax.set_zlim), centre):
+        for setter, c, half in zip((self.ax.set_xlim, self.ax.set_ylim, self.ax.set_zlim), centre, self.half):
             setter(c - half, c + half)
+        for where, label in self.plate_labels:  # a plate's name only while the plate is in view (never cut off)
+            label.set_visible(bool(np.all(np.abs(where[:2] - centre[:2]) < 0.7 * self.half[:2])))
         when = f"frame {frame} ({frame / self.rate:.3f} s)"
         if self.percent is not None:
             when += f", {self.percent[frame]:.0f}% of the cycle"
@@ -375,10 +387,10 @@ def draw_jcs(A: np.ndarray, B: np.ndarray, origin, title: str = "", length: floa
 
     e1, e2, e3 = (v[0] for v in jcs_axes(A[np.newaxis], B[np.newaxis]))
     o = np.asarray(origin, dtype=float)
-    fig = _detached_figure((6.8, 5.0), 100)
+    fig = _detached_figure((6.0, 4.6), 100)
     ax = fig.add_subplot(projection="3d")
-    for R, name, ls in ((A, "proximal", ":"), (B, "distal", "--")):
-        plot = _FramePlot(ax, tuple(f"{n} {name}" for n in "xyz"), lw=1.2, alpha=0.6, ls=ls)
+    for R, name, ls, ha in ((A, "proximal", ":", "right"), (B, "distal", "--", "left")):  # labels either side
+        plot = _FramePlot(ax, tuple(f" {n} {name} " for n in "xyz"), lw=1.2, alpha=0.6, ls=ls, ha=ha)
         plot.set(R, o, 0.8 * length)
     for v, name, color, ls in ((e1, "e1 = proximal z (flexion)", "black", "-"),
                                (e2, "e2 = floating axis (ab/adduction)", "#CC79A7", "-."),
@@ -386,14 +398,18 @@ def draw_jcs(A: np.ndarray, B: np.ndarray, origin, title: str = "", length: floa
         tip = o + 1.25 * length * v
         ax.plot(*zip(o, tip), color=color, lw=3.0, ls=ls, label=name)
     between = np.degrees(np.arccos(np.clip(e1 @ e3, -1.0, 1.0)))
-    ax.legend(loc="upper left", fontsize=TEXT)
-    span = 1.4 * length
-    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), o):
-        setter(c - span, c + span)
-    ax.set_box_aspect((1, 1, 1))
+    # the box around what is drawn (axes tips and their labels), one scale on all three axes: no empty third
+    ends = np.vstack([o, *(o + 0.9 * length * R[:, k] for R in (A, B) for k in range(3)),
+                      *(o + 1.25 * length * v for v in (e1, e2, e3))])
+    low, high = ends.min(axis=0) - 0.1 * length, ends.max(axis=0) + 0.1 * length
+    for setter, lo, hi in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), low, high):
+        setter(lo, hi)
+    ax.set_box_aspect(high - low, zoom=1.25)
     ax.set_axis_off()
     ax.view_init(elev=15, azim=30)
     ax.set_title(title, fontsize=TEXT)
+    fig.subplots_adjust(left=0.0, right=1.0, top=0.95, bottom=0.17)
+    fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=TEXT, frameon=False)
     fig.alt_text = (f"{title}: in 3-D, the proximal segment's axes (dotted) and the distal segment's (dashed), and "
                     f"the joint coordinate system: e1 the proximal z, e3 the distal y, and the floating axis e2 "
                     f"normal to both; e1 and e3 are {between:.1f} deg apart (90 deg minus the ab/adduction).")
