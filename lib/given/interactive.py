@@ -169,7 +169,8 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
 
     animation = FuncAnimation(view.fig, draw, frames=len(values), interval=interval, repeat=False)
     page = animation.to_jshtml(default_mode="once")
-    worst = {"min_text_px": min(L["min_text_px"] for L in layouts)}
+    worst = {"min_text_px": min(L["min_text_px"] for L in layouts),
+             "filled": [min(L["filled"][k] for L in layouts) for k in range(2)]}
     for key in ("cut", "overlaps", "on_curves"):  # over all frames, each text or pair once
         worst[key] = list({json.dumps(x): x for L in layouts for x in L[key]}.values())
     page = page.replace('<div class="animation">',

@@ -84,6 +84,17 @@ def _range_note(values, percent) -> str:
     return f"{values[k_max]:.0f} deg at {percent[k_max]:.0f}% (largest), {values[k_min]:.0f} at {percent[k_min]:.0f}%"
 
 
+def content_extent(rgb) -> list[float]:
+    """The share of an image's width and height that its content (anything not near-white) spans: ``[w, h]``.
+
+    A figure a third of which is empty space has ``h`` (or ``w``) near 0.67."""
+    grey = np.asarray(rgb, dtype=float)[..., :3].mean(axis=-1)
+    rows, cols = np.nonzero(grey < 245)
+    if rows.size == 0:
+        return [0.0, 0.0]
+    return [round((cols.max() - cols.min() + 1) / grey.shape[1], 3), round((rows.max() - rows.min() + 1) / grey.shape[0], 3)]
+
+
 def saved_region(fig, renderer):
     """The part of ``fig`` that :func:`show` saves, in display pixels: the tight box, or the figure itself when
     the tight box is wider than the figure (3-D labels far outside)."""
@@ -155,8 +166,11 @@ def text_layout(fig, whole: bool = False) -> dict:
             if inner.count_contains(points):
                 on_curves.append(t.get_text().strip())
                 break
-    return {"min_text_px": round(min((px for *_, px in texts), default=0.0), 2), "cut": cut, "overlaps": overlaps,
-            "on_curves": on_curves}
+    layout = {"min_text_px": round(min((px for *_, px in texts), default=0.0), 2), "cut": cut, "overlaps": overlaps,
+              "on_curves": on_curves}
+    if whole:  # the frame as a player stores it
+        layout["filled"] = content_extent(np.asarray(fig.canvas.buffer_rgba()))
+    return layout
 
 
 def show(fig, alt: str | None = None) -> None:
@@ -180,6 +194,7 @@ def show(fig, alt: str | None = None) -> None:
         picture = render()
     plt.close(fig)
     width, height = picture.size
+    layout["filled"] = content_extent(picture)
     text = alt if alt is not None else getattr(fig, "alt_text", None)
     meta = {"width": width // 2, "height": height // 2, "layout": layout} | ({"alt": text} if text else {})
     display(Image(data=light_png(picture), format="png"), metadata={"image/png": meta})
