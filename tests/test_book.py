@@ -179,7 +179,7 @@ def test_theme_words_are_traditional_chinese(site, student_site):
 def test_every_figure_says_what_it_shows(site):
     for name in NOTEBOOKS:
         page = html(site, name)
-        alts = re.findall(r'<img alt="([^"]*)" src="_images/', page)
+        alts = re.findall(r'<img alt="([^"]*)"[^>]*? src="_images/', page)
         assert all(a and not a.startswith("_images/") and len(a) > 40 for a in alts), (name, alts)
         assert len(alts) == page.count('class="figure-open"')  # each opens full size on a tap
     assert any("knee flexion left" in a for a in re.findall(r'alt="([^"]*)"', html(site, "02_joint_angles")))
@@ -188,23 +188,76 @@ def test_every_figure_says_what_it_shows(site):
 @needs_chromium
 @pytest.mark.parametrize("edition", ["workbook", "student"])
 def test_no_serious_accessibility_violation(site, student_site, edition):
-    """axe-core (axe-playwright-python) on every page at 1280 and 390 px: no serious or critical violation."""
+    """axe-core (axe-playwright-python) with every rule on, experimental and AAA included, on every page at
+    1280 and 390 px in the light theme and at 390 px in the dark one (the system's choice): no serious or
+    critical violation."""
     from axe_playwright_python.sync_playwright import Axe
 
     folder = site if edition == "workbook" else student_site
-    axe, found = Axe(), []
+    axe, found, rules = Axe(), [], None
     with browser() as b:
-        for width in (1280, 390):
-            page = b.new_page(viewport={"width": width, "height": 900})
+        for width, scheme in ((1280, "light"), (390, "light"), (390, "dark")):
+            context = b.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
+            page = context.new_page()
             for name in PAGES:
                 page.goto((folder / f"{name}.html").as_uri())
                 page.wait_for_load_state("load")
                 page.wait_for_timeout(800)
-                for v in axe.run(page).response["violations"]:
+                if rules is None:
+                    axe.run(page)  # puts axe in the page
+                    rules = {r: {"enabled": True} for r in page.evaluate("axe.getRules().map(r => r.ruleId)")}
+                for v in axe.run(page, options={"rules": rules}).response["violations"]:
                     if v["impact"] in ("serious", "critical"):
-                        found.append((name, width, v["id"], v["impact"], [n["html"][:120] for n in v["nodes"][:2]]))
-            page.close()
+                        found.append((name, width, scheme, v["id"], v["impact"],
+                                      [n["html"][:120] for n in v["nodes"][:2]]))
+            context.close()
+    assert len(rules) > 100  # every rule, experimental included
     assert found == []
+
+
+@needs_chromium
+def test_inline_math_is_never_cut_on_a_narrow_phone(site):
+    """At 320 px every inline formula either fits its line or scrolls in its own box, reachable by Tab."""
+    with browser() as b:
+        page = b.new_page(viewport={"width": 320, "height": 800})
+        for name in NOTEBOOKS:
+            page.goto((site / f"{name}.html").as_uri())
+            page.wait_for_load_state("load")
+            page.wait_for_timeout(1500)
+            cut = page.evaluate("""() => [...document.querySelectorAll('.bd-article span.math')].filter(s => {
+                const m = s.querySelector('mjx-container'); if (!m) return false;
+                const fits = m.getBoundingClientRect().right <= s.getBoundingClientRect().right + 1;
+                const scrolls = s.scrollWidth > s.clientWidth && getComputedStyle(s).overflowX === 'auto'
+                                && s.getAttribute('tabindex') === '0';
+                return !(fits || scrolls); }).map(s => s.textContent.slice(0, 40))""")
+            assert cut == [], (name, cut)
+
+
+@needs_chromium
+def test_tables_stay_tables_and_every_scroll_box_has_its_own_name(site):
+    with browser() as b:
+        page = b.new_page(viewport={"width": 390, "height": 900})
+        for name in PAGES:
+            page.goto((site / f"{name}.html").as_uri())
+            page.wait_for_load_state("load")
+            page.wait_for_timeout(1500)
+            roles = page.evaluate("[...document.querySelectorAll('table')].map(t => t.getAttribute('role'))")
+            assert all(r in (None, "table") for r in roles), (name, roles)
+            names = page.evaluate("[...document.querySelectorAll('[data-scroll-stop]')].map(e => e.getAttribute('aria-label'))")
+            assert len(names) == len(set(names)), (name, names)
+
+
+def test_english_text_is_marked_english_and_the_ui_speaks_zh_tw(site):
+    for name in NOTEBOOKS:
+        page = html(site, name)
+        figures = re.findall(r'<img alt="([^"]*)"([^>]*)src="_images/', page)
+        assert all('lang="en"' in rest for _, rest in figures), name
+        assert page.count('class="anim-caption"') == len(re.findall(r'class="anim-caption"[^>]*lang="en"', page))
+        players = re.findall(r'aria-label="幀(播放器:([^)]*))"', page)
+        assert all(re.search(r"[\u4e00-\u9fff]", p) for p in players), (name, players)  # the players' names
+    assert "'zh-TW'" in (site / "_static" / "copybutton.js").read_text(encoding="utf-8")
+    assert "請啟用 JavaScript" in html(site, "search") and "请启用" not in html(site, "search")
+    assert '"enableMenu": false' in html(site, FIRST)  # no English-only MathJax menu
 
 
 @needs_chromium
@@ -221,7 +274,7 @@ def test_the_keyboard_reaches_the_first_player_soon_and_sees_where_it_is(site):
                 return {tag: e.tagName, name: e.getAttribute('aria-label') || e.getAttribute('alt') || '',
                         ring: s.outlineStyle !== 'none' && parseFloat(s.outlineWidth) >= 2}; }""")
             assert stop["ring"], (tabs, stop)
-            assert stop["tag"] != "MJX-CONTAINER" or stop["name"] == "可左右捲動的內容", (tabs, stop)
+            assert stop["tag"] != "MJX-CONTAINER" or stop["name"].endswith("(可左右捲動)"), (tabs, stop)
             if stop["tag"] == "BUTTON" and stop["name"] == "播放":
                 break
         print(f"Tab presses from the top of page 01 to its first Play button: {tabs}")

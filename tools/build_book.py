@@ -64,7 +64,14 @@ THEME_WORDS = {
     'title="Toggle secondary sidebar"': 'title="切換本頁目錄" aria-label="切換本頁目錄"',
     # myst-nb's toggle: its name is what it shows (axe label-content-name-mismatch)
     '<summary aria-label="Toggle hidden content">': "<summary>",
+    # the search button shows "搜尋 Ctrl+K": its name is what it shows (label-content-name-mismatch)
+    'title="搜尋" aria-label="搜尋" data-bs-placement="bottom"': 'title="搜尋 (Ctrl+K)" data-bs-placement="bottom"',
+    # the search page without JavaScript, in Simplified Chinese
+    "请启用 JavaScript 以启用搜索功能。": "請啟用 JavaScript 以使用搜尋功能。",
 }
+#: sphinx-copybutton's words have no zh-TW entry (it falls back to English: "Copied!"): one is added.
+COPYBUTTON_ZH_TW = ("  'zh-TW': {\n    'copy': '複製',\n    'copy_to_clipboard': '複製到剪貼簿',\n"
+                    "    'copy_success': '已複製!',\n    'copy_failure': '複製失敗',\n  },\n")
 # a figure, with or without the link to its file that Sphinx puts around a scaled image
 FIGURE = re.compile(r'(?:<a class="reference internal image-reference" href="[^"]*">)?'
                     r'<img alt="(_images/([0-9a-f]{64})\.[a-z]+)" src="\1"([^>]*)/>(?:</a>)?')
@@ -98,27 +105,32 @@ def offline_outputs(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nb
 
 
-def figure_alts(nb: nbformat.NotebookNode) -> dict[str, str]:
-    """sha256 of each figure's PNG (myst-nb's file name for it) -> the alt text its output carries."""
+def figure_alts(nb: nbformat.NotebookNode) -> dict[str, dict]:
+    """sha256 of each figure's PNG (myst-nb's file name for it) -> its output's alt text and smallest text (px)."""
     alts = {}
     for cell in nb.cells:
         for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
-            png, alt = out.get("data", {}).get("image/png"), out.get("metadata", {}).get("image/png", {}).get("alt")
-            if png and alt:
-                alts[hashlib.sha256(base64.b64decode("".join(png))).hexdigest()] = alt
+            png, meta = out.get("data", {}).get("image/png"), out.get("metadata", {}).get("image/png", {})
+            if png and meta.get("alt"):
+                alts[hashlib.sha256(base64.b64decode("".join(png))).hexdigest()] = {
+                    "alt": meta["alt"], "min_text_px": meta.get("layout", {}).get("min_text_px")}
     return alts
 
 
-def finish_page(page: str, alts: dict[str, str]) -> str:
+def finish_page(page: str, alts: dict[str, dict]) -> str:
     """A built page with its figures described and opening full size, and the theme's words in zh-TW."""
     for old, new in THEME_WORDS.items():
         page = page.replace(old, new)
 
     def figure(match):
         path, digest, rest = match.groups()
-        alt = html_lib.escape(alts.get(digest, "圖:見上下文的說明"), quote=True)
+        known = alts.get(digest, {})  # the figures' own descriptions are English, like their labels
+        alt = html_lib.escape(known.get("alt", "圖:見上下文的說明"), quote=True)
+        extra = ' lang="en"' if known else ""
+        if known.get("min_text_px"):  # for the check that a phone shows the text at 9 px or more
+            extra += f' data-min-text-px="{known["min_text_px"]}"'
         return (f'<a class="figure-open" href="{path}" title="開啟原尺寸的圖">'
-                f'<img alt="{alt}" src="{path}"{rest}/></a>')
+                f'<img alt="{alt}"{extra} src="{path}"{rest}/></a>')
 
     return FIGURE.sub(figure, page)
 
@@ -224,6 +236,12 @@ def main() -> None:
     alts = json.loads((src / "figure_alts.json").read_text(encoding="utf-8"))
     for page in args.out.glob("*.html"):
         page.write_text(finish_page(page.read_text(encoding="utf-8"), alts), encoding="utf-8")
+    copybutton = args.out / "_static" / "copybutton.js"
+    if copybutton.is_file():
+        text = copybutton.read_text(encoding="utf-8")
+        if "'zh-TW'" not in text:
+            copybutton.write_text(text.replace("const messages = {\n", "const messages = {\n" + COPYBUTTON_ZH_TW, 1),
+                                  encoding="utf-8")
     done = time.perf_counter()
     print(f"site: {args.out / 'index.html'}  ({len(args.notebooks)} notebooks; "
           f"{'execution' if not args.no_execute else 'assembly'} {executed - start:.1f} s, "

@@ -121,8 +121,8 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
         page = page.replace(f">{english}</label>", f">{chinese}</label>")
     name = html.escape(title, quote=True)
     page = page.replace(f'<img id="_anim_img{uid}">',
-                        f'<img id="_anim_img{uid}" alt="{html.escape(alts[0], quote=True)}">'
-                        f'<p class="anim-caption" id="_anim_caption{uid}" aria-live="polite">'
+                        f'<img id="_anim_img{uid}" lang="en" alt="{html.escape(alts[0], quote=True)}">'
+                        f'<p class="anim-caption" id="_anim_caption{uid}" lang="en" aria-live="off">'
                         f'{html.escape(alts[0])}</p>')
     page = page.replace(f'<input id="_anim_slider{uid}" type="range" class="anim-slider"',
                         f'<input id="_anim_slider{uid}" type="range" class="anim-slider" '
@@ -130,13 +130,21 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
     page = page.replace(f'<div class="anim-buttons">', f'<div class="anim-buttons" role="group" aria-label="播放控制:{name}">', 1)
     page = page.replace('<form title="Repetition mode" aria-label="Repetition mode"',
                         f'<form role="radiogroup" aria-label="重複方式:{name}"')
-    # the player object is made in a setTimeout(0) of its own: wrap its set_frame once it exists
+    # the player object is made in a setTimeout(0) of its own: wrap its set_frame once it exists.  The caption
+    # is a live region only when the frame stops (a step, the end, a pause): while it plays, each frame's
+    # caption would be read out and cut off by the next one; when it stops, the frame shown is read once.
     script = (f'<script>(function wrap() {{ var a = window.anim{uid}, alts = {json.dumps(list(alts), ensure_ascii=False)};'
               f' if (!a) {{ setTimeout(wrap, 10); return; }}'
               f' var img = document.getElementById("_anim_img{uid}"),'
               f' cap = document.getElementById("_anim_caption{uid}");'
+              ' function say() { cap.setAttribute("aria-live", a.timer ? "off" : "polite");'
+              ' cap.textContent = img.alt; }'
               ' var set = a.set_frame.bind(a); a.set_frame = function(k) { set(k);'
-              ' img.alt = alts[k] || alts[0]; cap.textContent = img.alt; }; })();</script>')
+              ' img.alt = alts[k] || alts[0]; if (a.timer) { cap.setAttribute("aria-live", "off");'
+              ' cap.textContent = img.alt; } else { say(); } };'
+              ' var pause = a.pause_animation.bind(a); a.pause_animation = function() { var was = !!a.timer;'
+              ' pause(); if (was) { cap.setAttribute("aria-live", "polite"); cap.textContent = "";'
+              ' setTimeout(function () { cap.textContent = img.alt; }, 60); } }; })();</script>')
     return page + script
 
 
@@ -184,7 +192,7 @@ def gimbal_player(sequence: str = "zxy", t1: float = 30, t3: float = 20, t2_valu
         lock = 0.0 if sequence[0] == sequence[2] else 90.0
         t2_values = np.linspace(90.0 - lock, lock, 16)
     return player(GimbalView(), [(sequence, t1, float(t2), t3) for t2 in t2_values],
-                  title=f"'{sequence}': t2 toward gimbal lock")
+                  title=f"'{sequence}':t2 逐步接近萬向鎖")
 
 
 def euler_fixed_player(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3: float = 20,
@@ -198,12 +206,12 @@ def euler_fixed_player(sequence: str = "zxy", t1: float = 30, t2: float = 40, t3
             angles = np.where(np.arange(3) < k, targets, 0.0)
             angles[k] = s * targets[k]
             values.append((sequence, *angles, show_equivalence))
-    return player(EulerFixedView(), values, title=f"Euler and fixed '{sequence}', one rotation after another")
+    return player(EulerFixedView(), values, title=f"尤拉角與固定角 '{sequence}':三次旋轉依序進行")
 
 
 def subject_player(view: SubjectView, frames: Sequence[int]) -> HTML:
     """The subject over the given frames (e.g. every 6th frame of the gait cycle)."""
-    return player(view, [(int(f),) for f in frames], title="the subject over the gait cycle")
+    return player(view, [(int(f),) for f in frames], title="受試者在步態週期中的動作")
 
 
 def knee_axis_explorer(view, error: float = 0.0) -> widgets.VBox:
@@ -215,4 +223,4 @@ def knee_axis_explorer(view, error: float = 0.0) -> widgets.VBox:
 
 def knee_axis_player(view, errors: Sequence[float]) -> HTML:
     """The knee curves redrawn for each flexion-axis error in ``errors`` (works without a kernel)."""
-    return player(view, [(float(e),) for e in errors], interval=400, title="the knee with its flexion axis turned")
+    return player(view, [(float(e),) for e in errors], interval=400, title="膝屈曲軸放偏時的膝角度")

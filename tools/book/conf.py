@@ -32,7 +32,8 @@ mathjax_path = "mathjax/tex-svg-full.js"
 mathjax3_config = {"tex": {"inlineMath": [["\\(", "\\)"]], "displayMath": [["\\[", "\\]"]]},
                    "svg": {"fontCache": "global"},
                    # formulas out of the Tab order: a keyboard reaches the page's controls, not 166 formulas
-                   "options": {"menuOptions": {"settings": {"inTabOrder": False}}}}
+                   # no MathJax context menu: it speaks English only, and a formula is not a control
+                   "options": {"enableMenu": False, "menuOptions": {"settings": {"inTabOrder": False}}}}
 
 html_theme = "sphinx_book_theme"
 html_title = BOOK["title"]

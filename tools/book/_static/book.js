@@ -1,27 +1,44 @@
-/* The workbook's site: a box that scrolls sideways (a wide formula, output or table on a phone) can be
-   reached and scrolled from the keyboard; one that fits stays out of the Tab order (axe:
-   scrollable-region-focusable). Run when the page is laid out, after MathJax, and on resize. */
+/* The workbook's site: a box that scrolls sideways (a wide formula, output, table or code on a phone) can be
+   reached and scrolled from the keyboard, under a name of its own ("程式碼 3(可左右捲動)"); one that fits
+   stays out of the Tab order (axe: scrollable-region-focusable).  A table keeps its role (a screen reader
+   still reads it as a table).  Run when the page is laid out, after MathJax, and on resize. */
 (function () {
-  var boxes = ".cell_output, div.math, mjx-container[display='true'], .bd-article table, .animation, " +
-              "div.highlight, .cell_output pre";
+  var kinds = [["div.highlight", "程式碼"], [".cell_output pre", "輸出"], [".cell_output", "輸出"],
+               ["div.math, mjx-container[display='true']", "公式"], ["span.math.math-wide", "公式"],
+               [".bd-article table", "表格"], [".animation", "播放器"]];
+  var SUFFIX = "(可左右捲動)", count = {};  // numbers only grow: no two boxes share a name
+  function widen() {  // inline math wider than the text column: its own scroll box (the theme's clips it)
+    document.querySelectorAll(".bd-article span.math").forEach(function (el) {
+      var inner = el.querySelector("mjx-container"), column = el.closest("p, li, td, div") || el.parentElement;
+      var wide = inner && inner.getBoundingClientRect().width > column.clientWidth + 1;
+      el.classList.toggle("math-wide", !!wide);
+    });
+  }
   function mark() {
-    document.querySelectorAll(boxes).forEach(function (el) {
-      var scrolls = el.scrollWidth > el.clientWidth + 1;
-      if (scrolls && !el.hasAttribute("tabindex")) {
-        el.setAttribute("tabindex", "0");
-        el.setAttribute("data-scroll-stop", "1");
-        if (!el.getAttribute("aria-label") && !el.getAttribute("role")) {
-          el.setAttribute("role", "region");
-          el.setAttribute("aria-label", "可左右捲動的內容");
+    widen();
+    kinds.forEach(function (kind) {
+      document.querySelectorAll(kind[0]).forEach(function (el) {
+        if (el.getAttribute("data-scroll-kind") && el.getAttribute("data-scroll-kind") !== kind[1]) { return; }
+        var scrolls = el.scrollWidth > el.clientWidth + (kind[1] === "公式" ? 0 : 1);
+        if (scrolls && !el.hasAttribute("tabindex")) {
+          count[kind[1]] = (count[kind[1]] || 0) + 1;
+          el.setAttribute("tabindex", "0");
+          el.setAttribute("data-scroll-stop", "1");
+          el.setAttribute("data-scroll-kind", kind[1]);
+          if (!el.getAttribute("aria-label")) {
+            el.setAttribute("aria-label", kind[1] + " " + count[kind[1]] + SUFFIX);
+            if (el.tagName !== "TABLE" && !el.getAttribute("role")) { el.setAttribute("role", "region"); }
+          }
+        } else if (!scrolls && el.getAttribute("data-scroll-stop") === "1") {
+          el.removeAttribute("tabindex");
+          el.removeAttribute("data-scroll-stop");
+          el.removeAttribute("data-scroll-kind");
+          if ((el.getAttribute("aria-label") || "").endsWith(SUFFIX)) {
+            el.removeAttribute("aria-label");
+            if (el.getAttribute("role") === "region") { el.removeAttribute("role"); }
+          }
         }
-      } else if (!scrolls && el.getAttribute("data-scroll-stop") === "1") {
-        el.removeAttribute("tabindex");
-        el.removeAttribute("data-scroll-stop");
-        if (el.getAttribute("aria-label") === "可左右捲動的內容") {
-          el.removeAttribute("role");
-          el.removeAttribute("aria-label");
-        }
-      }
+      });
     });
   }
   window.addEventListener("load", function () {
@@ -29,6 +46,43 @@
     if (window.MathJax && MathJax.startup && MathJax.startup.promise) { MathJax.startup.promise.then(mark); }
   });
   window.addEventListener("resize", mark);
+})();
+/* A figure opens at its own size (a 2x PNG shown at half its pixels: the size its text was made for) in a
+   dialog that scrolls, on a phone too; Escape or 關閉 closes it and the focus goes back to the figure. */
+(function () {
+  var dialog;
+  function open(link, event) {
+    var img = link.querySelector("img");
+    if (!img || !img.naturalWidth || typeof HTMLDialogElement === "undefined") { return; }
+    event.preventDefault();
+    if (!dialog) {
+      dialog = document.createElement("dialog");
+      dialog.className = "figure-dialog";
+      dialog.innerHTML = '<div class="figure-dialog-box" tabindex="0" role="region"></div>' +
+                         '<button type="button" class="figure-dialog-close">關閉</button>';
+      dialog.querySelector("button").addEventListener("click", function () { dialog.close(); });
+      dialog.addEventListener("close", function () { if (dialog.opener) { dialog.opener.focus(); } });
+      dialog.addEventListener("keydown", function (event) {  // Escape closes it, whatever else listens for keys
+        if (event.key === "Escape") { event.preventDefault(); dialog.close(); }
+      });
+      document.body.appendChild(dialog);
+    }
+    var box = dialog.querySelector(".figure-dialog-box"), big = img.cloneNode(true);
+    big.removeAttribute("width");
+    big.removeAttribute("height");
+    big.style.width = (img.naturalWidth / 2) + "px";
+    box.innerHTML = "";
+    box.appendChild(big);
+    box.setAttribute("aria-label", "原尺寸的圖(可捲動)");
+    dialog.setAttribute("aria-label", "原尺寸的圖");
+    dialog.opener = link;
+    dialog.showModal();
+    box.focus();
+  }
+  document.addEventListener("click", function (event) {
+    var link = event.target.closest && event.target.closest("a.figure-open");
+    if (link) { open(link, event); }
+  });
 })();
 /* sphinx-copybutton speaks English on a zh-TW page: its buttons' names in Traditional Chinese */
 window.addEventListener("load", function () {
