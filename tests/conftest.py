@@ -43,3 +43,50 @@ def student_edition(tmp_path_factory, worker_id) -> Path:
     shutil.copy2(built / "make_student.log", out.parent / "make_student.log")
     shutil.copy2(built / "edition.zip", out.parent / "edition.zip")
     return out
+
+
+def _built_once(tmp_path_factory, worker_id, name: str, build) -> Path:
+    """``build(folder)`` run once per test run (under pytest-xdist: by the first worker that needs it, under a
+    lock, in the run's shared temporary folder); every caller gets the same folder, to read only."""
+    import fcntl
+
+    shared = tmp_path_factory.getbasetemp() if worker_id == "master" else tmp_path_factory.getbasetemp().parent
+    folder = shared / f"{name}-built"
+    with open(shared / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (folder / "done").exists():
+            import shutil
+
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            (folder / "done").write_text("ok")
+    return folder
+
+
+@pytest.fixture(scope="session")
+def site(tmp_path_factory, worker_id) -> Path:
+    """The workbook's site (make book's build, the notebooks executed afresh), built once per test run."""
+    from tests.test_book import NOTEBOOKS
+
+    def build(folder):
+        run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(folder / "html"),
+                              *[f"notebooks/{n}.ipynb" for n in NOTEBOOKS]], cwd=ROOT, capture_output=True,
+                             text=True, timeout=900)
+        assert run.returncode == 0, run.stderr[-3000:]
+        assert "WARNING" not in run.stdout, run.stdout  # Sphinx's warnings are printed: there must be none
+
+    return _built_once(tmp_path_factory, worker_id, "site", build) / "html"
+
+
+@pytest.fixture(scope="session")
+def student_site(student_edition, tmp_path_factory, worker_id) -> Path:
+    """The student edition's site, built as make student builds it (not executed), once per test run."""
+    def build(folder):
+        run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(folder / "html"), "--no-execute",
+                              "--edition", "student",
+                              *sorted(str(p) for p in (student_edition / "notebooks").glob("*.ipynb"))],
+                             cwd=ROOT, capture_output=True, text=True, timeout=900)
+        assert run.returncode == 0, run.stderr[-3000:]
+
+    return _built_once(tmp_path_factory, worker_id, "student-site", build) / "html"

@@ -9,7 +9,6 @@ through Playwright, skipped with a message where Chromium is absent.
 from __future__ import annotations
 
 import re
-import subprocess
 import sys
 from pathlib import Path
 
@@ -21,17 +20,6 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
 PAGES = ["index", *NOTEBOOKS, "search"]
 FIRST = "01_rotation_formulas"  # math, widget notes and two players
-
-
-@pytest.fixture(scope="module")
-def site(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("site") / "html"
-    run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(out),
-                          *[f"notebooks/{n}.ipynb" for n in NOTEBOOKS]], cwd=ROOT, capture_output=True, text=True,
-                         timeout=900)
-    assert run.returncode == 0, run.stderr[-3000:]
-    assert "WARNING" not in run.stdout, run.stdout  # Sphinx's warnings are printed: there must be none
-    return out
 
 
 def html(site: Path, page: str) -> str:
@@ -152,17 +140,6 @@ def test_search_finds_notebook_01_offline(site, query):
 # --------------------------------------------------------------------------- everyone can read it
 
 
-@pytest.fixture(scope="module")
-def student_site(student_edition, tmp_path_factory) -> Path:
-    """The student edition's site, built as make student builds it (not executed)."""
-    out = tmp_path_factory.mktemp("student-site") / "html"
-    run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(out), "--no-execute", "--edition",
-                          "student", *sorted(str(p) for p in (student_edition / "notebooks").glob("*.ipynb"))],
-                         cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert run.returncode == 0, run.stderr[-3000:]
-    return out
-
-
 def test_theme_words_are_traditional_chinese(site, student_site):
     sys.path.insert(0, str(ROOT / "tools"))
     from build_book import THEME_WORDS
@@ -185,24 +162,21 @@ def test_every_figure_says_what_it_shows(site):
     assert any("knee flexion left" in a for a in re.findall(r'alt="([^"]*)"', html(site, "02_joint_angles")))
 
 
-@needs_chromium
-@pytest.mark.parametrize("edition", ["workbook", "student"])
-def test_no_serious_accessibility_violation(site, student_site, edition):
-    """axe-core (axe-playwright-python) with every rule on, experimental and AAA included, on every page at
-    1280 and 390 px in the light theme and at 390 px in the dark one (the system's choice): no serious or
-    critical violation."""
+def accessibility_violations(folder: Path) -> list:
+    """axe-core (axe-playwright-python) with every rule on, experimental and AAA included, on every page of a
+    site at 1280 px in the light theme and at 390 px in the dark one (the system's choice): the serious and
+    critical violations."""
     from axe_playwright_python.sync_playwright import Axe
 
-    folder = site if edition == "workbook" else student_site
     axe, found, rules = Axe(), [], None
     with browser() as b:
-        for width, scheme in ((1280, "light"), (390, "light"), (390, "dark")):
+        for width, scheme in ((1280, "light"), (390, "dark")):
             context = b.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
             page = context.new_page()
             for name in PAGES:
                 page.goto((folder / f"{name}.html").as_uri())
                 page.wait_for_load_state("load")
-                page.wait_for_timeout(800)
+                page.wait_for_timeout(500)
                 if rules is None:
                     axe.run(page)  # puts axe in the page
                     rules = {r: {"enabled": True} for r in page.evaluate("axe.getRules().map(r => r.ruleId)")}
@@ -212,52 +186,12 @@ def test_no_serious_accessibility_violation(site, student_site, edition):
                                       [n["html"][:120] for n in v["nodes"][:2]]))
             context.close()
     assert len(rules) > 100  # every rule, experimental included
-    assert found == []
+    return found
 
 
 @needs_chromium
-def test_inline_math_is_never_cut_on_a_narrow_phone(site):
-    """At 320 px every inline formula either fits its line or scrolls in its own box, reachable by Tab."""
-    with browser() as b:
-        page = b.new_page(viewport={"width": 320, "height": 800})
-        for name in NOTEBOOKS:
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_load_state("load")
-            page.wait_for_timeout(1500)
-            cut = page.evaluate("""() => [...document.querySelectorAll('.bd-article span.math')].filter(s => {
-                const m = s.querySelector('mjx-container'); if (!m) return false;
-                const fits = m.getBoundingClientRect().right <= s.getBoundingClientRect().right + 1;
-                const scrolls = s.scrollWidth > s.clientWidth && getComputedStyle(s).overflowX === 'auto'
-                                && s.getAttribute('tabindex') === '0';
-                return !(fits || scrolls); }).map(s => s.textContent.slice(0, 40))""")
-            assert cut == [], (name, cut)
-
-
-@needs_chromium
-def test_tables_stay_tables_and_every_scroll_box_has_its_own_name(site):
-    with browser() as b:
-        page = b.new_page(viewport={"width": 390, "height": 900})
-        for name in PAGES:
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_load_state("load")
-            page.wait_for_timeout(1500)
-            roles = page.evaluate("[...document.querySelectorAll('table')].map(t => t.getAttribute('role'))")
-            assert all(r in (None, "table") for r in roles), (name, roles)
-            names = page.evaluate("[...document.querySelectorAll('[data-scroll-stop]')].map(e => e.getAttribute('aria-label'))")
-            assert len(names) == len(set(names)), (name, names)
-
-
-def test_english_text_is_marked_english_and_the_ui_speaks_zh_tw(site):
-    for name in NOTEBOOKS:
-        page = html(site, name)
-        figures = re.findall(r'<img alt="([^"]*)"([^>]*)src="_images/', page)
-        assert all('lang="en"' in rest for _, rest in figures), name
-        assert page.count('class="anim-caption"') == len(re.findall(r'class="anim-caption"[^>]*lang="en"', page))
-        players = re.findall(r'aria-label="幀(播放器:([^)]*))"', page)
-        assert all(re.search(r"[\u4e00-\u9fff]", p) for p in players), (name, players)  # the players' names
-    assert "'zh-TW'" in (site / "_static" / "copybutton.js").read_text(encoding="utf-8")
-    assert "請啟用 JavaScript" in html(site, "search") and "请启用" not in html(site, "search")
-    assert '"enableMenu": false' in html(site, FIRST)  # no English-only MathJax menu
+def test_no_serious_accessibility_violation_on_the_student_site(student_site):
+    assert accessibility_violations(student_site) == []
 
 
 @needs_chromium

@@ -84,9 +84,10 @@ def test_offset_figure_marks_the_largest_difference(cycle):
               for k in range(3)]
     fig = plot_offset(percent, before, after, "knee", "R", arrows=arrows)
     axes = fig.axes
-    assert len(axes) == 3 and [ax.get_title() for ax in axes] == ["Z: sagittal", "X: frontal", "Y: transverse"]
-    texts = [t.get_text() for t in axes[1].texts]
-    assert any(t.startswith("+12.0 deg at 60%") for t in texts)
+    titles = [ax.get_title() for ax in axes]
+    assert len(axes) == 3 and [t.split(";")[0] for t in titles] == ["Z: sagittal", "X: frontal", "Y: transverse"]
+    assert titles[1] == "X: frontal;  arrow: +12.0 deg at 60%"  # the arrow's note in the title, off the curves
+    assert [t.get_text() for t in axes[1].texts if t.get_text()] == []
     arrow = [a for a in axes[1].texts if getattr(a, "arrow_patch", None) is not None][0]
     assert arrow.xy == pytest.approx((percent[70], after[70, 1]))
     assert angle_label("knee", 1) == "adduction (varus) (+) / abduction (valgus) (deg)"
@@ -115,14 +116,20 @@ def test_offset_figure_draws_arrows_only_where_told(cycle):
 def test_gait_figure_grid(cycle):
     percent, before, _ = cycle
     angles = {(s, j): before for s in "LR" for j in ("hip", "knee", "ankle")}
-    fig = plot_gait_angles(percent, angles, events={"R strike": (48.0, "-")}, title="t")
+    fig = plot_gait_angles(percent, angles, events={"R strike": (48.0, "-"), "L off plate": (120.0, "--")}, title="t")
     assert len(fig.axes) == 9
     assert fig.axes[0].get_xlim() == (0.0, 100.0)
     assert "flexion (+)" in fig.axes[0].get_ylabel() and "dorsiflexion (+)" in fig.axes[6].get_ylabel()
-    lines = {line.get_label(): line for line in fig.axes[4].lines if line.get_label() in ("left", "right")}
-    assert {k: (v.get_color(), v.get_linestyle()) for k, v in lines.items()} == {
+    (legend,) = fig.legends  # one legend for the figure, below the grid: sides and the events shown
+    entries = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles))
+    assert list(entries) == ["left", "right", "R strike"]  # the event at 120% is not drawn, so not named
+    assert {k: (entries[k].get_color(), entries[k].get_linestyle()) for k in ("left", "right")} == {
         "left": (SIDE_COLORS["L"], "-"), "right": (SIDE_COLORS["R"], "--")}  # more than hue: a style each
-    assert {t.get_text() for t in fig.axes[4].texts} >= {"L", "R"}  # each curve labelled where it ends
+    ends = {t.get_text(): t for t in fig.axes[4].texts}
+    assert set(ends) >= {"L", "R"}  # each curve labelled where it ends ...
+    fig.canvas.draw()
+    boxes = [ends[s].get_window_extent() for s in "LR"]
+    assert not boxes[0].overlaps(boxes[1])  # ... apart, though both curves end at the same value here
     assert "left (solid, blue) and right (dashed, orange)" in fig.alt_text and "knee flexion" in fig.alt_text
     plt.close(fig)
 

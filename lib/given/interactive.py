@@ -136,15 +136,14 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
     script = (f'<script>(function wrap() {{ var a = window.anim{uid}, alts = {json.dumps(list(alts), ensure_ascii=False)};'
               f' if (!a) {{ setTimeout(wrap, 10); return; }}'
               f' var img = document.getElementById("_anim_img{uid}"),'
-              f' cap = document.getElementById("_anim_caption{uid}");'
-              ' function say() { cap.setAttribute("aria-live", a.timer ? "off" : "polite");'
-              ' cap.textContent = img.alt; }'
-              ' var set = a.set_frame.bind(a); a.set_frame = function(k) { set(k);'
-              ' img.alt = alts[k] || alts[0]; if (a.timer) { cap.setAttribute("aria-live", "off");'
-              ' cap.textContent = img.alt; } else { say(); } };'
+              f' cap = document.getElementById("_anim_caption{uid}"), last = img.alt;'
+              ' function announce() { cap.setAttribute("aria-live", "polite");'
+              ' if (last !== img.alt) { cap.textContent = img.alt; last = img.alt; } }'
+              ' var set = a.set_frame.bind(a); a.set_frame = function(k) { set(k); img.alt = alts[k] || alts[0];'
+              ' if (a.timer) { cap.setAttribute("aria-live", "off"); cap.textContent = img.alt; last = null; }'
+              ' else { announce(); } };'
               ' var pause = a.pause_animation.bind(a); a.pause_animation = function() { var was = !!a.timer;'
-              ' pause(); if (was) { cap.setAttribute("aria-live", "polite"); cap.textContent = "";'
-              ' setTimeout(function () { cap.textContent = img.alt; }, 60); } }; })();</script>')
+              ' pause(); if (was) { setTimeout(announce, 60); } }; })();</script>')
     return page + script
 
 
