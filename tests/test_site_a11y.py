@@ -10,6 +10,18 @@ from tests.browser import browser, needs_chromium
 from tests.test_book import FIRST, NOTEBOOKS, PAGES, accessibility_violations, html
 
 
+def each_page(site, names, width: int):
+    """``(name, page)`` for each page of the site, opened at ``width`` px and laid out (MathJax and book.js run)."""
+    with browser() as b:
+        page = b.new_page(viewport={"width": width, "height": 900})
+        for name in names:
+            page.goto((site / f"{name}.html").as_uri())
+            page.wait_for_load_state("load")
+            page.wait_for_timeout(1500)
+            yield name, page
+
+
+
 @needs_chromium
 def test_no_serious_accessibility_violation_on_the_workbook_site(site):
     assert accessibility_violations(site) == []
@@ -70,33 +82,23 @@ def test_every_tab_stop_shows_a_ring_that_can_be_seen(site):
 @needs_chromium
 def test_inline_math_is_never_cut_on_a_narrow_phone(site):
     """At 320 px every inline formula either fits its line or scrolls in its own box, reachable by Tab."""
-    with browser() as b:
-        page = b.new_page(viewport={"width": 320, "height": 800})
-        for name in NOTEBOOKS:
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_load_state("load")
-            page.wait_for_timeout(1500)
-            cut = page.evaluate("""() => [...document.querySelectorAll('.bd-article span.math')].filter(s => {
-                const m = s.querySelector('mjx-container'); if (!m) return false;
-                const fits = m.getBoundingClientRect().right <= s.getBoundingClientRect().right + 1;
-                const scrolls = s.scrollWidth > s.clientWidth && getComputedStyle(s).overflowX === 'auto'
-                                && s.getAttribute('tabindex') === '0';
-                return !(fits || scrolls); }).map(s => s.textContent.slice(0, 40))""")
-            assert cut == [], (name, cut)
+    for name, page in each_page(site, NOTEBOOKS, width=320):
+        cut = page.evaluate("""() => [...document.querySelectorAll('.bd-article span.math')].filter(s => {
+            const m = s.querySelector('mjx-container'); if (!m) return false;
+            const fits = m.getBoundingClientRect().right <= s.getBoundingClientRect().right + 1;
+            const scrolls = s.scrollWidth > s.clientWidth && getComputedStyle(s).overflowX === 'auto'
+                            && s.getAttribute('tabindex') === '0';
+            return !(fits || scrolls); }).map(s => s.textContent.slice(0, 40))""")
+        assert cut == [], (name, cut)
 
 
 @needs_chromium
 def test_tables_stay_tables_and_every_scroll_box_has_its_own_name(site):
-    with browser() as b:
-        page = b.new_page(viewport={"width": 390, "height": 900})
-        for name in PAGES:
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_load_state("load")
-            page.wait_for_timeout(1500)
-            roles = page.evaluate("[...document.querySelectorAll('table')].map(t => t.getAttribute('role'))")
-            assert all(r in (None, "table") for r in roles), (name, roles)
-            names = page.evaluate("[...document.querySelectorAll('[data-scroll-stop]')].map(e => e.getAttribute('aria-label'))")
-            assert len(names) == len(set(names)), (name, names)
+    for name, page in each_page(site, PAGES, width=390):
+        roles = page.evaluate("[...document.querySelectorAll('table')].map(t => t.getAttribute('role'))")
+        assert all(r in (None, "table") for r in roles), (name, roles)
+        names = page.evaluate("[...document.querySelectorAll('[data-scroll-stop]')].map(e => e.getAttribute('aria-label'))")
+        assert len(names) == len(set(names)), (name, names)
 
 
 def test_english_text_is_marked_english_and_the_ui_speaks_zh_tw(site):
