@@ -62,7 +62,8 @@ trial = load_trial(lab.dynamic, lab.markerset)
 mset = markersets.load(lab.markerset)
 points = trial.points
 model_names = labdata.model_angle_names(points, mset)
-scale = labdata.compare(lab.dynamic, lab.markerset)["resolution"]
+report = labdata.compare(lab.dynamic, lab.markerset)  # the command's report: its table closes the notebook
+scale = report["resolution"]
 complete = np.all([np.isfinite(m).all(axis=1) for m in trial.markers.values()], axis=0)
 print(f"{trial.name}: subject prefix {trial.subject!r}, {trial.n_frames} frames at {trial.point_rate:g} Hz, "
       f"{len(points)} points; " + (f"stored as integers with a step of {scale:.4f}" if scale else "stored as floats"))
@@ -243,7 +244,7 @@ for side in SIDES:
 # **自己動手**:在你複製的檔案裡把小腿的 `SHA` 從 `{S}KNE` 換成脛骨的標記棒 `{S}TIB`,重跑第 3 節:膝旋轉的固定差變大還是變小?為什麼?
 
 # %%
-print(labdata.table(labdata.compare(lab.dynamic, lab.markerset)))
+print(labdata.table(report))
 
 # %% [markdown]
 # ## 參考文獻

@@ -32,13 +32,13 @@ import argparse
 import json
 import re
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from lib.given import markersets
 from lib.given.anatomy import JOINTS, SEGMENTS, SIDES, clinical_angles
 from lib.given.mocap import _read_c3d, _trial_from
+from lib.given.rotation_tools import nearest_rotation
 
 #: The angle components, in the order of the columns (the model's X, Y, Z).
 COMPONENTS = ("flexion", "adduction", "rotation")
@@ -76,21 +76,6 @@ def model_angle_names(points, mset) -> dict[str, str]:
     return found
 
 
-def nearest_rotation(R: np.ndarray) -> np.ndarray:
-    """The rotation nearest to each ``[3, 3]`` of ``R`` (polar decomposition); NaN frames stay NaN.
-
-    The file's axes are rounded (DEC integer C3D), so they are orthonormal only to
-    about 1e-3; this removes that before decomposing.
-    """
-    out = np.full_like(R, np.nan)
-    ok = np.isfinite(R).all(axis=(1, 2))
-    U, _, Vt = np.linalg.svd(R[ok])
-    D = np.ones((ok.sum(), 3))
-    D[:, 2] = np.sign(np.linalg.det(U @ Vt))
-    out[ok] = (U * D[:, None, :]) @ Vt
-    return out
-
-
 def model_frames(points, mset, side: str) -> dict[str, np.ndarray]:
     """The four segment matrices ``Rg2x`` of one side from the file's model axes.
 
@@ -116,7 +101,7 @@ def model_frames(points, mset, side: str) -> dict[str, np.ndarray]:
             v = points[stem + spec[-1]] - origin
             columns.append(-v if spec.startswith("-") else v)
         R = np.stack([c / np.linalg.norm(c, axis=1, keepdims=True) for c in columns], axis=-1)
-        frames[segment] = nearest_rotation(R)
+        frames[segment] = nearest_rotation(R)  # the file's points are rounded: orthonormal to about 1e-3
     return frames
 
 

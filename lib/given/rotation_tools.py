@@ -14,7 +14,7 @@ import numpy as np
 from lib.given.checks import check_rotations, matrix_stack
 
 __all__ = ["CARDAN_SEQUENCES", "PROPER_EULER_SEQUENCES", "SEQUENCES", "LOCK_TOL", "GimbalLockWarning",
-           "parse_axes", "wrap180", "mean_rotation"]
+           "parse_axes", "wrap180", "nearest_rotation", "mean_rotation"]
 
 CARDAN_SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 PROPER_EULER_SEQUENCES = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
@@ -77,6 +77,28 @@ def wrap180(angle) -> np.ndarray:
     return 180.0 - (180.0 - np.asarray(angle, dtype=float)) % 360.0
 
 
+def nearest_rotation(R) -> np.ndarray:
+    """The rotation nearest to each ``[3, 3]`` of a stack (polar decomposition), ``U diag(1, 1, det(U Vᵀ)) Vᵀ``.
+
+    Parameters
+    ----------
+    R : array_like, shape (nframes, 3, 3)
+        Near-rotations (e.g. axes rounded in a file, or a mean of rotations); a frame with NaN stays NaN.
+
+    Returns
+    -------
+    R : ndarray, shape (nframes, 3, 3)
+    """
+    R = np.asarray(R, dtype=float)
+    out = np.full_like(R, np.nan)
+    ok = np.isfinite(R).all(axis=(1, 2))
+    U, _, Vt = np.linalg.svd(R[ok])
+    D = np.ones((ok.sum(), 3))
+    D[:, 2] = np.sign(np.linalg.det(U @ Vt))
+    out[ok] = (U * D[:, None, :]) @ Vt
+    return out
+
+
 def mean_rotation(Rot, *, name: str = "Rot") -> np.ndarray:
     """The rotation closest to the mean of a stack (chordal L2 mean).
 
@@ -103,6 +125,4 @@ def mean_rotation(Rot, *, name: str = "Rot") -> np.ndarray:
     if not valid.any():
         raise ValueError(f"{name}: no valid frame to average ({R.shape[0]} frame(s), all holding NaN)")
     check_rotations(R[valid], name)
-    U, _, Vt = np.linalg.svd(R[valid].mean(axis=0))
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
-    return U @ D @ Vt
+    return nearest_rotation(R[valid].mean(axis=0)[np.newaxis])[0]
