@@ -304,6 +304,33 @@ def test_student_lib_is_the_one_imported(edition):
     assert Path(path).resolve().is_relative_to(edition.resolve()) and ok == "True"
 
 
+@pytest.mark.parametrize("folder", ["notebooks", "."])
+def test_import_lib_needs_no_install(edition, folder):
+    """A kernel started in the edition's notebooks/ (or its root) imports the edition's lib, with nothing set up.
+
+    As on a hub (nbgitpuller), on Binder or in nbconvert: no PYTHONPATH, and this test's own environment has
+    the instructor's workbook installed, whose lib must not be the one a student's notebook gets."""
+    from lib.given.nbrun import execute
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import lib, lib.rotations, lib.given.checks\nprint(lib.__file__, lib.rotations.__file__)")])
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    execute(nb, edition / folder, env=env)
+    paths = [Path(p) for p in nb.cells[0].outputs[0]["text"].split()]
+    assert [p.resolve() for p in paths] == [(edition / "lib" / n).resolve() for n in ("__init__.py", "rotations.py")]
+
+
+def test_edition_environment_builds_before_its_files_are_there(edition):
+    """repo2docker (Binder) installs environment.yml before it copies the repository: no install of '.' in it."""
+    import yaml
+
+    env = yaml.safe_load((edition / "environment.yml").read_text())
+    entries = [d for d in env["dependencies"] if isinstance(d, str)]
+    entries += [p for d in env["dependencies"] if isinstance(d, dict) for p in d.get("pip", [])]
+    assert "jupyterlab==4.6.7" in entries and not [e for e in entries if e.startswith("-e") or e.startswith(".")]
+    assert (edition / "notebooks" / "lib" / "__init__.py").is_file()
+
+
 def test_no_hidden_check_is_in_the_edition(edition):
     """The hidden part of the checks (tools/check_cases.py) leaves nothing in the student edition."""
     sys.path.insert(0, str(ROOT / "tools"))

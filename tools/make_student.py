@@ -75,6 +75,13 @@ def student_requirements(text: str) -> str:
             continue
         kept += comments + [line]
         comments = []
+    # no install of the workbook itself: notebooks/lib (and the edition's root) make ``import lib`` work without
+    # one, and repo2docker (Binder) builds the environment before the repository's files are there
+    kept = [line for line in kept if line.strip() not in ("- -e .", "-e .")]
+    if kept and kept[-1].strip() == "- pip:":
+        kept.pop()
+        if kept and kept[-1].strip() == "- pip":
+            kept.pop()
     while kept and kept[0].lstrip().startswith("#"):  # the workbook's header speaks of its own tests
         kept.pop(0)
     header = ("# The student edition's environment: what students run (JupyterLab, the notebooks' packages, pytest and\n"
@@ -222,6 +229,7 @@ def build(out: Path) -> None:
         else:
             shutil.copy2(template, out / template.name)
     (out / "notebooks").mkdir()
+    shutil.copytree(ROOT / "notebooks" / "lib", out / "notebooks" / "lib")  # ``import lib`` there, nothing installed
     prompts = {}
     for source in sorted((ROOT / "notebooks").glob("*.py")):
         nb = student_notebook(source)
