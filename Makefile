@@ -10,7 +10,7 @@ include env.mk
 LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
-.PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student grade grade-all lock clean
+.PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student hub grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and build the course site in build/html/ (main job)"
@@ -20,12 +20,13 @@ help:
 	@echo "make check-data rewrite lib/given/checkdata/ (the public checks) from tools/check_cases.py"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
 	@echo "make student    the student edition: build/student/ (a git repository), build/student.zip, its site build/student-site/"
+	@echo "make hub        a class on JupyterHub on this machine: students log in, an nbgitpuller link gives each a copy"
 	@echo "make grade SUBMISSION=hw2-ID.zip  grade one submission: a make-submit zip, a folder or one .py"
 	@echo "make grade-all DIR=folder [ROSTER= MARKS= EXTENSIONS=]  grade a class (a folder, a Canvas or Moodle download):"
 	@echo "                                  reports, feedback, summary.csv, canvas.csv, moodle.csv, answers.html, marking.html"
 	@echo "make bench      speed: Rot2Ang/Ang2Rot against scipy, slider steps, the self-check, grading"
 	@echo "make readme-twin run the README's commands without make (both editions) on a fresh clone"
-	@echo "make lock       regenerate constraints.txt from requirements.txt"
+	@echo "make lock       regenerate constraints.txt from requirements.txt and requirements-hub.txt"
 
 # both cores; --dist loadfile keeps a file's tests (a notebook's cells, a module's fixtures) on one worker
 XDIST  := -n 2 --dist loadfile
@@ -66,6 +67,12 @@ student: $(STAMP)
 	$(BIN)/python tools/make_student.py --out build/student
 	$(BIN)/python tools/build_book.py --out build/student-site --no-execute --edition student build/student/notebooks/*.ipynb
 
+# JupyterHub at http://127.0.0.1:8000 (PORT=...) serving build/student (made first if missing) through nbgitpuller;
+# tools/hub.py installs its environment and proxy in build/hub/ the first time
+hub: $(STAMP)
+	@test -d build/student/.git || $(BIN)/python tools/make_student.py --out build/student
+	$(BIN)/python tools/hub.py $(if $(PORT),--port $(PORT))
+
 grade: $(STAMP)
 	@test -n "$(SUBMISSION)" || { echo "usage: make grade SUBMISSION=path/to/hw2-ID.zip (or a folder, or one .py)"; exit 2; }
 	$(BIN)/python tools/grade.py "$(SUBMISSION)"
@@ -80,10 +87,11 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_checks.py
 	$(BIN)/python bench/bench_grading.py
 	$(BIN)/python bench/bench_student_env.py
+	$(BIN)/python bench/bench_hub.py
 
 lock:
 	rm -rf build/lockvenv && $(PYTHON) -m venv build/lockvenv
-	build/lockvenv/bin/python -m pip install --quiet -r requirements.txt
+	build/lockvenv/bin/python -m pip install --quiet -r requirements.txt -r requirements-hub.txt
 	{ echo "# Full pinned set (transitive dependencies) of requirements.txt, from 'pip freeze'"; \
 	  echo "# in a fresh Python 3.11 venv; regenerate with 'make lock'."; \
 	  build/lockvenv/bin/python -m pip freeze --exclude-editable; } > constraints.txt

@@ -47,6 +47,7 @@ def test_design_card_packages_are_pinned():
 
 def test_constraints_cover_requirements():
     pins = parse((ROOT / "requirements.txt").read_text().splitlines())
+    pins |= parse((ROOT / "requirements-hub.txt").read_text().splitlines())  # the local class (tools/hub.py)
     lock = parse((ROOT / "constraints.txt").read_text().splitlines())
     norm = lambda name: name.replace("_", "-")  # noqa: E731
     lock = {norm(k): v for k, v in lock.items()}

@@ -331,6 +331,27 @@ def test_edition_environment_builds_before_its_files_are_there(edition):
     assert (edition / "notebooks" / "lib" / "__init__.py").is_file()
 
 
+def test_a_rebuilt_edition_is_one_more_commit(tmp_path):
+    """make student again keeps the edition's history: the class repository takes a plain push, nbgitpuller merges."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import make_student
+
+    out = tmp_path / "student"
+    out.mkdir()
+    (out / "README.md").write_text("first\n")
+    make_student.commit_edition(out)
+    first = subprocess.run(["git", "rev-parse", "HEAD"], cwd=out, capture_output=True, text=True).stdout.strip()
+    history = tmp_path / ".student.git-kept"
+    for text in ("fixed\n", "fixed\n"):  # a fix, then a rebuild with nothing changed
+        shutil.move(out / ".git", history)
+        (out / "README.md").write_text(text)
+        make_student.commit_edition(out, history)
+    log = subprocess.run(["git", "log", "--format=%H %s"], cwd=out, capture_output=True, text=True).stdout.split("\n")
+    assert len([line for line in log if line]) == 2 and log[1].startswith(first)
+    assert subprocess.run(["git", "merge-base", "--is-ancestor", first, "HEAD"], cwd=out).returncode == 0
+    assert subprocess.run(["git", "status", "--porcelain"], cwd=out, capture_output=True, text=True).stdout == ""
+
+
 def test_no_hidden_check_is_in_the_edition(edition):
     """The hidden part of the checks (tools/check_cases.py) leaves nothing in the student edition."""
     sys.path.insert(0, str(ROOT / "tools"))
@@ -513,7 +534,8 @@ HANDED_OUT = ["描述同一個矩陣", "有無限多組", "一整組不同的", 
 
 def test_no_answer_is_handed_out(edition):
     found = []
-    for path in [*edition.glob("notebooks/*"), *edition.glob("lib/**/*.py"), edition / "README.md"]:
+    notebooks = [p for p in edition.glob("notebooks/**/*") if p.is_file() and "__pycache__" not in p.parts]
+    for path in [*notebooks, *edition.glob("lib/**/*.py"), edition / "README.md"]:
         text = path.read_text(encoding="utf-8")
         found += [(path.name, phrase) for phrase in HANDED_OUT if phrase in text]
     assert not found, found

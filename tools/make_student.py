@@ -207,7 +207,40 @@ def write_student_lib(dest: Path) -> None:
         shutil.copy2(data, dest / data.relative_to(ROOT / "lib"))
 
 
+def commit_edition(out: Path, history: Path | None = None) -> None:
+    """Commit the edition's files to its git repository, branch ``main``.
+
+    ``history`` is the ``.git`` of the edition built before (moved aside while the files were rewritten): the new
+    files become one more commit on it, so the class repository takes a plain ``git push`` and the students'
+    nbgitpuller copies merge the change. Without it, a new repository with one commit."""
+    if shutil.which("git") is None:
+        print("git not found: build/student is not a git repository (the zip and the folder are complete)")
+        return
+    env = {**os.environ, "GIT_AUTHOR_NAME": "HMA course", "GIT_AUTHOR_EMAIL": "course@localhost",
+           "GIT_COMMITTER_NAME": "HMA course", "GIT_COMMITTER_EMAIL": "course@localhost"}
+
+    def git(*cmd: str) -> str:
+        return subprocess.run(["git", *cmd], cwd=out, check=True, env=env, capture_output=True, text=True).stdout
+
+    if history is not None:
+        shutil.move(history, out / ".git")
+    else:
+        git("init", "-q", "-b", "main")
+    git("add", "-A")
+    if history is not None and not git("status", "--porcelain").strip():
+        print(f"git repository: {out}: nothing changed since the last make student, no new commit")
+        return
+    git("commit", "-q", "-m", "Student edition" if history is None else "Student edition: the instructor's update")
+    commits = git("rev-list", "--count", "HEAD").strip()
+    print(f"git repository: {out} (branch main, {commits} commit(s)): git -C {out} push <the class repository> main")
+
+
 def build(out: Path) -> None:
+    history = None
+    if (out / ".git").is_dir():  # kept: a rebuild is one more commit (a plain push; nbgitpuller merges it)
+        history = out.parent / f".{out.name}.git-kept"
+        shutil.rmtree(history, ignore_errors=True)
+        shutil.move(out / ".git", history)
     if out.exists():
         shutil.rmtree(out)
     write_student_lib(out / "lib")
@@ -253,12 +286,7 @@ def build(out: Path) -> None:
               f"(first error: {first_error})")
     archive = shutil.make_archive(str(out.parent / out.name), "zip", root_dir=out.parent, base_dir=out.name)
     print(f"student edition: {out}; for an LMS: {archive} ({Path(archive).stat().st_size / 2**20:.1f} MiB)")
-    if shutil.which("git"):  # a repository ready to push (GitHub Classroom, a hub's nbgitpuller)
-        env = {**os.environ, "GIT_AUTHOR_NAME": "HMA course", "GIT_AUTHOR_EMAIL": "course@localhost",
-               "GIT_COMMITTER_NAME": "HMA course", "GIT_COMMITTER_EMAIL": "course@localhost"}
-        for cmd in (["init", "-q", "-b", "main"], ["add", "-A"], ["commit", "-q", "-m", "Student edition"]):
-            subprocess.run(["git", *cmd], cwd=out, check=True, env=env, capture_output=True)
-        print(f"git repository: {out} (branch main, one commit): git -C {out} push <the class repository> main")
+    commit_edition(out, history)  # a repository ready to push (GitHub Classroom, a hub's nbgitpuller)
 
 
 def main() -> None:
