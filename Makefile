@@ -32,7 +32,7 @@ help:
 XDIST  := -n 2 --dist loadfile
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -p no:cacheprovider $(XDIST) tests notebooks $(NBVAL)
+	$(BIN)/python -m pytest -p no:cacheprovider --durations=12 $(XDIST) tests notebooks $(NBVAL)
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests

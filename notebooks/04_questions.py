@@ -228,9 +228,9 @@ for side in "LR":
 
 # %%
 # BEGIN SOLUTION
-def rotation_angle(R):
-    """Equivalent (axis-angle) rotation angle of each frame, in degrees."""
-    return np.degrees(np.arccos(np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)))
+def trace(R):
+    """tr R of each frame [nframes]: 1 + 2 cos(phi), phi the equivalent (axis-angle) rotation angle."""
+    return np.trace(R, axis1=-2, axis2=-1)
 
 
 for side in "LR":
@@ -238,7 +238,8 @@ for side in "LR":
         S, D = Rs[side][joint], Rd[side][joint]
         Rc1, Rc2 = JointAngOffset(S, D, 1), JointAngOffset(S, D, 2)
         assert np.allclose(Rc2, D @ Rc1 @ np.transpose(D, (0, 2, 1)), equal_nan=True)  # similar matrices
-        assert np.allclose(rotation_angle(Rc1), rotation_angle(Rc2), equal_nan=True)  # same amount of rotation
+        # the same trace, so the same angle phi (traces compared: arccos near phi = 0 would magnify rounding)
+        assert np.allclose(trace(Rc1), trace(Rc2), equal_nan=True)
         dtheta = np.nanmax(np.abs(wrap180(Rot2Ang(Rc2, "zxy") - Rot2Ang(Rc1, "zxy")))[in_cycle], axis=0)
         print(f"{COURSE_NAMES[side, joint]}: max |Rc1 - Rc2| = {np.nanmax(np.abs(Rc1 - Rc2)[in_cycle]):.3f}, "
               f"same rotation angle; ZXY angles differ by up to {dtheta.round(1).tolist()} deg")

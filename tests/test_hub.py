@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -26,7 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 import hub  # noqa: E402 - tools/ is not a package
 
-pytestmark = needs_chromium
+needs_npm = pytest.mark.skipif(shutil.which("npm") is None,
+                               reason="JupyterHub's proxy (configurable-http-proxy) comes from npm: install Node.js")
 NOTEBOOK = hub.FIRST_NOTEBOOK
 CHECKED = re.compile(r"^(RotFormula|Ang2Rot|Rot2Ang): (\d+)/(\d+) public checks pass", flags=re.M)
 
@@ -86,6 +88,8 @@ def _checks(nb) -> dict[str, tuple[int, int]]:
     return {m[1]: (int(m[2]), int(m[3])) for m in CHECKED.finditer(text)}
 
 
+@needs_chromium
+@needs_npm
 def test_two_students_on_the_hub_each_with_their_own_work(class_hub):
     h, edition = class_hub
     solution = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
@@ -123,3 +127,26 @@ def test_two_students_on_the_hub_each_with_their_own_work(class_hub):
         assert "a note added" not in (copy["bob"] / "README.md").read_text(encoding="utf-8")  # until bob clicks
         alice.close()
         bob.close()
+
+
+def test_hub_says_what_is_wrong_before_installing(tmp_path):
+    """A port in use, or an edition that is not a git repository: one clear line, nothing installed."""
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(SystemExit, match=f"port {port} is in use"):
+            with hub.running_hub(tmp_path / "hub", tmp_path, port=port):
+                pass
+    assert not (tmp_path / "hub").exists()
+    run = subprocess.run([sys.executable, str(ROOT / "tools" / "hub.py"), "--edition", str(tmp_path)],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode != 0 and "is not a git repository: run make student first" in run.stderr
+
+
+def test_make_hub_starts_the_class_hub():
+    run = subprocess.run(["make", "-n", "hub", "PORT=8765"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert "tools/make_student.py --out build/student" in run.stdout and "tools/hub.py --port 8765" in run.stdout

@@ -320,6 +320,15 @@ def test_import_lib_needs_no_install(edition, folder):
     assert [p.resolve() for p in paths] == [(edition / "lib" / n).resolve() for n in ("__init__.py", "rotations.py")]
 
 
+def test_notebooks_lib_without_the_workbook_says_where_it_looked(tmp_path):
+    """notebooks/ copied out alone (a student who took only the notebooks): the error names the missing lib/."""
+    shutil.copytree(ROOT / "notebooks" / "lib", tmp_path / "notebooks" / "lib")
+    run = subprocess.run([sys.executable, "-c", "import lib"], cwd=tmp_path / "notebooks", capture_output=True,
+                         text=True, env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+    assert run.returncode == 1
+    assert f"the workbook's lib/ was expected at {tmp_path.resolve() / 'lib'}" in run.stderr
+
+
 def test_edition_environment_builds_before_its_files_are_there(edition):
     """repo2docker (Binder) installs environment.yml before it copies the repository: no install of '.' in it."""
     import yaml

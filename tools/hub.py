@@ -148,14 +148,14 @@ def running_hub(folder: Path, edition: Path, port: int | None = None, password: 
 
     ``folder`` holds the hub's database and the students' homes; ``install`` (default ``folder``) the
     environment and the proxy, installed there first when missing or out of date."""
+    if port:  # before installing anything: a hub already there would answer this one's health check
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                raise SystemExit(f"hub: port {port} is in use (another hub? stop it, or choose another port)")
     folder = folder.resolve()
     folder.mkdir(parents=True, exist_ok=True)
     install = (install or folder).resolve()
     venv, proxy = ensure_venv(install, edition), ensure_proxy(install)
-    if port:
-        with socket.socket() as s, contextlib.suppress(OSError):
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                raise SystemExit(f"hub: port {port} is in use (another hub? stop it, or choose --port)")
     port = port or _free_port()
     password = password or secrets.token_urlsafe(12)
     env = {**os.environ, "HMA_HUB_ROOT": str(folder), "HMA_HUB_VENV": str(venv), "HMA_HUB_PROXY": str(proxy),
