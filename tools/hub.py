@@ -113,7 +113,8 @@ def pull_link(base: str, repo: Path, notebook: str = FIRST_NOTEBOOK, branch: str
 
 @dataclass
 class Hub:
-    """A running hub: its address, its folder (``home/<student>``: each student's files) and password."""
+    """A running hub: its address, its folder (``home/<student>``: each student's files), its password, its
+    process and the students' environment (``venv``: their servers and kernels run from it)."""
 
     url: str
     folder: Path
