@@ -41,17 +41,8 @@ def status_kib(pid: int, field: str) -> int:
 
 
 def servers_of(student: str) -> list[int]:
-    """The pids whose environment says they are this student's single-user server (JUPYTERHUB_USER)."""
-    found = []
-    for proc in Path("/proc").iterdir():
-        if proc.name.isdigit():
-            try:
-                environ = (proc / "environ").read_bytes().split(b"\0")
-            except OSError:
-                continue
-            if f"JUPYTERHUB_USER={student}".encode() in environ:
-                found.append(int(proc.name))
-    return found
+    """The pids of this student's single-user server (its environment's JUPYTERHUB_USER)."""
+    return hub.processes_with("JUPYTERHUB_USER", student)
 
 
 def api(h: hub.Hub, token: str, method: str, path: str) -> dict:

@@ -36,8 +36,10 @@ CHECKED = re.compile(r"^(RotFormula|Ang2Rot|Rot2Ang): (\d+)/(\d+) public checks 
 @pytest.fixture(scope="module")
 def class_hub(student_edition, tmp_path_factory):
     """The hub, its homes in a temporary folder; its environment and proxy kept in build/hub between runs."""
-    with hub.running_hub(tmp_path_factory.mktemp("hub"), student_edition, install=ROOT / "build" / "hub") as h:
+    folder = tmp_path_factory.mktemp("hub")
+    with hub.running_hub(folder, student_edition, install=ROOT / "build" / "hub") as h:
         yield h, student_edition
+    assert hub.students_processes(folder) == [], "a student's server or kernel outlived the hub"
 
 
 def _log_in_and_pull(browser_, h, edition, student):

@@ -142,6 +142,40 @@ def _wait_healthy(url: str, process: subprocess.Popen, log: Path, timeout: float
     raise RuntimeError(f"JupyterHub did not answer {url}/hub/health within {timeout:.0f} s; its log: {log}")
 
 
+def processes_with(variable: str, value: str, prefix: bool = False) -> list[int]:
+    """The pids whose environment sets ``variable`` to ``value`` (or to a value starting with it), from /proc."""
+    wanted = f"{variable}={value}".encode()
+    found = []
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            environ = (proc / "environ").read_bytes().split(b"\0")
+        except OSError:  # gone, or not ours
+            continue
+        if any(entry.startswith(wanted) if prefix else entry == wanted for entry in environ):
+            found.append(int(proc.name))
+    return found
+
+
+def students_processes(folder: Path) -> list[int]:
+    """The pids of the processes (servers, kernels) whose home is one of this hub's students' homes."""
+    return processes_with("HOME", f"{folder.resolve() / 'home'}{os.sep}", prefix=True)
+
+
+def _stop_students(folder: Path, grace: float = 10) -> None:
+    """End what the hub left of its students' servers and kernels (a server stuck in shutdown, a killed hub)."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        pids = students_processes(folder)
+        for pid in pids:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, sig)
+        deadline = time.monotonic() + grace
+        while pids and time.monotonic() < deadline:
+            time.sleep(0.2)
+            pids = students_processes(folder)
+        if not pids:
+            return
+
+
 @contextlib.contextmanager
 def running_hub(folder: Path, edition: Path, port: int | None = None, password: str | None = None,
                 install: Path | None = None, timeout: float = 90, extra_env: dict | None = None):
@@ -180,6 +214,7 @@ def running_hub(folder: Path, edition: Path, port: int | None = None, password: 
             except subprocess.TimeoutExpired:
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
+        _stop_students(folder)  # the servers run in sessions of their own: nothing of the class outlives it
 
 
 def main() -> None:
@@ -193,6 +228,7 @@ def main() -> None:
     args = parser.parse_args()
     if not (args.edition / ".git").is_dir():
         raise SystemExit(f"hub: {args.edition} is not a git repository: run make student first")
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # kill (or a timeout) stops the hub and servers too
     if os.geteuid() == 0:
         print("hub: running as root (a container?): the students' servers start with --allow-root")
     with running_hub(args.folder, args.edition, args.port, args.password) as hub:
