@@ -350,9 +350,9 @@ def test_a_rebuilt_edition_is_one_more_commit(tmp_path):
     (out / "README.md").write_text("first\n")
     make_student.commit_edition(out)
     first = subprocess.run(["git", "rev-parse", "HEAD"], cwd=out, capture_output=True, text=True).stdout.strip()
-    history = tmp_path / ".student.git-kept"
     for text in ("fixed\n", "fixed\n"):  # a fix, then a rebuild with nothing changed
-        shutil.move(out / ".git", history)
+        history = make_student.set_history_aside(out)
+        assert make_student.set_history_aside(out) == history  # a build that stopped there: still found
         (out / "README.md").write_text(text)
         make_student.commit_edition(out, history)
     log = subprocess.run(["git", "log", "--format=%H %s"], cwd=out, capture_output=True, text=True).stdout.split("\n")

@@ -235,12 +235,20 @@ def commit_edition(out: Path, history: Path | None = None) -> None:
     print(f"git repository: {out} (branch main, {commits} commit(s)): git -C {out} push <the class repository> main")
 
 
-def build(out: Path) -> None:
-    history = None
-    if (out / ".git").is_dir():  # kept: a rebuild is one more commit (a plain push; nbgitpuller merges it)
-        history = out.parent / f".{out.name}.git-kept"
+def set_history_aside(out: Path) -> Path | None:
+    """Move the edition's ``.git`` aside while its files are rewritten; where it is now (None: no history yet).
+
+    A rebuild is then one more commit on it (a plain push; nbgitpuller merges it). A build that stopped after
+    this left the history aside, not gone: the next one finds it there."""
+    history = out.parent / f".{out.name}.git-kept"
+    if (out / ".git").is_dir():
         shutil.rmtree(history, ignore_errors=True)
         shutil.move(out / ".git", history)
+    return history if history.is_dir() else None
+
+
+def build(out: Path) -> None:
+    history = set_history_aside(out)
     if out.exists():
         shutil.rmtree(out)
     write_student_lib(out / "lib")
