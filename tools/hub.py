@@ -54,9 +54,18 @@ def _run(command: list, what: str, cwd: Path | None = None) -> None:
         raise SystemExit(f"hub: installing {what} failed (exit {run.returncode}):\n{(run.stdout + run.stderr)[-3000:]}")
 
 
-def _stamped(folder: Path, inputs: list[Path]) -> tuple[Path, str]:
+def _install_once(folder: Path, inputs: list[Path], install, ready=lambda: True) -> None:
+    """Fill ``folder`` with ``install()`` unless its stamp says it was filled from these very ``inputs``.
+
+    The stamp is the SHA-256 of the inputs' bytes; ``ready()`` adds a check of what was installed."""
+    stamp = folder / ".installed"
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in inputs)).hexdigest()
-    return folder / ".installed", digest
+    if stamp.is_file() and stamp.read_text() == digest and ready():
+        return
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
+    install()
+    stamp.write_text(digest)
 
 
 def ensure_venv(folder: Path, edition: Path) -> Path:
@@ -66,18 +75,17 @@ def ensure_venv(folder: Path, edition: Path) -> Path:
     missing = [str(p) for p in inputs if not p.is_file()]
     if missing:
         raise SystemExit(f"hub: expected {', '.join(missing)} (is {edition} a student edition? run make student)")
-    stamp, digest = _stamped(venv, inputs)
-    if stamp.is_file() and stamp.read_text() == digest:
-        return venv
-    shutil.rmtree(venv, ignore_errors=True)
-    _run([sys.executable, "-m", "venv", str(venv)], f"a virtual environment in {venv}")
-    pip = [str(venv / "bin" / "python"), "-m", "pip", "--disable-pip-version-check", "install", "--quiet"]
-    _run([*pip, "-r", str(inputs[0]), "-r", str(inputs[1]), "-c", str(inputs[2])],
-         "the students' packages, JupyterHub and nbgitpuller (pinned by constraints.txt)")
-    settings = venv / "share" / "jupyter" / "lab" / "settings"
-    settings.mkdir(parents=True, exist_ok=True)
-    (settings / "overrides.json").write_text(json.dumps(LAB_OVERRIDES, indent=2) + "\n")
-    stamp.write_text(digest)
+
+    def install() -> None:
+        _run([sys.executable, "-m", "venv", str(venv)], f"a virtual environment in {venv}")
+        pip = [str(venv / "bin" / "python"), "-m", "pip", "--disable-pip-version-check", "install", "--quiet"]
+        _run([*pip, "-r", str(inputs[0]), "-r", str(inputs[1]), "-c", str(inputs[2])],
+             "the students' packages, JupyterHub and nbgitpuller (pinned by constraints.txt)")
+        settings = venv / "share" / "jupyter" / "lab" / "settings"
+        settings.mkdir(parents=True, exist_ok=True)
+        (settings / "overrides.json").write_text(json.dumps(LAB_OVERRIDES, indent=2) + "\n")
+
+    _install_once(venv, inputs, install)
     return venv
 
 
@@ -85,19 +93,17 @@ def ensure_proxy(folder: Path) -> Path:
     """configurable-http-proxy from npm (``npm ci`` of ``tools/hub/package-lock.json``) in ``folder/proxy``."""
     proxy = folder / "proxy"
     inputs = [HUB_FILES / "package.json", HUB_FILES / "package-lock.json"]
-    stamp, digest = _stamped(proxy, inputs)
     command = proxy / "node_modules" / ".bin" / "configurable-http-proxy"
-    if stamp.is_file() and stamp.read_text() == digest and command.exists():
-        return command
-    if shutil.which("npm") is None:
-        raise SystemExit("hub: JupyterHub's proxy (configurable-http-proxy) comes from npm, and npm is not installed "
-                         "(Debian: apt-get install nodejs npm)")
-    shutil.rmtree(proxy, ignore_errors=True)
-    proxy.mkdir(parents=True)
-    for p in inputs:
-        shutil.copy2(p, proxy / p.name)
-    _run(["npm", "ci", "--no-audit", "--no-fund"], "configurable-http-proxy (npm ci)", cwd=proxy)
-    stamp.write_text(digest)
+
+    def install() -> None:
+        if shutil.which("npm") is None:
+            raise SystemExit("hub: JupyterHub's proxy (configurable-http-proxy) comes from npm, and npm is not "
+                             "installed (Debian: apt-get install nodejs npm)")
+        for p in inputs:
+            shutil.copy2(p, proxy / p.name)
+        _run(["npm", "ci", "--no-audit", "--no-fund"], "configurable-http-proxy (npm ci)", cwd=proxy)
+
+    _install_once(proxy, inputs, install, ready=command.exists)
     return command
 
 
