@@ -52,6 +52,11 @@ def main() -> None:
                        env={**os.environ, "PYTHONPATH": str(ROOT)})
         walls.append(time.perf_counter() - start)
     print(f"make check (python -m lib.given.selfcheck, a fresh process): median {statistics.median(walls):.2f} s")
+    from lib.given.catalogue import PUBLIC
+
+    sizes = {suffix: PUBLIC.with_suffix(suffix).stat().st_size for suffix in (".json", ".npz")}
+    print("public check data (lib/given/checkdata/): " + ", ".join(f"{k} {v / 2**20:.2f} MiB" for k, v in sizes.items())
+          + f", {sum(sizes.values()) / 2**20:.2f} MiB in all")
 
 
 if __name__ == "__main__":

@@ -27,17 +27,18 @@ PLANTED = [
     ("radians", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
         def Rot2Ang(Rot, sequence, **kwargs):
-            return _ok(Rot, sequence, degrees=False)
+            kwargs.pop("degrees", None)
+            return _ok(Rot, sequence, degrees=False, **kwargs)
     ''')),
     ("transposed", "Ang2Rot", ROT, _src('''
         _ok = Ang2Rot
         def Ang2Rot(theta, sequence, *, degrees=True):
-            return np.swapaxes(_ok(theta, sequence), -1, -2)
+            return np.swapaxes(_ok(theta, sequence, degrees=degrees), -1, -2)
     ''')),
     ("fixed-vs-euler", "Ang2Rot", ROT, _src('''
         _ok = Ang2Rot
         def Ang2Rot(theta, sequence, *, degrees=True):
-            return _ok(np.asarray(theta, float)[..., ::-1], sequence[::-1])
+            return _ok(np.asarray(theta, float)[..., ::-1], sequence[::-1], degrees=degrees)
     ''')),
     ("column-order", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
@@ -47,7 +48,7 @@ PLANTED = [
     ("matlab-layout", "Ang2Rot", ROT, _src('''
         _ok = Ang2Rot
         def Ang2Rot(theta, sequence, *, degrees=True):
-            return np.moveaxis(_ok(theta, sequence), 0, -1)
+            return np.moveaxis(_ok(theta, sequence, degrees=degrees), 0, -1)
     ''')),
     ("three-frames", "RotAngConvert", ROT, _src('''
         def RotAngConvert(Input, sequence, **kwargs):
@@ -59,18 +60,19 @@ PLANTED = [
         def Ang2Rot(theta, sequence, *, degrees=True):
             if np.isnan(theta).any():
                 raise ValueError("theta holds NaN")
-            return _ok(theta, sequence)
+            return _ok(theta, sequence, degrees=degrees)
     ''')),
-    ("gimbal-lock", "Rot2Ang", ROT, _src('''
+    ("no-lock-convention", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
-        def Rot2Ang(Rot, sequence, **kwargs):
+        def Rot2Ang(Rot, sequence, *, solution=1, degrees=True):
             """The handout's formulas (seven)-(nine) for zxy as they stand: asin and two atan2."""
-            if sequence != "zxy":
-                return _ok(Rot, sequence, **kwargs)
-            R = np.asarray(Rot, float)
-            return np.rad2deg(np.column_stack([np.arctan2(-R[:, 0, 1], R[:, 1, 1]),
-                                               np.arcsin(np.clip(R[:, 2, 1], -1, 1)),
-                                               np.arctan2(-R[:, 2, 0], R[:, 2, 2])]))
+            if sequence != "zxy" or solution != 1:
+                return _ok(Rot, sequence, solution=solution, degrees=degrees)
+            R = np.asarray(Rot, float).reshape(-1, 3, 3)
+            theta = np.column_stack([np.arctan2(-R[:, 0, 1], R[:, 1, 1]), np.arcsin(np.clip(R[:, 2, 1], -1, 1)),
+                                     np.arctan2(-R[:, 2, 0], R[:, 2, 2])])
+            theta = np.rad2deg(theta) if degrees else theta
+            return theta[0] if np.ndim(Rot) == 2 else theta
     ''')),
     ("solution-branch", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
@@ -87,15 +89,15 @@ PLANTED = [
             Rs, Rd = np.asarray(Rs, float), np.asarray(Rd, float)
             return Rs @ Rd if method == 1 else Rd @ Rs
     ''')),
-    ("quadrant", "Rot2Ang", ROT, _src('''
+    ("quadrant-t1+quadrant-t3", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
         def Rot2Ang(Rot, sequence, **kwargs):
             """arctan(y / x) for arctan2(y, x): t1 and t3 come out folded into (-90, 90)."""
             theta = _ok(Rot, sequence, **kwargs)
-            theta[:, [0, 2]] = np.rad2deg(np.arctan(np.tan(np.deg2rad(theta[:, [0, 2]]))))
+            theta[..., [0, 2]] = np.rad2deg(np.arctan(np.tan(np.deg2rad(theta[..., [0, 2]]))))
             return theta
     ''')),
-    ("quadrant", "RotAngConvFix", ROT, _src('''
+    ("lost-sign-1", "RotAngConvFix", ROT, _src('''
         _ok = RotAngConvFix
         def RotAngConvFix(Input, sequence, **kwargs):
             """A lost minus sign in the fixed angles' first formula."""
@@ -104,7 +106,7 @@ PLANTED = [
                 out[:, 0] = -out[:, 0]
             return out
     ''')),
-    ("left-right", "CoordThigh", SEG, _src('''
+    ("side-sign", "CoordThigh", SEG, _src('''
         _ok = CoordThigh
         def CoordThigh(Pcoord, side):
             R, V, local = _ok(Pcoord, side)
@@ -124,29 +126,29 @@ PLANTED = [
 #: What each planted mistake's diagnosis must say, so that the sentence is true of that mistake
 #: (``lib.given.catalogue.sentence``); by (tag, function).
 SAYS = {
-    ("radians", "Ang2Rot"): "np.deg2rad",
-    ("radians", "Rot2Ang"): "np.deg2rad",
+    ("radians", "Ang2Rot"): "直接當成弧度",
+    ("radians", "Rot2Ang"): "弧度,不是度",
     ("transposed", "Ang2Rot"): "結果是正確答案的轉置",
     ("fixed-vs-euler", "Ang2Rot"): "相乘的順序反了",
-    ("column-order", "Rot2Ang"): "第 k 欄要放第 k 次旋轉",
+    ("column-order", "Rot2Ang"): "欄位順序反了",
     ("matlab-layout", "Ang2Rot"): "[3, 3, nframes]",
     ("three-frames", "RotAngConvert"): "三幀的尤拉角",
     ("nan-frames", "Ang2Rot"): "NaN",
-    ("gimbal-lock", "Rot2Ang"): "萬向鎖",
-    ("solution-branch", "Rot2Ang"): "解 2",
+    ("no-lock-convention", "Rot2Ang"): "萬向鎖",
+    ("solution-branch", "Rot2Ang"): "兩組解對調了",
     ("offset-order", "JointAngOffset"): "Rc1 與 Rc2 對調了",
-    ("missing-transpose", "JointAngOffset"): "Rs 少了轉置",
-    ("quadrant", "Rot2Ang"): "np.arctan2(y, x)",
-    ("quadrant", "RotAngConvFix"): "少了一個負號",
-    ("left-right", "CoordThigh"): "左右側的正負號",
+    ("missing-transpose", "JointAngOffset"): "乘的是 Rs,不是 Rsᵀ",
+    ("quadrant-t1+quadrant-t3", "Rot2Ang"): "arctan(y/x)",
+    ("lost-sign-1", "RotAngConvFix"): "t1 的正負號反了",
+    ("side-sign", "CoordThigh"): "在左側沒有改變",
     ("not-a-rotation", "CoordThigh"): "不是旋轉矩陣",
 }
 
 
-#: Mistakes beyond the planted list, each with the tag its failure must carry (None: no tag is proven, and the
-#: failure must name the first failing frame instead).  tests/test_catalogue.py runs each through check().
+#: Mistakes beyond the planted list, each with the tag its failure must carry (None: no mistake of the model is this
+#: one, and the failure must name the first failing frame instead).  tests/test_catalogue.py runs each through check().
 MORE_MISTAKES = [
-    ("skipped-frame", "Rot2Ang", ROT, _src('''
+    ("skipped-first-frame", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
         def Rot2Ang(Rot, sequence, **kwargs):
             """The loop starts at frame 1: frame 0 stays as np.zeros made it."""
@@ -164,21 +166,21 @@ MORE_MISTAKES = [
                 out[-1] = 0.0
             return out
     ''')),
-    ("frame-shift", "Ang2Rot", ROT, _src('''
+    ("frame-shift-back", "Ang2Rot", ROT, _src('''
         _ok = Ang2Rot
         def Ang2Rot(theta, sequence, *, degrees=True):
             """out[k] = R(theta[k - 1]): an index one off."""
             out = _ok(theta, sequence, degrees=degrees)
             return np.roll(out, 1, axis=0) if out.ndim == 3 else out
     ''')),
-    ("frame-shift", "Rot2Ang", ROT, _src('''
+    ("frame-shift-wrap", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
         def Rot2Ang(Rot, sequence, **kwargs):
             """Angles of the next frame: R[k + 1] read for frame k."""
             out = _ok(Rot, sequence, **kwargs)
             return np.roll(out, -1, axis=0) if out.ndim == 2 else out
     ''')),
-    ("euler-sign", "Rot2Ang", ROT, _src('''
+    ("epsilon-of-example-proper", "Rot2Ang", ROT, _src('''
         _ok = Rot2Ang
         def Rot2Ang(Rot, sequence, **kwargs):
             """The yxy formulas' signs copied to every proper Euler sequence (indices substituted)."""
@@ -192,20 +194,20 @@ MORE_MISTAKES = [
             t3 = np.arctan2(R[:, a, b], -R[:, a, n])
             return np.rad2deg(np.column_stack([t1, t2, t3]))
     ''')),
-    ("column-order", "RotAngConvert", ROT, _src('''
+    ("Rot2Ang:column-order", "RotAngConvert", ROT, _src('''
         _ok = RotAngConvert
         def RotAngConvert(Input, sequence, **kwargs):
             """Matrices -> angles with t1 and t3 swapped."""
             out = _ok(Input, sequence, **kwargs)
             return out[:, ::-1] if np.ndim(out) == 2 else out
     ''')),
-    ("offset-order", "JointAngOffset", ROT, _src('''
+    ("method-ignored", "JointAngOffset", ROT, _src('''
         _ok = JointAngOffset
         def JointAngOffset(Rs, Rd, method=1):
             """method ignored: always Rs.T @ Rd."""
             return _ok(Rs, Rd, 1)
     ''')),
-    ("origin", "CoordG2L", SEG, _src('''
+    ("origin-2", "CoordG2L", SEG, _src('''
         _ok = CoordG2L
         def CoordG2L(Rg2l, Vg2l, Pglobal):
             """The origin added instead of subtracted."""
@@ -218,7 +220,7 @@ MORE_MISTAKES = [
             R, V, local = _ok(Pcoord, side)
             return np.swapaxes(R, -1, -2), V, local
     ''')),
-    ("radians", "RotAngConvFix", ROT, _src('''
+    ("Ang2Rot:radians", "RotAngConvFix", ROT, _src('''
         _ok = RotAngConvFix
         def RotAngConvFix(Input, sequence, **kwargs):
             """The fixed angles read as radians."""
@@ -246,7 +248,7 @@ MORE_MISTAKES = [
         def joint_rotations(Rg2):
             return {j: np.swapaxes(Rg2[d], -1, -2) @ np.asarray(Rg2[p]) for j, (p, d) in JOINTS.items()}
     ''')),
-    ("segment-pair", "joint_rotations", JNT, _src('''
+    ("pair:knee:pelvis-shank", "joint_rotations", JNT, _src('''
         _ok = joint_rotations
         def joint_rotations(Rg2):
             """The knee from the pelvis to the shank (a copy-paste of the hip's line)."""
@@ -254,7 +256,7 @@ MORE_MISTAKES = [
             out["knee"] = np.swapaxes(Rg2["pelvis"], -1, -2) @ Rg2["shank"]
             return out
     ''')),
-    ("skipped-frame", "joint_rotations", JNT, _src('''
+    ("skipped-first-frame", "joint_rotations", JNT, _src('''
         _ok = joint_rotations
         def joint_rotations(Rg2):
             out = _ok(Rg2)
@@ -262,20 +264,20 @@ MORE_MISTAKES = [
                 R[0] = 0.0
             return out
     ''')),
-    ("static-first-frame", "static_joint_rotations", JNT, _src('''
+    ("first-frame", "static_joint_rotations", JNT, _src('''
         def static_joint_rotations(Rg2):
             R = joint_rotations(Rg2)
             return {j: r[np.flatnonzero(~np.isnan(r).any(axis=(1, 2)))[0]] for j, r in R.items()}
     ''')),
-    ("not-a-rotation", "static_joint_rotations", JNT, _src('''
+    ("no-projection", "static_joint_rotations", JNT, _src('''
         def static_joint_rotations(Rg2):
             return {j: np.nanmean(r, axis=0) for j, r in joint_rotations(Rg2).items()}
     ''')),
-    ("nan-frames", "static_joint_rotations", JNT, _src('''
+    ("nan-included", "static_joint_rotations", JNT, _src('''
         def static_joint_rotations(Rg2):
             return {j: r[0] if len(r) == 1 else r.mean(axis=0) for j, r in joint_rotations(Rg2).items()}
     ''')),
-    (None, "static_joint_rotations", JNT, _src('''
+    ("mean-of-angles", "static_joint_rotations", JNT, _src('''
         from lib.rotations import Ang2Rot, Rot2Ang
         def static_joint_rotations(Rg2):
             """The mean of the ZXY angles, not of the matrices: close, but not the mean asked for."""
@@ -323,9 +325,12 @@ MORE_MISTAKES = [
 ]
 
 #: What each of MORE_MISTAKES' tags must say (the sentence is true of that mistake).
-MORE_SAYS = {"skipped-frame": "全部為 0", "frame-shift": "錯開了一幀", "euler-sign": "180° − t",
-             "column-order": "欄", "offset-order": "對調", "origin": "原點", "transposed": "轉置", "radians": "弧度",
-             "missing-transpose": "少了轉置", "global-relative": "全局座標", "segment-pair": "另一對肢段",
-             "static-first-frame": "只用了靜態試驗的一幀", "not-a-rotation": "不是旋轉矩陣", "nan-frames": "NaN",
-             "absolute-difference": "絕對值", "difference-sign": "before − after", "one-based": "從 1 起算",
-             "outside-window": "`within` 之外", "window-index": "篩選之後"}
+MORE_SAYS = {"skipped-first-frame": "第一幀沒有算", "skipped-frame": "最後一幀沒有算", "frame-shift-back": "k − 1",
+             "frame-shift-wrap": "k + 1", "epsilon-of-example-proper": "yxy 的正負號",
+             "Rot2Ang:column-order": "欄位順序反了", "method-ignored": "`method=2` 被忽略了", "origin-2": "Rᵀ·(P + V)",
+             "transposed": "轉置", "Ang2Rot:radians": "弧度", "missing-transpose": "少了轉置",
+             "global-relative": "全局座標", "pair:knee:pelvis-shank": "膝關節的矩陣是骨盆與小腿之間",
+             "first-frame": "第一個有效幀", "no-projection": "不是旋轉矩陣", "nan-included": "NaN",
+             "mean-of-angles": "角度的平均", "absolute-difference": "絕對值", "difference-sign": "before − after",
+             "one-based": "從 1 起算", "outside-window": "`within` 沒有用上", "window-index": "篩選之後",
+             "nan-frames": "NaN"}

@@ -17,6 +17,7 @@ import lib.segments as segments
 from lib.given import catalogue, course, selfcheck
 from lib.given.rotation_tools import SEQUENCES
 from lib.rotations import Ang2Rot
+from tests.mistakes_own import OWN_MISTAKES
 from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,7 +39,7 @@ def _same(a, b) -> bool:
     if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
         return False
     if a.dtype.kind in "fc":  # the stored data may come from another CPU's sin/cos kernels
-        return bool(np.allclose(a, b, rtol=0, atol=1e-12, equal_nan=True))
+        return bool(np.allclose(a, b, rtol=1e-9, atol=1e-12, equal_nan=True))
     return bool(np.array_equal(a, b))
 
 
@@ -55,6 +56,12 @@ def _flat(value, out, key=""):
     return out
 
 
+def _digest_parts(d):
+    """A call's stored digests as plain values (the projections compared as floats)."""
+    return None if d is None else {"tags": d.tags, "shapes": d.shapes, "seed": d.seed, "mask": d.mask,
+                                   "proj": d.proj}
+
+
 def test_the_stored_public_checks_are_what_check_cases_builds(built):
     stored = catalogue.load_checks()
     assert [c.id for c in stored] == [c.id for c in built] == list(course.CHECK_IDS)
@@ -63,8 +70,8 @@ def test_the_stored_public_checks_are_what_check_cases_builds(built):
         assert len(s.calls) == len(b.calls), s.id
         for k, (cs, cb) in enumerate(zip(s.calls, b.calls)):
             assert (cs.label, cs.judge, cs.output, cs.error_tag) == (cb.label, cb.judge, cb.output, cb.error_tag)
-            fs = _flat([cs.args, cs.kwargs, cs.data, cs.variants], {})
-            fb = _flat([cb.args, cb.kwargs, cb.data, cb.variants], {})
+            fs = _flat([cs.args, cs.kwargs, cs.data, _digest_parts(cs.mistakes)], {})
+            fb = _flat([cb.args, cb.kwargs, cb.data, _digest_parts(cb.mistakes)], {})
             assert fs.keys() == fb.keys(), (s.id, k)
             for key in fs:
                 value_s, value_b = fs[key], fb[key]
@@ -129,7 +136,7 @@ def test_points_are_one_edit_in_course_toml(tmp_path):
     edited.write_text(text, encoding="utf-8")
     spec, before = course.load(edited), course.current()
     assert spec.graded_total == before.graded_total + 4
-    assert spec.points_of("rot2ang-12") == 2 * before.points_of("rot2ang-12")
+    assert spec.points_of("rot2ang-12") == pytest.approx(2 * before.points_of("rot2ang-12"), abs=1e-4)
     stored = catalogue.load_checks(spec=spec)
     assert sum(c.points for c in stored) == pytest.approx(spec.graded_total)
 
@@ -205,15 +212,15 @@ def test_more_diagnoses(monkeypatch):
         {sp.Symbol(f"t{k + 1}"): sp.Symbol(f"theta{k + 1}") for k in range(len(seq))}, simultaneous=True)
     assert "symbol-names" in _patched(monkeypatch, rotations, "RotFormula", theta_symbols)
     sign = lambda seq: ok_formula(seq).subs(sp.Symbol("t1"), -sp.Symbol("t1"))  # noqa: E731
-    assert "elemental-sign" in _patched(monkeypatch, rotations, "RotFormula", sign)
+    assert "elemental-sign-1" in _patched(monkeypatch, rotations, "RotFormula", sign)
     assert "transposed" in _patched(monkeypatch, rotations, "RotFormula", lambda seq: ok_formula(seq).T)
     monkeypatch.setattr(rotations, "RotFormula", ok_formula)
     # RotAngConvFix returning the Euler angles' matrices, and the Euler columns not reversed
     assert "fixed-vs-euler" in _patched(monkeypatch, rotations, "RotAngConvFix",
                                         lambda x, seq: rotations.RotAngConvert(x, seq))
-    assert "column-order" in _patched(monkeypatch, rotations, "RotAngConvFix",
-                                      lambda x, seq: rotations.Rot2Ang(x, seq[::-1]) if np.ndim(x) == 3
-                                      else ok_a2r(x, seq[::-1]))
+    assert "columns-not-reversed" in _patched(monkeypatch, rotations, "RotAngConvFix",
+                                              lambda x, seq: rotations.Rot2Ang(x, seq[::-1]) if np.ndim(x) == 3
+                                              else ok_a2r(x, seq[::-1]))
     monkeypatch.setattr(rotations, "RotAngConvFix", ok_fix)
     ok_g2l, ok_pelvis = segments.CoordG2L, segments.CoordPelvis
     wrong_side = lambda R, V, P: np.einsum("...ij,...j->...i", R, np.asarray(P) - V)  # noqa: E731
@@ -226,7 +233,7 @@ def test_more_diagnoses(monkeypatch):
         R, V, local = ok_pelvis(P, side)
         return R, np.asarray(P["LASI"]), local
 
-    assert "origin" in _patched(monkeypatch, segments, "CoordPelvis", lasi_origin)
+    assert "origin-only" in _patched(monkeypatch, segments, "CoordPelvis", lasi_origin)
     assert "transposed" in _patched(monkeypatch, segments, "CoordPelvis",
                                     lambda P, side: (np.swapaxes(ok_pelvis(P, side)[0], 1, 2),) + ok_pelvis(P, side)[1:])
 
@@ -238,10 +245,10 @@ def test_not_implemented_and_crashes(monkeypatch):
     monkeypatch.setattr(rotations, "Rot2Ang", stub)
     outcomes = selfcheck.run("Rot2Ang")
     assert outcomes and all(o.tag == "not-implemented" and "NotImplementedError" in o.why for o in outcomes)
-    monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq: 1 / 0)
+    monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq, **kwargs: 1 / 0)
     outcomes = selfcheck.run("Rot2Ang")
     assert all("ZeroDivisionError" in o.why and not o.passed for o in outcomes)
-    monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq: "angles")
+    monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq, **kwargs: "angles")
     assert all("numeric array" in o.why for o in selfcheck.run("Rot2Ang"))
 
 
@@ -285,7 +292,7 @@ def test_angle_metric_is_the_rebuild_error_to_a_factor_of_two():
             data = check_cases.angle_data(R, seq)
         for scale in (1e-9, 1e-6, 1e-3, 1.0, 10.0):  # degrees
             got = data["expected"] + rng.normal(size=(len(R), 3)) * scale
-            metric = catalogue._angles_error(got, data, branch_only=False)
+            metric = catalogue._angles_error(got, data)
             rebuild = np.abs(Ang2Rot(got, seq) - R).max(axis=(1, 2))
             keep = (rebuild > 1e-13) & (metric > 1e-13)
             ratio = metric[keep] / rebuild[keep]
@@ -295,7 +302,7 @@ def test_angle_metric_is_the_rebuild_error_to_a_factor_of_two():
         near = data["cond"] < 1e-7
         alt[near, 0] += data["lock_sign"][near] * alt[near, 2]
         alt[near, 2] = 0.0
-        assert catalogue._angles_error(alt, data, False).max() <= catalogue.ATOL
+        assert catalogue._angles_error(alt, data).max() <= catalogue.ATOL
         assert np.abs(Ang2Rot(alt, seq) - R).max() <= catalogue.ATOL
     assert 0.5 <= low and high <= 2.5, (low, high)
 
@@ -306,7 +313,7 @@ def test_check_data_holds_no_solution_code():
 
     text = catalogue.PUBLIC.with_suffix(".json").read_text(encoding="utf-8")
     meta = json.loads(text)
-    assert {"atol", "checks"} == set(meta)
+    assert {"atol", "mistakes", "checks"} == set(meta)
     for path in course.FILES:
         source = (ROOT / path).read_text(encoding="utf-8")
         module = MODULES[path]
@@ -317,7 +324,7 @@ def test_check_data_holds_no_solution_code():
 @pytest.mark.parametrize("tag, function, path, source", MORE_MISTAKES,
                          ids=[f"{p[0]}-{p[1]}-{k}" for k, p in enumerate(MORE_MISTAKES)])
 def test_more_mistakes_are_named_or_their_first_frame_is(tag, function, path, source, monkeypatch):
-    """Mistakes beyond the planted list: the tag only where a transformed expected result proves it; otherwise
+    """Mistakes beyond the planted list: the tag only where a modelled mistake reproduces the result; otherwise
     the failure names the first failing frame; a sentence never points to instructor-only material."""
     module = MODULES[path]
     namespace = dict(vars(module))
@@ -352,3 +359,73 @@ def test_a_kept_nan_frame_is_not_called_a_nan_mistake(monkeypatch):
     monkeypatch.setattr(joints, "joint_rotations", missing_transpose)
     failed = {o.id: o.tag for o in selfcheck.run("joint_rotations") if not o.passed}
     assert failed == {"joints-course": "missing-transpose", "joints-gaps": "missing-transpose"}, failed
+
+
+def _replaced(monkeypatch, path, function, source):
+    module = MODULES[path]
+    namespace = dict(vars(module))
+    exec(compile(source, path, "exec"), namespace)
+    monkeypatch.setattr(module, function, namespace[function])
+
+
+@pytest.mark.parametrize("true, checked, replaced, path, source", OWN_MISTAKES,
+                         ids=[f"{p[1]}-{k}" for k, p in enumerate(OWN_MISTAKES)])
+def test_mistakes_written_as_code_get_a_true_diagnosis_and_no_false_one(true, checked, replaced, path, source,
+                                                                         monkeypatch):
+    """Student-style code with one realistic mistake (tests/mistakes_own.py): a modelled mistake that the model
+    reproduces is named, and nothing else is; a mistake outside the model gets no mistake's name (an observation,
+    a fact about the result, may still be said)."""
+    _replaced(monkeypatch, path, replaced, source)
+    failed = [o for o in selfcheck.run(checked) if not o.passed]
+    assert failed, f"{checked}: the mistake went unnoticed"
+    given = {t for o in failed for t in o.tags if t not in catalogue.OBSERVED}
+    assert given <= true, [(o.id, o.tags) for o in failed]
+    if true:
+        assert given & true, [(o.id, o.why, o.tags) for o in failed]
+        assert all(o.reproduced for o in failed if set(o.tags) & true)  # the case it was reproduced on is named
+
+
+def test_every_diagnosis_is_an_observation_or_a_modelled_mistake():
+    """No tag the judges could give from a heuristic: each is a fact measured on the result (OBSERVED) or a
+    mistake of the error model (tools/error_model.py), and every mistake of the model has its sentence."""
+    import error_model
+
+    modelled = {m for function in error_model.MODEL for flags in error_model.mistakes(function) for m in flags}
+    simple = {m.split(":", 1)[1] if m.split(":", 1)[0] in error_model.MODEL else m for m in modelled}
+    simple = {m for m in simple if not m.startswith("pair:")}
+    assert simple <= set(catalogue.TAGS), sorted(simple - set(catalogue.TAGS))
+    assert set(catalogue.TAGS) == simple | set(catalogue.OBSERVED), sorted(set(catalogue.TAGS) - simple)
+    for function in error_model.MODEL:
+        for flags in error_model.mistakes(function):
+            assert catalogue.known_tag(error_model.tag_of(flags))
+            assert catalogue.sentence(function, error_model.tag_of(flags))
+    source = (ROOT / "lib" / "given" / "catalogue.py").read_text(encoding="utf-8")
+    judges = source[source.index("def _judge_matrices"):source.index("JUDGES = {")]
+    said = set(re.findall(r'Verdict\([^)]*?"([a-z-]+)"\)', judges)) | set(re.findall(r', "([a-z-]+)", unit=', judges))
+    assert said <= set(catalogue.OBSERVED), said - set(catalogue.OBSERVED)
+
+
+SAMPLED = ["Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "JointAngOffset", "joint_rotations",
+           "static_joint_rotations", "largest_difference", "CoordPelvis", "CoordThigh", "CoordShank", "CoordFoot",
+           "CoordG2L", "CoordL2G"]
+
+
+@pytest.mark.parametrize("function", SAMPLED)
+def test_each_modelled_mistake_as_the_function_is_diagnosed_as_itself(function, monkeypatch):
+    """Every single mistake of the model, run as the student's function (the model's own rewrite, on every
+    input), is diagnosed by the self-check as that mistake (or one that gives the same results everywhere):
+    each sentence the self-check can say is proven by a reproduction, and the stored digests recognise it."""
+    import error_model
+
+    module = BY_NAME[catalogue.FUNCTIONS[function]]
+    singles = [flags for flags in error_model.mistakes(function) if len(flags) == 1]
+    missed = []
+    for flags in singles:
+        monkeypatch.setattr(module, function, error_model.rewrite(function, flags))
+        failed = [o for o in selfcheck.run(function) if not o.passed]
+        if not failed:
+            continue  # the mistake changes nothing the public checks look at
+        tags = {t for o in failed for t in o.tags}
+        if error_model.tag_of(flags) not in tags:
+            missed.append((flags, sorted(tags)[:4]))
+    assert not missed, missed

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from lib.given import course
+
 from tests.helpers import course_points
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,24 +33,28 @@ OTHER_BRANCH = textwrap.dedent('''
                      "z": sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[a]
         return R
 
-    def Ang2Rot(theta, sequence):
-        return Rotation.from_euler(sequence.upper(), np.asarray(theta, float), degrees=True).as_matrix()
+    def Ang2Rot(theta, sequence, degrees=True):
+        return Rotation.from_euler(sequence.upper(), np.asarray(theta, float), degrees=degrees).as_matrix()
 
-    def Rot2Ang(Rot, sequence):
-        a = Rotation.from_matrix(np.asarray(Rot, float)).as_euler(sequence.upper(), degrees=True)
+    def Rot2Ang(Rot, sequence, solution=1, degrees=True):
+        """Always the other branch (so the 0-point branch convention fails, and solution=2 is right)."""
+        R = np.asarray(Rot, float)
+        a = np.atleast_2d(Rotation.from_matrix(R).as_euler(sequence.upper(), degrees=True))
         a[:, 0] += 180; a[:, 2] += 180
         a[:, 1] = -a[:, 1] if sequence[0] == sequence[2] else 180 - a[:, 1]
-        return (a + 180) % 360 - 180
+        a = (a + 180) % 360 - 180
+        a = a if degrees else np.deg2rad(a)
+        return a[0] if R.ndim == 2 else a
 
-    def RotAngConvert(Input, sequence):
+    def RotAngConvert(Input, sequence, degrees=True):
         x = np.asarray(Input, float)
-        return Rot2Ang(x, sequence) if x.ndim == 3 else Ang2Rot(x, sequence)
+        return Rot2Ang(x, sequence, degrees=degrees) if x.ndim == 3 else Ang2Rot(x, sequence, degrees=degrees)
 
-    def RotAngConvFix(Input, sequence):
+    def RotAngConvFix(Input, sequence, degrees=True):
         x = np.asarray(Input, float)
         if x.ndim == 3:
-            return Rotation.from_matrix(x).as_euler(sequence, degrees=True)
-        return Rotation.from_euler(sequence, x, degrees=True).as_matrix()
+            return Rotation.from_matrix(x).as_euler(sequence, degrees=degrees)
+        return Rotation.from_euler(sequence, x, degrees=degrees).as_matrix()
 
     def JointAngOffset(Rs, Rd, method=1):
         return Rs.T @ Rd if method == 1 else Rd @ Rs.T
@@ -77,7 +83,10 @@ def submission(tmp_path, name, source):
 
 def test_the_reference_solution_gets_full_marks(grader, checks):
     report = grader.grade(ROOT / "lib" / "rotations.py", checks)
-    assert report.score == report.total == len(checks) >= 18, [r for r in report.checks if not r.passed]
+    spec = course.current()
+    rotation_points = sum(spec.points[f] for f in {c.function for c in checks})  # course.toml's, not a count
+    assert len(checks) >= 18 and all(r.passed for r in report.checks), [r for r in report.checks if not r.passed]
+    assert report.score == report.total == rotation_points == pytest.approx(sum(c.points for c in checks))
 
 
 def test_another_correct_implementation_gets_full_marks(grader, checks, tmp_path):

@@ -24,7 +24,7 @@ from tests.planted import PLANTED
 POINTS = course_points()
 
 ROOT = Path(__file__).resolve().parents[1]
-LEFT_RIGHT = next(p for p in PLANTED if p[0] == "left-right")
+LEFT_RIGHT = next(p for p in PLANTED if p[0] == "side-sign")
 
 
 @pytest.fixture(scope="module")
@@ -120,11 +120,11 @@ def test_a_left_side_sign_error_loses_points_and_says_left_right(solution_zip, t
     assert run.returncode == 0, run.stderr
     thigh = course.current().points["CoordThigh"]
     assert run.stdout.splitlines()[-1] == f"score: {course.tidy(POINTS['total'] - thigh)}/{POINTS['total']}"
-    assert "FAIL  CoordThigh" in run.stdout and "[left-right]" in run.stdout
+    assert "FAIL  CoordThigh" in run.stdout and "[side-sign]" in run.stdout
     # the report is named by the file, never by the manifest's id (b12345678 here)
     assert not (tmp_path / "out" / "b12345678.json").exists()
     feedback = (tmp_path / "out" / "feedback" / "b99999999.md").read_text(encoding="utf-8")
-    assert "❌ FAIL · CoordThigh" in feedback and "[left-right]" in feedback
+    assert "❌ FAIL · CoordThigh" in feedback and "[side-sign]" in feedback
     assert "左右側的正負號用錯了" in feedback
     # flagged, score unchanged: the import, the files changed after make submit, the manifest's other id
     assert "scipy.spatial.transform" in feedback and "changed after make submit" in feedback

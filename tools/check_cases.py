@@ -8,8 +8,8 @@ fails when they no longer match what this file builds.
 Which checks exist, what each checks and its points are the spec's
 (:data:`lib.given.course.CHECKS`, ``course.toml``); here each check id has its builder
 (registered with :func:`builds`).  Each check has a *public* part (the inputs students' checks run, stored with the
-results expected from the reference solution and from the usual mistakes) and a
-*hidden* part (other random inputs and extra cases, built here at grading time
+results expected from the reference solution and digests of what the modelled
+mistakes return, :mod:`error_model`) and a *hidden* part (other random inputs and extra cases, built here at grading time
 and never written to disk).  The grader runs both; the student edition holds
 neither this file nor anything of the hidden part.  How results are judged and
 diagnosed is :mod:`lib.given.catalogue`.  Advisory checks (0 points) test the
@@ -23,25 +23,25 @@ from __future__ import annotations
 
 import argparse
 import warnings
+import zlib
 from pathlib import Path
 
 import numpy as np
 
 import course_secret
+import error_model
 import synthetic_subject
-from lib.given import catalogue
+from lib.given import catalogue, mistakes
 from lib.given import course as lib_course
 from lib.given.catalogue import Call, Check, ResultOf
 from lib.given.anatomy import JOINTS, SEGMENTS
 from lib.given.limbs import segment_rotations
-from lib.joints import _mean_rotation, joint_rotations, largest_difference, static_joint_rotations
+from lib.joints import joint_rotations, largest_difference, static_joint_rotations
 from lib.given.mocap import course_file, load_trial
 from lib.given.rotation_tools import SEQUENCES
 from lib.rotations import Ang2Rot, RotAngConvFix, RotFormula, Rot2Ang
 from lib.segments import CoordFoot, CoordG2L, CoordL2G, CoordPelvis, CoordShank, CoordThigh
 
-#: A mistake's result is stored for the first frames only: enough to recognise it, and the data stay small.
-VARIANT_FRAMES = 6
 SPEC = {c.id: c for c in lib_course.CHECKS}
 #: Frames of the synthetic subject's walk (one gait cycle; tools/synthetic_subject.py)
 SYNTHETIC_FRAMES = 60
@@ -87,59 +87,16 @@ def angle_data(R: np.ndarray, sequence: str, fixed: bool = False) -> dict:
             "order": np.array(order)}
 
 
-def quadrant_variants(angles: np.ndarray, columns=(0, 2)) -> list[np.ndarray]:
-    """The angles with the two usual quadrant mistakes: ``arctan(y / x)`` for ``arctan2(y, x)`` in one or
-    both of ``columns`` (the angle folded into (-90, 90]), and one lost minus sign (any one angle negated)."""
-    def folded(cols):
-        out = angles.copy()
-        out[:, cols] = (out[:, cols] + 90.0) % 180.0 - 90.0
-        return out
-
-    def negated(col):
-        out = angles.copy()
-        out[:, col] = -out[:, col]
-        return out
-
-    return [folded(list(columns))] + [folded([c]) for c in columns] + [negated(c) for c in range(3)]
-
-
-def euler_angle_variants(R, sequence) -> dict:
-    """Angles a student's Rot2Ang gives with the usual mistakes (either branch)."""
-    Rt = np.swapaxes(R, -1, -2)
-    return {"transposed": [quiet(Rot2Ang, Rt, sequence, solution=s) for s in (1, 2)],
-            "fixed-vs-euler": [quiet(RotAngConvFix, R, sequence)],
-            "quadrant": quadrant_variants(quiet(Rot2Ang, R, sequence))}
-
-
-def matrix_variants(theta, sequence) -> dict:
-    """Matrices a student's Ang2Rot gives with the usual mistakes."""
-    flips = [np.diag(d) for d in ((-1, 1, 1), (1, -1, 1), (1, 1, -1))]
-    return {"radians": [Ang2Rot(theta, sequence, degrees=False)],
-            "fixed-vs-euler": [quiet(RotAngConvFix, theta, sequence)],
-            "column-order": [Ang2Rot(theta[:, ::-1], sequence)],
-            "elemental-sign": [Ang2Rot(theta @ F, sequence) for F in flips]}
-
-
 def formula_call(sequence: str, points: np.ndarray, label: str | None = None) -> Call:
     """RotFormula(sequence) evaluated at ``points`` (radians, one column per symbol)."""
     import sympy as sp
 
     n = len(sequence)
     pts = points[:, :n]
-
-    def values(seq, at):
-        R = RotFormula(seq)
-        f = sp.lambdify(sp.symbols(f"t1:{n + 1}"), R, "numpy")
-        return np.stack([np.array(f(*p), dtype=float) for p in at])
-
-    variants = {"radians": [values(sequence, np.deg2rad(pts))]}
-    if n > 1:
-        # R_c(t3) R_b(t2) R_a(t1): the reversed sequence with the symbols in reverse
-        variants["fixed-vs-euler"] = [values(sequence[::-1], pts[:, ::-1])]
-        variants["column-order"] = [values(sequence, pts[:, ::-1])]
-    variants["elemental-sign"] = [values(sequence, pts * np.where(np.arange(n) == k, -1.0, 1.0)) for k in range(n)]
+    f = sp.lambdify(sp.symbols(f"t1:{n + 1}"), RotFormula(sequence), "numpy")
+    values = np.stack([np.array(f(*p), dtype=float) for p in pts])
     return Call([sequence], {}, label or f"'{sequence}'", "formula", output="formula",
-                data={"points": pts, "expected": values(sequence, pts), "nsym": np.array(n)}, variants=variants)
+                data={"points": pts, "expected": values, "nsym": np.array(n)})
 
 
 # --------------------------------------------------------------------------- the checks
@@ -175,30 +132,24 @@ class Builder:
         return [formula_call(s, points, (f"hidden · '{s}'" if hidden else None)) for s in sequences]
 
     # -- Ang2Rot and the angles -> matrices directions
-    def a2m(self, theta, sequences, label=""):
-        return [Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": Ang2Rot(theta, s)},
-                     variants=matrix_variants(theta, s)) for s in sequences]
+    def a2m(self, theta, sequences, label="", degrees=True):
+        kwargs = {} if degrees else {"degrees": False}
+        return [Call([theta, s], kwargs, f"{label}'{s}'", "matrices",
+                     data={"expected": Ang2Rot(theta, s, degrees=degrees)}) for s in sequences]
 
     def fix_a2m(self, theta, sequences, label=""):
-        calls = []
-        for s in sequences:
-            variants = {"fixed-vs-euler": [Ang2Rot(theta, s)], "column-order": [Ang2Rot(theta, s[::-1])],
-                        "radians": [quiet(RotAngConvFix, theta, s, degrees=False)]}
-            expected = quiet(RotAngConvFix, theta, s)  # a [3, 3] input is three frames (the warning says so)
-            calls.append(Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": expected},
-                              variants=variants))
-        return calls
+        # a [3, 3] input is three frames (the warning says so)
+        return [Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": quiet(RotAngConvFix, theta, s)})
+                for s in sequences]
 
     # -- Rot2Ang and the matrices -> angles directions
-    def m2a(self, R, sequences, label="", judge="angles", fixed=False):
+    def m2a(self, R, sequences, label="", judge="angles", fixed=False, **kwargs):
         calls = []
         for s in sequences:
-            if fixed:  # the Euler angles of the same sequence instead of the fixed ones
-                variants = {"fixed-vs-euler": [quiet(Rot2Ang, R, s, solution=k) for k in (1, 2)],
-                            "quadrant": quadrant_variants(quiet(RotAngConvFix, R, s))}
-            else:
-                variants = euler_angle_variants(R, s)
-            calls.append(Call([R, s], {}, f"{label}'{s}'", judge, data=angle_data(R, s, fixed), variants=variants))
+            data = angle_data(R, s, fixed)
+            if kwargs.get("degrees") is False:
+                data["unit"] = np.array("rad")  # the judge reads the result in degrees
+            calls.append(Call([R, s], dict(kwargs), f"{label}'{s}'", judge, data=data))
         return calls
 
     def near_lock(self, rng, sequence, n=7):
@@ -253,56 +204,23 @@ class Builder:
 
     def coord_g2l(self, rng, n=25, label=""):
         R, V, P = random_rotations(rng, n), rng.uniform(-2000, 2000, (n, 3)), rng.uniform(-2000, 2000, (n, 3))
-        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordG2L(R, V, P)},
-                     variants={"transposed": [np.einsum("fij,fj->fi", R, P - V)],
-                               "origin": [np.einsum("fji,fj->fi", R, P) - V, np.einsum("fji,fj->fi", R, P + V)]})]
+        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordG2L(R, V, P)})]
 
     def coord_l2g(self, rng, n=25, label=""):
         R, V, P = random_rotations(rng, n), rng.uniform(-2000, 2000, (n, 3)), rng.uniform(-500, 500, (n, 3))
-        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordL2G(R, V, P)},
-                     variants={"transposed": [np.einsum("fji,fj->fi", R, P) + V],
-                               "origin": [np.einsum("fij,fj->fi", R, P + V), np.einsum("fij,fj->fi", R, P) - V]})]
+        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordL2G(R, V, P)})]
 
     # -- joints
-    @staticmethod
-    def joint_variants(Rg2: dict, joint: str, reduce=None) -> dict:
-        """A joint matrix with the usual mistakes: the proximal matrix not transposed, the relative rotation
-        in global coordinates, another pair of segments (``reduce``: what makes one static matrix of a stack)."""
-        def rel(a, b, ta=True, tb=False):
-            A = np.swapaxes(Rg2[a], -1, -2) if ta else Rg2[a]
-            B = np.swapaxes(Rg2[b], -1, -2) if tb else Rg2[b]
-            out = A @ B
-            return reduce(out) if reduce else out
-
-        p, d = JOINTS[joint]
-        pairs = [(a, b) for a in SEGMENTS for b in SEGMENTS if a != b and {a, b} != {p, d}]
-        return {"missing-transpose": [rel(p, d, ta=False)],
-                "global-relative": [rel(d, p, ta=False, tb=True), rel(p, d, ta=False, tb=True)],
-                "segment-pair": [rel(a, b) for a, b in pairs]}
-
     def joints_calls(self, Rg2: dict, label: str, gaps: bool = False) -> list[Call]:
         expected = joint_rotations(Rg2)
         return [Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"joint:{joint}",
-                     data={"expected": expected[joint]}, variants=self.joint_variants(Rg2, joint),
-                     error_tag="nan-frames" if gaps else None) for joint in JOINTS]
+                     data={"expected": expected[joint]}, error_tag="nan-frames" if gaps else None) for joint in JOINTS]
 
     def static_calls(self, Rg2: dict, label: str, gaps: bool = False) -> list[Call]:
         expected = static_joint_rotations(Rg2)
-
-        def mean(R):
-            return quiet(_mean_rotation, R, "R")[np.newaxis]
-
-        def first(R):  # the first frame without NaN
-            return R[np.flatnonzero(~np.isnan(R).any(axis=(1, 2)))[:1]]
-
-        calls = []
-        for joint in JOINTS:
-            variants = self.joint_variants(Rg2, joint, reduce=mean)
-            variants["static-first-frame"] = [first(joint_rotations(Rg2)[joint])]
-            calls.append(Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"static:{joint}",
-                              data={"expected": expected[joint][np.newaxis]}, variants=variants,
-                              error_tag="nan-frames" if gaps else None))
-        return calls
+        return [Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"static:{joint}",
+                     data={"expected": expected[joint][np.newaxis]}, error_tag="nan-frames" if gaps else None)
+                for joint in JOINTS]
 
     def static_frames(self, rng, source: dict, side: str, n: int, gaps, spread: float = 0.01) -> dict:
         """A static trial of ``n`` frames from a one-frame one (``source``: the segment matrices of the synthetic
@@ -343,23 +261,13 @@ class Builder:
     @staticmethod
     def largest_call(before, after, within, label) -> Call:
         k, d = largest_difference(before, after, within=within)
-        # |d| and -d coincide when d < 0: only a positive d proves a flipped sign, only a negative one |d|
-        variants = {"difference-sign" if d > 0 else "absolute-difference": [np.array([k, -d])],
-                    "one-based": [np.array([k + 1, d])]}
-        kwargs = {}
-        if within is not None:
-            kwargs = {"within": within}
-            variants["outside-window"] = [np.array(largest_difference(before, after))]
-            variants["window-index"] = [np.array([k - int(np.flatnonzero(within)[0]), d])]
-        return Call([before, after], kwargs, label, "largest", data={"expected": np.array([k, d])},
-                    variants=variants)
+        kwargs = {} if within is None else {"within": within}
+        return Call([before, after], kwargs, label, "largest", data={"expected": np.array([k, d])})
 
     def offset(self, Rs, Rd, method, label):
-        variants = {"offset-order": [Rd @ Rs.T if method == 1 else Rs.T @ Rd],
-                    "missing-transpose": [Rs @ Rd if method == 1 else Rd @ Rs]}
         kwargs = {"method": method} if method == 2 else {}
         expected = Rs.T @ Rd if method == 1 else Rd @ Rs.T
-        return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected}, variants=variants)
+        return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected})
 
 
 
@@ -403,7 +311,49 @@ def _ang2rot(b, rng, hidden, h, check_id):
 def _ang2rot_gaps(b, rng, hidden, h, check_id):
     theta = b.with_gap(rng.uniform(-180, 180, (6, 3)))
     return [Call([theta, s], {}, f"'{s}', frame 2 NaN", "matrices", data={"expected": Ang2Rot(theta, s)},
-                 variants=matrix_variants(theta, s), error_tag="nan-frames") for s in ("zxy", "xzx")]
+                 error_tag="nan-frames") for s in ("zxy", "xzx")]
+
+
+@builds("ang2rot-one")
+def _ang2rot_one(b, rng, hidden, h, check_id):
+    theta = rng.uniform(-180, 180, (1, 3))
+    one, triple = ("xzy", "zyz") if hidden else ("zxy", "yxy")
+    return [Call([theta, one], {}, f"{h}[1, 3] '{one}'", "matrices", data={"expected": Ang2Rot(theta, one)}),
+            Call([theta[0], triple], {}, f"{h}[3] '{triple}'", "matrices",
+                 data={"expected": Ang2Rot(theta[0], triple), "single": np.array(True)})]
+
+
+@builds("ang2rot-radians")
+def _ang2rot_radians(b, rng, hidden, h, check_id):
+    return b.a2m(rng.uniform(-np.pi, np.pi, (20, 3)), ["yzx", "zyz"] if hidden else ["zxy", "xzx"], h, degrees=False)
+
+
+@builds("rot2ang-solution2")
+def _rot2ang_solution2(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 30), SEQUENCES, h, judge="branch2", solution=2)
+
+
+@builds("rot2ang-radians")
+def _rot2ang_radians(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 30), ["xyz", "zxz"] if hidden else ["zxy", "yzy"], h, degrees=False)
+
+
+@builds("rot2ang-one")
+def _rot2ang_one(b, rng, hidden, h, check_id):
+    R = random_rotations(rng, 1)
+    one, single = ("yxz", "xyx") if hidden else ("zxy", "xzx")
+    data = angle_data(R, single)
+    data = {k: v[0] if k in ("expected", "sol2") else v for k, v in data.items()} | {"single": np.array(True)}
+    return [Call([R, one], {}, f"{h}[1, 3, 3] '{one}'", "angles", data=angle_data(R, one)),
+            Call([R[0], single], {}, f"{h}[3, 3] '{single}'", "angles", data=data)]
+
+
+@builds("convert-one")
+def _convert_one(b, rng, hidden, h, check_id):
+    R, theta = random_rotations(rng, 1), rng.uniform(-180, 180, (1, 3))
+    seq = "yzx" if hidden else "zxy"
+    return [Call([R, seq], {}, f"{h}[1, 3, 3] '{seq}' -> angles", "angles", data=angle_data(R, seq)),
+            Call([theta, seq], {}, f"{h}[1, 3] '{seq}' -> matrices", "matrices", data={"expected": Ang2Rot(theta, seq)})]
 
 
 @builds("rot2ang-12")
@@ -442,8 +392,8 @@ def _rot2ang_course(b, rng, hidden, h, check_id):
 @builds("rot2ang-gaps")
 def _rot2ang_gaps(b, rng, hidden, h, check_id):
     R = b.with_gap(random_rotations(rng, 6))
-    return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s),
-                 variants=euler_angle_variants(R, s), error_tag="nan-frames") for s in ("zxy", "yxy")]
+    return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s), error_tag="nan-frames")
+            for s in ("zxy", "yxy")]
 
 
 @builds("convert-m2a")
@@ -474,8 +424,7 @@ def _convert_twice(b, rng, hidden, h, check_id):
     R, label = (b.course["L"]["knee"], "hidden · lRt2s") if hidden else \
         (b.synthetic_joints["R"]["knee"], "synthetic subject's rRt2s")
     # the first step is judged too: a function that hands its input back would pass the round trip alone
-    return [Call([R, "zxy"], {}, f"{label} -> angles", "angles", data=angle_data(R, "zxy"),
-                 variants=euler_angle_variants(R, "zxy")),
+    return [Call([R, "zxy"], {}, f"{label} -> angles", "angles", data=angle_data(R, "zxy")),
             Call([ResultOf(0), "zxy"], {}, f"{label} -> angles -> matrices", "matrices", data={"expected": R})]
 
 
@@ -608,10 +557,44 @@ def build(hidden: bool = False, course=None, secret: str | None = None) -> list[
                 call.args = [ResultOf(a.call + len(calls)) if isinstance(a, ResultOf) else a for a in call.args]
                 call.hidden = True
             calls += extra
-        for call in calls:  # a mistake is recognised from its first frames (see VARIANT_FRAMES)
-            call.variants = {tag: [v[:VARIANT_FRAMES] for v in vs] for tag, vs in call.variants.items()}
+        for k, call in enumerate(calls):  # the modelled mistakes: now for the public calls, when needed for hidden
+            if call.judge is None or any(isinstance(a, ResultOf) for a in call.args):
+                continue
+            seed = zlib.crc32(f"{spec.id}/{k}".encode())
+            if call.hidden:
+                call.model = (lambda f=spec.function, c=call, sd=seed: model_digests(f, c, sd))
+            else:
+                call.mistakes = model_digests(spec.function, call, seed)
         checks.append(Check(spec.id, spec.function, spec.exercise, course.points_of(spec.id), spec.what, calls))
     return checks
+
+
+def model_digests(function: str, call: Call, seed: int) -> mistakes.Digests | None:
+    """What the modelled mistakes of ``function`` (:mod:`error_model`) return on ``call``, as the self-check keeps
+    it (:class:`lib.given.mistakes.Digests`)."""
+    args, kwargs = list(call.args), dict(call.kwargs)
+    if call.output == "formula":  # the model evaluates RotFormula's matrices at the call's points itself
+        args = [call.args[0], call.data["points"]]
+
+    def normalize(result):
+        try:
+            if call.output == "formula":
+                n = len(call.args[0])
+                return {"symbols": [f"t{k + 1}" for k in range(n)], "shape": [3, 3], "values": np.asarray(result)}
+            return catalogue.normalize(result, call.output, call.data)
+        except (TypeError, ValueError):
+            return None
+
+    def same(a, b):
+        try:
+            ca, cb = mistakes.canonical(a, call.judge), mistakes.canonical(b, call.judge)
+        except (TypeError, ValueError, IndexError):
+            return False
+        return ca.shape == cb.shape and bool(np.allclose(ca, cb, rtol=0, atol=1e-9, equal_nan=True))
+
+    found = error_model.results(function, args, kwargs, normalize, same)
+    return mistakes.make(found, catalogue.expected_shape(call), lambda got: catalogue.wrong_frames(call, got),
+                         call.judge, seed, bool(call.data.get("single", False)))
 
 
 def main() -> None:

@@ -470,14 +470,23 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
     if worker is not None:
         loaded |= set(worker.modules_loaded())
         worker.stop()
+    by_function: dict = {}  # a function's checks are diagnosed together (catalogue.diagnose_together)
+    for state in states:
+        if state.result is None:
+            by_function.setdefault(state.check.function, []).append(state)
+    diagnosed = {id(s): o for runs in by_function.values() for s, o in zip(runs, catalogue.diagnose_together(runs))}
     results = []
     for state in states:
         if state.result is not None:
             results.append(state.result)
             continue
-        o = state.outcome()
+        o = diagnosed[id(state)]
         o.why = clean(o.why)
         results.append(o)
+    failing = {}
+    for o in results:
+        failing[o.function] = failing.get(o.function, 0) + (not o.passed)
+    catalogue.note_upstream(results, failing)
     return Checked(results, sorted(loaded))
 
 

@@ -12,10 +12,14 @@ needed to judge a result, so none ships with the student edition.
 A check is a list of :class:`Call` s of one handout function.  A call's result
 is first *normalised* (:func:`normalize`: a sympy matrix is evaluated at stored
 points, a segment function's tuple gives its ``(R, V)``), then *judged*
-(:func:`judge`) by one of the judges below.  A failure is *diagnosed* by testing
-the result against transformed expected results (its transpose, its columns in
-another order, degrees read as radians, ...) and against the stored results of
-known mistakes; the first match names the mistake with a tag of :data:`TAGS`.
+(:func:`judge`) by one of the judges below.  A failure is *diagnosed* only by a
+reproduction (:mod:`lib.given.mistakes`): the instructor's error model computes
+what the function returns with each realistic mistake (alone and in pairs) on
+each call, and a mistake is named when it gives exactly the student's result on
+every failing call of the check and leaves its passing calls right.  Besides
+those, a few *observations* are facts measured on the result itself
+(:data:`OBSERVED`: a NaN frame handled wrongly, a result that is not a rotation).
+Where nothing reproduces the result, the failure names its first failing case.
 The expected answer itself is never printed.
 
 Judges
@@ -36,7 +40,6 @@ Judges
 
 from __future__ import annotations
 
-import itertools
 import json
 import re
 from collections.abc import Mapping
@@ -45,8 +48,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lib.given import course
+from lib.given import course, mistakes
 from lib.given.checks import rotation_defects
+from lib.given.mistakes import Digests
 
 #: Largest accepted difference: matrix entries, or angles as the matrix they rebuild (radians).
 ATOL = 1e-6
@@ -61,78 +65,170 @@ PUBLIC = DATA_DIR / "public"
 #: The handout's functions in the order of the homework, and the module that defines each.
 FUNCTIONS = course.FUNCTIONS  # handout function -> its module (the spec, lib/given/course.py)
 
-#: Each diagnosis: one zh-TW sentence saying what to look at; printed with its tag in brackets.
+#: Each diagnosis: one zh-TW sentence saying what is wrong (never the fix); printed with its tag in brackets.
+#: A mistake's tag (the error model's, tools/error_model.py) is given only when the mistake reproduces the
+#: result; the observations (OBSERVED) are facts measured on the result itself.
 TAGS = {
-    "not-implemented": "這個函式還是 `raise NotImplementedError`:先依照它的 docstring 完成它。",
-    "radians": "角度單位不對:輸入與輸出預設都是「度」,而 `np.sin`、`np.cos`、`np.arctan2` 用的是弧度,"
-               "檢查 `np.deg2rad` / `np.rad2deg` 是不是少做或多做了一次。",
-    "transposed": "結果是正確答案的轉置 (Rᵀ):檢查矩陣的列與行(或 R(i,j) 的兩個索引)是不是對調了。",
-    "fixed-vs-euler": "相乘的順序反了:尤拉角(繞移動軸)是 Ra·Rb·Rc 依序右乘,固定角是 Rc·Rb·Ra 依序左乘"
-                      "(notebook 01 §2)。",
-    "column-order": "角度(或符號 t1, t2, t3)的排列順序不對:第 k 欄要放第 k 次旋轉(依 `sequence` 的字母順序)的角度。",
-    "matlab-layout": "陣列的維度排成了 MATLAB 的 `[3, 3, nframes]` 或 `[3, nframes]`:這份作業的第一個維度是時間,"
-                     "`[nframes, 3, 3]` 與 `[nframes, 3]`。",
-    "three-frames": "三幀的尤拉角(`[3, 3]`)被當成了一個旋轉矩陣:依講義,它們要轉成三個矩陣 `[3, 3, 3]`。",
-    "nan-frames": "有缺漏 (NaN) 的幀,結果的那一幀也要是 NaN,而且不能報錯、不能影響其他幀"
-                  "(對整個陣列做檢查或平均時,先排除 NaN 的幀)。",
-    "gimbal-lock": "離萬向鎖遠的幀都對,t2 也都對,但在萬向鎖或它附近,t1 與 t3 重建出的矩陣誤差太大:"
-                   "那裡只有 t1 ± t3 有意義(工作簿的約定見 notebook 01 §7)。",
-    "solution-branch": "你回傳的是另一組合法的解(解 2):`solution=1` 要取講義式 (七)–(九) 的分支,"
-                       "Cardan 順序 cos t2 > 0、經典尤拉順序 sin t2 > 0。",
-    "offset-order": "Rc1 與 Rc2 對調了:`method=1` 是 `Rs.T @ Rd`,`method=2` 是 `Rd @ Rs.T`(講義式 (二十二)、(二十三))。",
-    "left-right": "左右側的正負號用錯了:z 軸永遠指向受試者的右方,在右腿是外側、在左腿是內側,"
-                  "所以公式裡的 ± 要隨 `side` 改變(見 `lib/segments.py` 開頭的表)。",
-    "not-a-rotation": "結果不是旋轉矩陣(不正交,或行列式為 −1):檢查每個軸有沒有單位化、外積的順序,以及三個軸是否構成右手系。",
-    "symbol-names": "符號的名稱不對:依旋轉順序用 `sympy.symbols('t1 t2 t3')`(任意長度就是 t1 … tn)。",
-    "elemental-sign": "有一個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −θ):對照講義式 (一)–(三)。",
-    "origin": "旋轉的部分是對的,但原點或平移不對:檢查肢段的原點是哪一顆標記點,以及全局→局部要先減 `V` 再旋轉、"
-              "局部→全局要先旋轉再加 `V`。",
-    "quadrant": "有一個角落在錯的象限或正負號反了:用 `np.arctan(y / x)` 的角只會在 (−90°, 90°) 之內,"
-                "要用 `np.arctan2(y, x)`(分子、分母各自的正負號決定象限);或是反推公式裡少了一個負號。"
-                "逐一對照 t1、t2、t3 的公式與矩陣元素的正負號。",
-    "skipped-frame": "有幾幀沒有算:那幾幀的結果還是全部為 0(陣列預先配置後,迴圈少跑了那幾幀),其他幀都對。",
-    "frame-shift": "結果錯開了一幀:你的第 k 幀是正確答案的第 k ± 1 幀(迴圈或切片的索引差了 1)。",
-    "euler-sign": "兩個角的正負號(或象限)同時不對:你的角度是正確答案經過 t → −t 或 t → 180° − t 之後的值,"
-                  "像是把另一個旋轉順序的公式正負號原封不動套用到這個順序(每個順序的正負號不一定相同)。",
-    "global-relative": "你的關節矩陣是在全局座標下表示的相對旋轉(R_g2d·R_g2pᵀ 或 R_g2p·R_g2dᵀ),"
-                       "不是遠端肢段在近端肢段座標下的方向 R_p2d。",
-    "segment-pair": "至少有一個關節的矩陣是另一對肢段之間的相對旋轉:那個關節的近端或遠端肢段不對。",
-    "static-first-frame": "你的 Rs 只用了靜態試驗的一幀(第一個有效幀),沒有用到其他有效的幀。",
-    "absolute-difference": "幀的位置是對的,但回傳的差是絕對值:差要帶正負號(after − before)。",
-    "difference-sign": "幀的位置是對的,但差的正負號反了:你的差是 before − after。",
-    "one-based": "差是對的,但幀號多了 1:你回傳的幀號是從 1 起算的(MATLAB 的習慣),這份作業的幀號是從 0 起算的陣列索引。",
-    "window-index": "差是對的,但幀號是在 `within` 篩選之後的陣列裡的位置,不是整個試驗的幀號。",
-    "outside-window": "你找到的幀在 `within` 之外:差最大的幀只能從 `within` 為 True 的幀裡找。",
-    "missing-transpose": "Rs 少了轉置:扣除靜態姿勢要乘上它的反矩陣 Rsᵀ,你的結果是直接乘 Rs"
-                         "(講義式 (二十二)、(二十三):`Rs.T`,不是 `Rs`)。",
+    # observations
+    "not-implemented": "這個函式還是 `raise NotImplementedError`:它的 docstring 說明要做什麼。",
+    "nan-frames": "有缺漏 (NaN) 的幀處理錯了:結果的那一幀不是 NaN、函式報錯,或 NaN 影響了其他幀。",
+    "not-a-rotation": "結果不是旋轉矩陣(不正交,或行列式為 −1)。",
+    "symbol-names": "符號的名稱不是 t1、t2、…(依旋轉順序)。",
+    "origin-only": "旋轉的部分是對的,但原點 (Vg2x) 不對。",
+    "three-frames": "三幀的尤拉角(`[3, 3]`)被當成了一個旋轉矩陣。",
+    # units and options
+    "radians": "角度的單位錯了:該是度的地方用了弧度(或反過來)。",
+    "t2-radians": "t1、t3 是度,t2 卻是弧度:只有 t2 少了一次換算。",
+    "degrees-ignored": "`degrees=False` 被忽略了:角度仍被當成度。",
+    "solution-branch": "兩組解對調了:`solution=1` 回傳的是解 2(或 `solution=2` 回傳的是解 1)。",
+    "solution-ignored": "`solution=2` 被忽略了:回傳的還是解 1。",
+    "method-ignored": "`method=2` 被忽略了:回傳的是 Rc1。",
+    # layout and shape
+    "transposed": "結果是正確答案的轉置 (Rᵀ)。",
+    "output-transposed": "結果是正確答案的轉置 (Rᵀ)。",
+    "matlab-layout": "陣列排成了 MATLAB 的 `[3, 3, nframes]`:第一個維度不是時間。",
+    "squeeze": "只有一幀時,結果的「幀」那一維不見了(例如 `[1, 3, 3]` 變成 `[3, 3]`)。",
+    "keeps-stack": "一組輸入(`[3]` 或一個 `[3, 3]`)給出了 `[1, …]` 的堆疊,不是一組結果。",
+    "column-order": "三個角(或符號)的欄位順序反了:第 k 欄放的是第 4 − k 次旋轉的角度。",
+    # products and signs
+    "fixed-vs-euler": "三個基本矩陣相乘的順序反了:算出的是 Rc·Rb·Ra(固定角),不是 Ra·Rb·Rc(尤拉角)。",
+    "elemental-sign-1": "第 1 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t1)。",
+    "elemental-sign-2": "第 2 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t2)。",
+    "elemental-sign-3": "第 3 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t3)。",
+    "elemental-sign-y": "R_y 的 sin 正負號放反了:每個旋轉順序裡的 R_y 都是(其他軸的都對)。",
+    "degrees-inside": "公式裡的符號被當成了度(多了 π/180):RotFormula 的 t1、t2、… 是弧度。",
+    # inverse formulas
+    "quadrant-t1": "t1 都落在 (−90°, 90°) 之內:它失去了象限,像是 arctan(y/x) 算出來的。",
+    "quadrant-t3": "t3 都落在 (−90°, 90°) 之內:它失去了象限,像是 arctan(y/x) 算出來的。",
+    "lost-sign-1": "t1 的正負號反了:它的公式多了(或少了)一個負號。",
+    "lost-sign-2": "t2 的正負號反了:它的公式多了(或少了)一個負號。",
+    "lost-sign-3": "t3 的正負號反了:它的公式多了(或少了)一個負號。",
+    "epsilon-of-example": "在軸的排列方向和講義例子 zxy 相反的 Cardan 順序上,三個角的正負號都反了:"
+                          "zxy 的正負號被用在每一個 Cardan 順序上。",
+    "epsilon-of-example-proper": "在軸的排列方向和講義例子 yxy 相反的經典尤拉順序上,t1 與 t3 差了 180°:"
+                                 "yxy 的正負號被用在每一個經典尤拉順序上。",
+    "element-of-example": "t2 在 zxy 以外的 Cardan 順序上不對:它是由講義例子 zxy 的元素 R(3,2) 算出來的,"
+                          "不是這個順序只含 t2 的那個元素。",
+    "element-of-example-proper": "t2 在 yxy 以外的經典尤拉順序上不對:它是由講義例子 yxy 的元素 R(2,2) 算出來的,"
+                                 "不是這個順序只含 t2 的那個元素。",
+    "no-lock-convention": "在萬向鎖上的幀(分子分母都是 0),t1 與 t3 是由 atan2(0, 0) 算出來的:重建出的矩陣不對,"
+                          "其他幀都對。",
+    # loops
+    "skipped-frame": "最後一幀沒有算(還是 0),其他幀都對:迴圈少跑了最後一次。",
+    "skipped-first-frame": "第一幀沒有算(還是 0),其他幀都對:迴圈從 1 開始。",
+    "frame-shift": "結果錯開了一幀:你的第 k 幀是正確答案的第 k + 1 幀。",
+    "frame-shift-wrap": "結果錯開了一幀:你的第 k 幀是正確答案的第 k + 1 幀,最後一幀是第 0 幀的。",
+    "frame-shift-back": "結果錯開了一幀:你的第 k 幀是正確答案的第 k − 1 幀(第 0 幀是最後一幀的)。",
+    # conversions
+    "columns-not-reversed": "固定角:旋轉順序倒過來了,角度的欄位卻沒有倒過來。",
+    "sequence-not-reversed": "固定角:角度的欄位倒過來了,旋轉順序卻沒有倒過來。",
+    # the offset
+    "offset-order": "Rc1 與 Rc2 對調了:`method=1` 算成了 Rd·Rsᵀ(或 `method=2` 算成了 Rsᵀ·Rd)。",
+    "missing-transpose": "少了一個轉置:乘的是 Rs,不是 Rsᵀ。",
+    "rd-transposed": "Rd 被轉置了:你的結果用的是 Rdᵀ。",
+    "similarity": "Rs 扣了兩次:你的結果是 Rsᵀ·Rd·Rs。",
+    # joints
+    "global-relative": "你的關節矩陣是 R_g2d·R_g2pᵀ:在全局座標下表示的相對旋轉,不是遠端在近端座標下的方向。",
+    "global-relative-2": "你的關節矩陣是 R_g2p·R_g2dᵀ:在全局座標下表示的相對旋轉(方向也反了)。",
+    # static
+    "first-frame": "Rs 只用了第一個有效幀,沒有用到其他有效的幀。",
+    "last-frame": "Rs 只用了最後一個有效幀,沒有用到其他有效的幀。",
+    "mean-of-angles": "Rs 是各幀 ZXY 角度的平均再換回矩陣,不是各幀矩陣的平均。",
+    "no-projection": "Rs 是各幀矩陣逐元素的平均,本身不是旋轉矩陣(不正交)。",
+    "qr-projection": "平均後的矩陣用 `np.linalg.qr` 的 Q 正交化:Q 的行可能變號,而且它不是最接近平均的旋轉矩陣。",
+    "gram-schmidt": "平均後的矩陣用 Gram–Schmidt(QR)正交化:結果是旋轉矩陣,但不是最接近平均的那一個。",
+    "nan-included": "有 NaN 的幀也被平均進去了。",
+    # the largest difference
+    "absolute-difference": "幀是對的,但回傳的差是絕對值:差沒有帶正負號(after − before)。",
+    "difference-sign": "幀是對的,但差的正負號反了:你的差是 before − after。",
+    "one-based": "差是對的,但幀號多了 1:幀號是從 1 起算的。",
+    "window-index": "差是對的,但幀號是 `within` 篩選之後的陣列裡的位置,不是整個試驗的幀號。",
+    "outside-window": "你找到的幀在 `within` 之外:`within` 沒有用上。",
+    "magnitudes": "你找的是 |after| − |before| 最大的幀,不是 |after − before| 最大的幀。",
+    "magnitudes-value": "你找的是 |after| − |before| 最大的幀,回傳的也是 |after| − |before|,不是帶正負號的 after − before。",
+    "max-not-abs": "你找的是 after − before 最大(最正)的幀,不是 |after − before| 最大的幀。",
+    # segments
+    "side-sign": "右側對、左側錯:公式裡隨 `side` 改變的正負號,在左側沒有改變。",
+    "side-sign-reversed": "兩側都錯、而且錯得一樣:隨 `side` 改變的正負號兩側都反了(右側用了 −、左側用了 +)。",
+    "cross-swapped-x": "算 x 軸的外積,兩個向量的順序對調了:x 軸指向反方向。",
+    "cross-swapped-y": "算 y 軸的外積,兩個向量的順序對調了:y 軸指向反方向。",
+    "cross-swapped-z": "算 z 軸的外積,兩個向量的順序對調了:z 軸指向反方向。",
+    "no-unit-x": "x 軸沒有單位化(長度不是 1)。",
+    "no-unit-y": "y 軸沒有單位化(長度不是 1)。",
+    "no-unit-z": "z 軸沒有單位化(長度不是 1)。",
+    "origin-wrong": "原點不是這個肢段定義的那一顆標記點。",
+    "other-side-marker": "用到了另一側的標記點。",
+    "medial-for-lateral": "x 軸的外積用了內側 (MFC) 的上髁,不是外側 (LFC) 的。",
+    "toe-for-midpoint": "x 軸指向 TOE,不是 FOO 與 TOE 的中點。",
+    "origin": "旋轉的部分是對的,但平移不對:先減 V 再旋轉(全局→局部)、先旋轉再加 V(局部→全局)的順序錯了。",
+    "origin-2": "旋轉的部分是對的,但 V 的正負號錯了。",
 }
+
+#: The diagnoses that are observations of the result itself, not reproductions of a mistake
+OBSERVED = ("not-implemented", "nan-frames", "not-a-rotation", "symbol-names", "origin-only", "three-frames")
 
 #: Where one tag's sentence would not be true of a function's result, that function's own sentence.
 SENTENCES = {
     ("Rot2Ang", "transposed"): "你的角度是轉置矩陣 Rᵀ 的角度:反推公式裡的 R(i,j) 讀成了 R(j,i)(列與行對調)。",
-    ("RotAngConvert", "transposed"): "你的角度是轉置矩陣 Rᵀ 的角度:反推公式裡的 R(i,j) 讀成了 R(j,i)(列與行對調)。",
-    ("Rot2Ang", "fixed-vs-euler"): "你算出的是固定角 (fixed angles),不是尤拉角:尤拉角 `'abc'` 是 R = Ra(t1)·Rb(t2)·Rc(t3)"
-                                   "(繞移動軸、依序右乘,notebook 01 §2)。",
-    ("RotAngConvert", "fixed-vs-euler"): "你算出的是固定角 (fixed angles),不是尤拉角:尤拉角 `'abc'` 是 "
-                                         "R = Ra(t1)·Rb(t2)·Rc(t3)(繞移動軸、依序右乘,notebook 01 §2)。",
-    ("RotAngConvFix", "fixed-vs-euler"): "你算出的是尤拉角,不是固定角:固定角 `'abc'` 是 R = Rc(t3)·Rb(t2)·Ra(t1)"
-                                         "(每次都繞全局的固定軸、依序左乘,notebook 01 §2)。",
-    ("RotAngConvFix", "column-order"): "三個固定角的欄位順序不對:你的第 k 欄不是繞 `sequence` 第 k 個字母"
-                                       "(第 k 次、繞固定軸)的角度。",
+    ("Rot2Ang", "fixed-vs-euler"): "你算出的是固定角 (fixed angles),不是尤拉角:算出的角度給的是 Rc·Rb·Ra,"
+                                   "不是 Ra(t1)·Rb(t2)·Rc(t3)。",
+    ("Rot2Ang", "radians"): "輸出的角度是弧度,不是度。",
+    ("Ang2Rot", "radians"): "輸入的角度(度)被直接當成弧度用了。",
+    ("RotAngConvFix", "fixed-vs-euler"): "你算出的是尤拉角,不是固定角:`'abc'` 的固定角是 R = Rc(t3)·Rb(t2)·Ra(t1)"
+                                         "(每次都繞全局的固定軸)。",
     ("joint_rotations", "transposed"): "你的結果是 R_p2d 的轉置 R_d2p:近端與遠端肢段的角色對調了。",
-    ("static_joint_rotations", "transposed"): "你的 Rs 是正確答案的轉置 R_d2p:近端與遠端肢段的角色對調了。",
     ("joint_rotations", "missing-transpose"): "你的關節矩陣是 R_g2p·R_g2d:近端的 R_g2p 少了轉置。",
-    ("static_joint_rotations", "missing-transpose"): "你的 Rs 是 R_g2p·R_g2d:近端的 R_g2p 少了轉置。",
-    ("static_joint_rotations", "not-a-rotation"): "你的 Rs 不是旋轉矩陣(不正交):幾個旋轉矩陣逐元素的平均,"
-                                                  "本身不是旋轉矩陣。",
-    ("CoordG2L", "transposed"): "旋轉矩陣用反了:全局→局部要乘 R 的轉置,P_local = Rᵀ·(P − V),不是 R·(P − V)。",
-    ("CoordL2G", "transposed"): "旋轉矩陣用反了:局部→全局要乘 R 本身,P = R·P_local + V,不是 Rᵀ·P_local + V。",
+    ("CoordPelvis", "transposed"): "Rg2x 是轉置:三個軸放成了列 (rows),不是行 (columns)。",
+    ("CoordThigh", "transposed"): "Rg2x 是轉置:三個軸放成了列 (rows),不是行 (columns)。",
+    ("CoordShank", "transposed"): "Rg2x 是轉置:三個軸放成了列 (rows),不是行 (columns)。",
+    ("CoordFoot", "transposed"): "Rg2x 是轉置:三個軸放成了列 (rows),不是行 (columns)。",
+    ("CoordPelvis", "column-order"): "x 軸與 z 軸放錯了行:Rg2x 的第 1 行是 z、第 3 行是 x。",
+    ("CoordThigh", "column-order"): "x 軸與 z 軸放錯了行:Rg2x 的第 1 行是 z、第 3 行是 x。",
+    ("CoordShank", "column-order"): "x 軸與 z 軸放錯了行:Rg2x 的第 1 行是 z、第 3 行是 x。",
+    ("CoordFoot", "column-order"): "x 軸與 z 軸放錯了行:Rg2x 的第 1 行是 z、第 3 行是 x。",
+    ("CoordPelvis", "side-sign-reversed"): "z 軸指向受試者的左方:RASI 與 LASI 對調了。",
+    ("CoordG2L", "transposed"): "旋轉矩陣用反了:你的結果是 R·(P − V),全局→局部的 P_local 是 Rᵀ·(P − V)。",
+    ("CoordL2G", "transposed"): "旋轉矩陣用反了:你的結果是 Rᵀ·P_local + V,局部→全局的 P 是 R·P_local + V。",
+    ("CoordG2L", "origin"): "旋轉的部分是對的,但平移不對:你的結果是 Rᵀ·P − V(先旋轉再減 V)。",
+    ("CoordG2L", "origin-2"): "旋轉的部分是對的,但平移不對:你的結果是 Rᵀ·(P + V)。",
+    ("CoordL2G", "origin"): "旋轉的部分是對的,但平移不對:你的結果是 R·(P + V)(先加 V 再旋轉)。",
+    ("CoordL2G", "origin-2"): "旋轉的部分是對的,但平移不對:你的結果是 R·P − V。",
+    ("RotAngConvert", "squeeze"): "只有一幀時,結果的「幀」那一維不見了(`[1, 3, 3]` 給出 `[3]`、`[1, 3]` 給出 `[3, 3]`)。",
+    ("RotAngConvFix", "squeeze"): "只有一幀時,結果的「幀」那一維不見了(`[1, 3, 3]` 給出 `[3]`、`[1, 3]` 給出 `[3, 3]`)。",
 }
+
+#: The segments of the joints' matrices, in zh-TW
+SEGMENT_NAMES = {"pelvis": "骨盆", "thigh": "大腿", "shank": "小腿", "foot": "足部"}
+JOINT_NAMES = {"hip": "髖", "knee": "膝", "ankle": "踝"}
 
 
 def sentence(function: str, tag: str) -> str:
-    """The diagnosis of ``tag`` for a result of ``function`` (its own sentence where the general one is not true)."""
+    """The diagnosis of ``tag`` for a result of ``function`` (its own sentence where the general one is not true).
+
+    ``a+b``: two mistakes at once; ``Ang2Rot:radians``: a mistake of the function it calls (``RotAngConvert``
+    calls ``Ang2Rot``); ``pair:knee:pelvis-shank``: a joint's matrix between another pair of segments."""
+    if "+" in tag:
+        return " 同時,".join(sentence(function, part) for part in tag.split("+"))
+    if tag.partition(":")[0] in FUNCTIONS:
+        callee, inner = tag.split(":", 1)
+        return f"你的結果就是 {callee} 有這個錯時的結果:{sentence(callee, inner)}"
+    if tag.startswith("pair:"):
+        _, joint, pair = tag.split(":")
+        a, b = pair.split("-")
+        return (f"{JOINT_NAMES[joint]}關節的矩陣是{SEGMENT_NAMES[a]}與{SEGMENT_NAMES[b]}之間的相對旋轉:"
+                "那個關節的近端或遠端肢段不對。")
     return SENTENCES.get((function, tag), TAGS[tag])
+
+
+def known_tag(tag: str) -> bool:
+    """A tag :func:`sentence` can say (a combination, a callee's or a segment pair included)."""
+    for part in tag.split("+"):
+        head, _, rest = part.partition(":")
+        if head in FUNCTIONS:  # a mistake of a function it calls
+            part = rest
+        if not (part.startswith("pair:") or part in TAGS):
+            return False
+    return True
 
 
 # --------------------------------------------------------------------------- the data
@@ -151,9 +247,11 @@ class Call:
 
     ``args`` / ``kwargs`` hold plain values, arrays, mappings of marker names to
     arrays, or :class:`ResultOf`.  ``data`` holds ``expected`` and the judge's
-    extras; ``variants`` the results of known mistakes, by tag.  ``judge`` None:
-    the result only feeds a later call.  ``error_tag``: the diagnosis when the
-    call raises (e.g. a NaN frame that makes the function raise).
+    extras; ``mistakes`` what is kept of the modelled mistakes' results on this call
+    (:class:`lib.given.mistakes.Digests`; the grader's hidden calls compute theirs
+    when needed, through ``model``).  ``judge`` None: the result only feeds a later
+    call.  ``error_tag``: the diagnosis when the call raises (e.g. a NaN frame that
+    makes the function raise).
     """
 
     args: list
@@ -162,9 +260,16 @@ class Call:
     judge: str | None
     output: str = "array"  # how the result is normalised: 'array', 'formula', 'frames', 'joint:<j>', 'static:<j>'
     data: dict = field(default_factory=dict)
-    variants: dict = field(default_factory=dict)
+    mistakes: Digests | None = None
     error_tag: str | None = None
     hidden: bool = False  # a hidden call: nothing the submission says about it reaches the student
+    model: object = field(default=None, repr=False, compare=False)  # () -> Digests | None, for a hidden call
+
+    def digests(self) -> Digests | None:
+        """The modelled mistakes of this call (computed once, when a hidden call first needs them)."""
+        if self.mistakes is None and self.model is not None:
+            self.mistakes, self.model = self.model(), None
+        return self.mistakes
 
 
 @dataclass
@@ -203,9 +308,29 @@ def _decode(value, arrays):
     return value
 
 
+def _encode_digests(d: Digests | None, prefix: str, arrays: dict, names: dict):
+    """A call's digests as one string of tags (their numbers in ``names``, ``|`` within an entry, ``;`` between
+    entries), one of shapes, and two arrays."""
+    if d is None:
+        return None
+    arrays[f"{prefix}/mask"], arrays[f"{prefix}/proj"] = d.mask, d.proj
+    tags = ";".join("|".join(str(names.setdefault(t, len(names))) for t in group.split("|")) for group in d.tags)
+    return {"tags": tags, "shapes": ";".join(",".join(map(str, shape)) for shape in d.shapes),
+            "seed": d.seed, "mask": {"array": f"{prefix}/mask"}, "proj": {"array": f"{prefix}/proj"}}
+
+
+def _decode_digests(value, arrays, names: list) -> Digests | None:
+    if value is None:
+        return None
+    shapes = [[int(n) for n in shape.split(",") if n] for shape in value["shapes"].split(";")]
+    tags = ["|".join(names[int(k)] for k in group.split("|")) for group in value["tags"].split(";")]
+    return Digests(tags, shapes, arrays[value["mask"]["array"]], arrays[value["proj"]["array"]], int(value["seed"]))
+
+
 def save_checks(checks: list[Check], stem: Path) -> None:
     """Write ``checks`` as ``<stem>.json`` (what is checked) and ``<stem>.npz`` (the arrays)."""
     arrays: dict[str, np.ndarray] = {}
+    names: dict[str, int] = {}  # every mistake tag once, by its number in the data
     entries = []
     for check in checks:
         calls = []
@@ -220,13 +345,13 @@ def save_checks(checks: list[Check], stem: Path) -> None:
                 "kwargs": {n: _encode(v, f"{prefix}/{n}", arrays) for n, v in call.kwargs.items()},
                 "data": {n: _encode(v if isinstance(v, np.ndarray) else np.asarray(v), f"{prefix}/{n}", arrays)
                          for n, v in call.data.items()},
-                "variants": {tag: [_encode(v, f"{prefix}/{tag}.{j}", arrays) for j, v in enumerate(vs)]
-                             for tag, vs in call.variants.items()},
+                "mistakes": _encode_digests(call.mistakes, prefix, arrays, names),
             })
         entries.append({"id": check.id, "function": check.function, "exercise": check.exercise,
                         "what": check.what, "calls": calls})  # points: course.toml's, when read
     stem.parent.mkdir(parents=True, exist_ok=True)
-    stem.with_suffix(".json").write_text(json.dumps({"atol": ATOL, "checks": entries}, indent=1, ensure_ascii=False)
+    meta = {"atol": ATOL, "mistakes": list(names), "checks": entries}
+    stem.with_suffix(".json").write_text(json.dumps(meta, indent=1, ensure_ascii=False)
                                          + "\n", encoding="utf-8")
     np.savez_compressed(stem.with_suffix(".npz"), **arrays)
 
@@ -246,7 +371,7 @@ def load_checks(stem: Path = PUBLIC, spec: "course.Course | None" = None) -> lis
                       kwargs={n: _decode(v, arrays) for n, v in c["kwargs"].items()},
                       label=c["label"], judge=c["judge"], output=c["output"], error_tag=c["error_tag"],
                       data={n: _decode(v, arrays) for n, v in c["data"].items()},
-                      variants={t: [_decode(v, arrays) for v in vs] for t, vs in c["variants"].items()})
+                      mistakes=_decode_digests(c["mistakes"], arrays, meta["mistakes"]))
                  for c in entry["calls"]]
         checks.append(Check(entry["id"], entry["function"], entry["exercise"], spec.points_of(entry["id"]),
                             entry["what"], calls))
@@ -363,11 +488,6 @@ def _max_abs(got: np.ndarray, want: np.ndarray) -> float:
     return float("inf") if np.isnan(diff).any() else float(diff.max(initial=0.0))
 
 
-def _matches(got: np.ndarray, variant: np.ndarray, tol: float = ATOL) -> bool:
-    """``got`` agrees with a stored mistake's result, which holds the first frames only."""
-    return got.shape[1:] == variant.shape[1:] and _max_abs(got[:len(variant)], variant) <= tol
-
-
 def _gaps_kept(got: np.ndarray, want: np.ndarray) -> bool:
     """Every gap frame of ``want`` is all-NaN in ``got``."""
     gaps = _gap_rows(want)
@@ -383,10 +503,13 @@ def _angle_error(got: np.ndarray, want: np.ndarray, data: dict) -> np.ndarray:
     return np.deg2rad(np.maximum.reduce([np.abs(d[:, 1]), np.abs(combined), far]))
 
 
-def _angles_error(got: np.ndarray, data: dict, branch_only: bool) -> np.ndarray:
-    """Per-frame error against solution 1 (and, unless ``branch_only``, the smaller one against solution 2)."""
+def _angles_error(got: np.ndarray, data: dict, branch: str = "") -> np.ndarray:
+    """Per-frame error against either solution (``branch`` '': the smaller one; 'branch': solution 1 only;
+    'branch2': solution 2 only)."""
+    if branch == "branch2":
+        return _angle_error(got, data["sol2"], data)
     err = _angle_error(got, data["expected"], data)
-    if not branch_only:
+    if not branch:
         err = np.minimum(err, _angle_error(got, data["sol2"], data))
     return err
 
@@ -408,37 +531,6 @@ def _first_frame(bad: np.ndarray) -> str:
     return f"; first at frame {k} ({int(bad.sum())} of {bad.size} frames wrong)"
 
 
-def _frame_tag(got: np.ndarray, want: np.ndarray, bad: np.ndarray, rows_ok) -> str | None:
-    """``skipped-frame`` when only a few frames are wrong and each of them is all zeros; ``frame-shift`` when
-    the result is the expected one moved by one frame (``rows_ok(got_rows, want_rows)``: every frame right)."""
-    n = len(want)
-    if 0 < bad.sum() <= max(1, n // 10) and np.all(got[bad] == 0):
-        return "skipped-frame"
-    if n >= 3 and (rows_ok(slice(1, None), slice(None, -1)) or rows_ok(slice(None, -1), slice(1, None))):
-        return "frame-shift"
-    return None
-
-
-#: Per column of three angles: unchanged, negated, or its supplement (180 - t); every pattern but the identity.
-_SIGN_PATTERNS = [p for p in itertools.product((0, 1, 2), repeat=3) if any(p)]
-
-
-def _signed(got: np.ndarray, pattern) -> np.ndarray:
-    out = got.copy()
-    for k, how in enumerate(pattern):
-        if how == 1:
-            out[:, k] = -out[:, k]
-        elif how == 2:
-            out[:, k] = 180.0 - out[:, k]
-    return out
-
-
-def _sliced(data: dict, rows: slice, n: int) -> dict:
-    """The judge's per-frame data for some frames only (``expected``, ``sol2``, ``cond``, ``lock_sign``)."""
-    return {k: (v[rows] if isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) == n and k != "order" else v)
-            for k, v in data.items()}
-
-
 def _shape_note(got: np.ndarray, want: np.ndarray) -> str:
     return f"shape {list(got.shape)}, expected {list(want.shape)}"
 
@@ -451,10 +543,6 @@ def _is_rotation_stack(R: np.ndarray) -> bool:
         return True
     err, det = rotation_defects(R[keep])
     return bool((err < 1e-6).all() and (det > 0).all())
-
-
-_PERMUTATIONS = [list(p) for p in itertools.permutations(range(3)) if list(p) != [0, 1, 2]]
-_TWO_AXES_FLIPPED = [np.diag(d) for d in ((-1.0, 1.0, -1.0), (1.0, -1.0, -1.0), (-1.0, -1.0, 1.0))]
 
 
 #: How a difference is printed: every number says what it measures.
@@ -487,43 +575,47 @@ def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = ENTRIES)
 def _judge_matrices(got, call: Call) -> Verdict:
     want = call.data["expected"]
     if got.shape != want.shape:
-        if got.ndim == 3 and got.shape == want.shape[1:] + want.shape[:1]:
-            moved = np.moveaxis(got, -1, 0)
-            if _max_abs(moved, want) <= ATOL:
-                return Verdict(False, None, _shape_note(got, want), "matlab-layout")
-        return Verdict(False, None, _shape_note(got, want), call.error_tag if call.error_tag == "three-frames" else None)
+        return Verdict(False, None, _shape_note(got, want))
     decided, worst, why = _compare(got, want, ATOL)
     if decided:
         return decided
     if call.error_tag == "nan-frames" and (_gap_rows(got) & ~_gap_rows(want)).any():  # an input's NaN frame
         return Verdict(False, worst, "NaN in the result: an input's NaN frame was not left out", "nan-frames")
-    frame_err = np.abs(got - want).reshape(len(want), -1).max(axis=1)
-    bad = ~(frame_err <= ATOL) & ~_gap_rows(want)
+    bad = _matrix_errors(got, want)
     why += _first_frame(bad)
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
         i, j = np.unravel_index(int(np.nanargmax(np.abs(got[k] - want[k]))), want.shape[1:])
         why += f", element ({i}, {j})"
-    for tag, variants in call.variants.items():
-        if any(_matches(got, v) for v in variants):
-            return Verdict(False, worst, why, tag)
-    if _max_abs(np.swapaxes(got, -1, -2), want) <= ATOL:
-        return Verdict(False, worst, why, "transposed")
-    tag = _frame_tag(got, want, bad, lambda g, w: _max_abs(got[g], want[w]) <= ATOL)
-    if tag:
-        return Verdict(False, worst, why, tag)
-    if not _is_rotation_stack(got):
+    if got.ndim == 3 and got.shape[1:] == (3, 3) and not _is_rotation_stack(got):
         return Verdict(False, worst, why, "not-a-rotation")
     return Verdict(False, worst, why)
 
 
-def _judge_angles(got, call: Call, branch_only: bool = False) -> Verdict:
+def _matrix_errors(got, want, tol: float = ATOL) -> np.ndarray:
+    """Per frame: wrong (beyond ``tol``, NaN where ``want`` has none), gap frames of ``want`` never."""
+    diff = np.abs(np.asarray(got, dtype=float) - want).reshape(len(want), -1)
+    return ~(np.nan_to_num(diff, nan=np.inf).max(axis=1, initial=0.0) <= tol) & ~_gap_rows(want)
+
+
+def _angles_in_degrees(got, call: Call):
+    """A result of a ``degrees=False`` call in degrees, as the judge compares it (the data are in degrees)."""
+    return np.rad2deg(got) if call.data.get("unit") == "rad" else got
+
+
+def _angle_errors(got, call: Call, branch: str = "") -> np.ndarray:
+    data = call.data
+    err = _angles_error(_angles_in_degrees(got, call), data, branch)
+    return ~(err <= ATOL) & ~_gap_rows(data["expected"])
+
+
+def _judge_angles(got, call: Call, branch: str = "") -> Verdict:
+    """Euler or fixed angles; ``branch``: '' either solution passes, 'branch' only solution 1, 'branch2' only 2."""
     data, want = call.data, call.data["expected"]
     if got.shape != want.shape:
-        if got.shape == want.shape[::-1] and _frames_worst(_angles_error(got.T, data, branch_only), want) <= ATOL:
-            return Verdict(False, None, _shape_note(got, want), "matlab-layout")
         return Verdict(False, None, _shape_note(got, want))
-    err = _angles_error(got, data, branch_only)
+    got = _angles_in_degrees(got, call)
+    err = _angles_error(got, data, branch)
     worst = _frames_worst(err, want)
     if not _gaps_kept(got, want):
         return Verdict(False, worst, "a NaN frame of the input did not give NaN angles", "nan-frames")
@@ -533,47 +625,7 @@ def _judge_angles(got, call: Call, branch_only: bool = False) -> Verdict:
     why = _difference(shown, DEG, float(np.rad2deg(ATOL))) + " (as the rotation they rebuild)"
     if np.isinf(worst) and _gap_rows(want).any():
         return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames")
-    if branch_only and _frames_worst(_angle_error(got, data["sol2"], data), want) <= ATOL:
-        return Verdict(False, worst, why, "solution-branch")
-
-    def passes(candidate):
-        return _frames_worst(_angles_error(candidate, data, branch_only), want) <= ATOL
-
-    keep = ~_gap_rows(want)
-    bad = ~(err <= ATOL) & keep
-    why += _first_frame(bad)
-    if passes(np.rad2deg(got)) or passes(np.deg2rad(got)):
-        return Verdict(False, worst, why, "radians")
-    if any(passes(got[:, p]) for p in _PERMUTATIONS):
-        return Verdict(False, worst, why, "column-order")
-    n = len(want)
-
-    def rows_ok(g, w):
-        return _frames_worst(_angles_error(got[g], _sliced(data, w, n), branch_only), want[w]) <= ATOL
-
-    tag = _frame_tag(got, want, bad, rows_ok)
-    if tag:
-        return Verdict(False, worst, why, tag)
-    def close(a, b):
-        return np.nanmax(np.abs(_wrap(a - b)), initial=0.0) <= 1e-6
-
-    for tag, variants in call.variants.items():
-        # a mistake that leaves the first frames unchanged says nothing about them: it must differ there
-        if any(close(got[:len(v)], v) and not close(want[:len(v)], v) for v in variants):
-            return Verdict(False, worst, why, tag)
-    for pattern in _SIGN_PATTERNS:  # two or more angles negated or supplemented: a sign pattern copied over
-        if sum(1 for how in pattern if how) >= 2 and passes(_signed(got, pattern)):
-            return Verdict(False, worst, why, "euler-sign")
-    near = np.asarray(data["cond"]) < NEAR_LOCK
-    order = list(data.get("order", [0, 1, 2]))
-    t2_right = np.minimum(np.abs(_wrap(got[:, order[1]] - want[:, order[1]])),
-                          np.abs(_wrap(got[:, order[1]] - data["sol2"][:, order[1]]))) <= np.rad2deg(ATOL)
-    # proven only when every failing frame is next to lock, its t2 is right, and the frames away from lock pass
-    if near.any() and (~near & keep).any() and np.nanmax(np.where(near, 0.0, err)) <= ATOL and \
-            np.all(t2_right[bad]):
-        return Verdict(False, worst, why + f"; the {int(np.count_nonzero(near & (err > ATOL)))} failing frame(s) "
-                       "are next to gimbal lock", "gimbal-lock")
-    return Verdict(False, worst, why)
+    return Verdict(False, worst, why + _first_frame(~(err <= ATOL) & ~_gap_rows(want)))
 
 
 def _judge_formula(got: dict, call: Call) -> Verdict:
@@ -588,59 +640,51 @@ def _judge_formula(got: dict, call: Call) -> Verdict:
     worst = _max_abs(values, want)
     if worst <= ATOL:
         return Verdict(True, worst, _difference(worst, ENTRIES) + f" at {len(want)} points", unit=ENTRIES)
-    why = _difference(worst, ENTRIES, ATOL) + f" at {len(want)} points"
-    for tag, variants in call.variants.items():
-        if any(_matches(values, v) for v in variants):
-            return Verdict(False, worst, why, tag)
-    if _max_abs(np.swapaxes(values, -1, -2), want) <= ATOL:
-        return Verdict(False, worst, why, "transposed")
-    return Verdict(False, worst, why)
+    return Verdict(False, worst, _difference(worst, ENTRIES, ATOL) + f" at {len(want)} points")
+
+
+def _frame_errors(got: tuple, call: Call) -> np.ndarray:
+    R, V = got
+    want_R, want_V = call.data["expected"], call.data["origin"]
+    return _matrix_errors(R, want_R) | _matrix_errors(V, want_V, ATOL_MM)
 
 
 def _judge_frames(got: tuple, call: Call) -> Verdict:
     R, V = got
     want_R, want_V = call.data["expected"], call.data["origin"]
     if R.shape != want_R.shape:
-        if R.ndim == 3 and R.shape == (3, 3, want_R.shape[0]) and _max_abs(np.moveaxis(R, -1, 0), want_R) <= ATOL:
-            return Verdict(False, None, "Rg2x " + _shape_note(R, want_R), "matlab-layout")
         return Verdict(False, None, "Rg2x " + _shape_note(R, want_R))
     worst = _max_abs(R, want_R)
     if not _gaps_kept(R, want_R):
         return Verdict(False, worst, "a frame with a missing marker did not give a NaN frame", "nan-frames")
     if worst > ATOL:
-        why = "Rg2x: " + _difference(worst, ENTRIES, ATOL)
+        why = "Rg2x: " + _difference(worst, ENTRIES, ATOL) + _first_frame(_matrix_errors(R, want_R))
         if np.isinf(worst) and _gap_rows(want_R).any():
             return Verdict(False, worst, "Rg2x: NaN in frames where no marker is missing", "nan-frames")
-        if _max_abs(np.swapaxes(R, -1, -2), want_R) <= ATOL:
-            return Verdict(False, worst, why, "transposed")
-        if any(_max_abs(R @ D, want_R) <= ATOL for D in _TWO_AXES_FLIPPED):
-            return Verdict(False, worst, why, "left-right")
-        if any(_max_abs(R[:, :, p], want_R) <= ATOL for p in _PERMUTATIONS):
-            return Verdict(False, worst, why, "column-order")
         if not _is_rotation_stack(R):
             return Verdict(False, worst, why, "not-a-rotation")
         return Verdict(False, worst, why)
     if V.shape != want_V.shape:
-        return Verdict(False, None, "Vg2x " + _shape_note(V, want_V), "origin")
+        return Verdict(False, None, "Vg2x " + _shape_note(V, want_V), "origin-only")
     worst_V = _max_abs(V, want_V)
     if worst_V > ATOL_MM:
-        return Verdict(False, worst_V, "Vg2x: " + _difference(worst_V, MM, ATOL_MM), "origin", unit=MM)
+        return Verdict(False, worst_V, "Vg2x: " + _difference(worst_V, MM, ATOL_MM), "origin-only", unit=MM)
     return Verdict(True, worst, f"max difference {worst:.1e} (Rg2x entries), {worst_V:.1e} mm (Vg2x)", unit=ENTRIES)
 
 
 def _judge_points(got, call: Call) -> Verdict:
     want = call.data["expected"]
     if got.shape != want.shape:
-        if got.shape == want.shape[::-1] and _max_abs(got.T, want) <= ATOL_MM:
-            return Verdict(False, None, _shape_note(got, want), "matlab-layout")
         return Verdict(False, None, _shape_note(got, want))
     decided, worst, why = _compare(got, want, ATOL_MM, MM)
     if decided:
         return decided
-    for tag, variants in call.variants.items():
-        if any(_matches(got, v, ATOL_MM) for v in variants):
-            return Verdict(False, worst, why, tag)
-    return Verdict(False, worst, why)
+    return Verdict(False, worst, why + _first_frame(_matrix_errors(got, want, ATOL_MM)))
+
+
+def _largest_errors(got, call: Call) -> np.ndarray:
+    want = call.data["expected"]
+    return np.array([not (got[0] == want[0] and abs(got[1] - want[1]) <= 1e-9 * max(1.0, abs(want[1])))])
 
 
 def _judge_largest(got, call: Call) -> Verdict:
@@ -652,28 +696,66 @@ def _judge_largest(got, call: Call) -> Verdict:
     if np.isnan(got).any():
         return Verdict(False, None, f"frame {frame:g}, difference {diff:g}: NaN frames must not count", "nan-frames")
     worst = abs(float(diff - want[1]))
-    if frame == want[0] and worst <= 1e-9 * max(1.0, abs(want[1])):
+    if not _largest_errors(got, call)[0]:
         return Verdict(True, worst, _difference(worst, DEG) + " (difference), frame exact", unit=DEG)
-    why = f"frame {frame:g} with difference {diff:+.6g} deg; expected frame {int(want[0])} with {want[1]:+.6g} deg"
-    for tag, variants in call.variants.items():
-        if any(v[0] == frame and abs(v[1] - diff) <= 1e-9 * max(1.0, abs(v[1])) for v in variants):
-            return Verdict(False, worst, why, tag)
-    return Verdict(False, worst, why)
+    return Verdict(False, worst, f"frame {frame:g} with difference {diff:+.6g} deg; expected frame {int(want[0])} "
+                                 f"with {want[1]:+.6g} deg")
 
 
 JUDGES = {
     "matrices": _judge_matrices,
     "largest": _judge_largest,
     "angles": _judge_angles,
-    "branch": lambda got, call: _judge_angles(got, call, branch_only=True),
+    "branch": lambda got, call: _judge_angles(got, call, branch="branch"),
+    "branch2": lambda got, call: _judge_angles(got, call, branch="branch2"),
     "formula": _judge_formula,
     "frames": _judge_frames,
     "points": _judge_points,
 }
 
+#: Per judge: which frames of a result of the expected shape are wrong (bool ``[nframes]``): what a
+#: mistake's result must share with the student's to reproduce it (:mod:`lib.given.mistakes`).
+WRONG_FRAMES = {
+    "matrices": lambda got, call: _matrix_errors(got, call.data["expected"]),
+    "points": lambda got, call: _matrix_errors(got, call.data["expected"], ATOL_MM),
+    "angles": lambda got, call: _angle_errors(got, call),
+    "branch": lambda got, call: _angle_errors(got, call, "branch"),
+    "branch2": lambda got, call: _angle_errors(got, call, "branch2"),
+    "formula": lambda got, call: _matrix_errors(got["values"], call.data["expected"]),
+    "frames": _frame_errors,
+    "largest": _largest_errors,
+}
+
+
+def expected_shape(call: Call) -> tuple:
+    """The shape of a right result of ``call`` (its first part for a segment frame)."""
+    return tuple(np.shape(call.data["expected"]))
+
+
+def _stacked(call: Call, got):
+    """A call of one frame's input (``data["single"]``: a ``[3]`` triple or one ``[3, 3]`` matrix) and its result,
+    as a stack of one frame, which the judges compare (the result's shape is checked first)."""
+    if not bool(call.data.get("single", False)) or np.shape(got) != expected_shape(call):
+        return call, got
+    data = {k: np.asarray(v)[np.newaxis] if k in ("expected", "sol2") else v for k, v in call.data.items()}
+    return Call(call.args, call.kwargs, call.label, call.judge, call.output, data), np.asarray(got)[np.newaxis]
+
+
+def wrong_frames(call: Call, got) -> np.ndarray | None:
+    """The wrong frames of a normalised result of the expected shape (None for another shape)."""
+    shape = tuple(np.shape(got[0] if call.judge == "frames" else got["values"] if call.judge == "formula" else got))
+    if shape != expected_shape(call):
+        return None
+    call, got = _stacked(call, got)
+    with np.errstate(invalid="ignore", over="ignore"):
+        return WRONG_FRAMES[call.judge](got, call)
+
 
 def judge(call: Call, got) -> Verdict:
     """Judge a normalised result (see :func:`normalize`) against ``call``'s expected result."""
+    if bool(call.data.get("single", False)) and np.shape(got) != expected_shape(call):
+        return Verdict(False, None, _shape_note(np.asarray(got), call.data["expected"]))
+    call, got = _stacked(call, got)
     with np.errstate(invalid="ignore", over="ignore"):
         return JUDGES[call.judge](got, call)
 
@@ -702,11 +784,21 @@ class Outcome:
     why: str
     tag: str | None = None
     seconds: float = 0.0  # how long its calls took (the grader reports it)
+    tags: list = field(default_factory=list)  # every diagnosis that explains the failure (``tag`` is the first)
+    reproduced: str = ""  # the case on which a modelled mistake reproduced the result
+    upstream: dict = field(default_factory=dict)  # a graded function it may call -> how many of its checks fail
 
     @property
     def hint(self) -> str | None:
-        """The diagnosis: one zh-TW sentence and the tag in brackets (None when passed or unknown)."""
-        return f"{sentence(self.function, self.tag)} [{self.tag}]" if self.tag else None
+        """The diagnosis: one zh-TW sentence per mistake that reproduces the result (two at most, the first ones),
+        each with its tag in brackets, and the case it was reproduced on (None when passed or unknown)."""
+        tags = self.tags or ([self.tag] if self.tag else [])
+        first = "".join(f"它可能用到你的 {callee}:{callee} 有 {n} 個檢查沒有通過,先修好它(它的錯會出現在這裡)。"
+                        for callee, n in self.upstream.items())
+        if not tags:
+            return first or None
+        said = ";或是:".join(f"{sentence(self.function, t)} [{t}]" for t in tags[:2])
+        return first + said + (f"(在「{self.reproduced}」上重現了你的結果)" if self.reproduced else "")
 
     @property
     def case(self) -> str:
@@ -718,20 +810,38 @@ class Outcome:
         return self.points if self.passed else 0
 
 
+def _independent(call: Call) -> bool:
+    """A call whose inputs do not come from an earlier call's result (the model knows its inputs)."""
+    return not any(isinstance(a, ResultOf) for a in [*call.args, *call.kwargs.values()])
+
+
 class CheckRun:
     """One check being run, by whatever calls the function: the self-check in this process
     (:func:`run_check`) or the grader through its sandbox.  The caller makes each call of :meth:`calls` in
     order and hands over what came back (:meth:`took`, :meth:`raised`, :meth:`failed`); this judges it,
-    says when to stop (the first failure decides) and gives the :class:`Outcome`."""
+    says when to stop and gives the :class:`Outcome`.
+
+    The first failing call decides the check.  The calls after it in the same part (public or hidden) are
+    still made and judged, for the diagnosis only: a mistake is named when it reproduces every failing call
+    and leaves every passing one right.  A call that raises (or returns nothing usable) stops the check; a
+    check that failed in its public part makes none of its hidden calls."""
 
     def __init__(self, check: Check):
         self.check = check
         self.verdicts: list[tuple[Call, Verdict]] = []
+        self.observed: list[tuple[Call, object]] = []  # (call, its result if it failed, else None)
         self.stopped = False
         self.seconds = 0.0
 
+    def _failed_in(self) -> bool | None:
+        """Whether the first failure was a hidden call (None: nothing failed yet)."""
+        return next((call.hidden for call, v in self.verdicts if not v.passed), None)
+
     def calls(self, hidden: bool | None = None):
         """``(index, call)`` of the calls still to make (``hidden``: only the hidden or only the public ones)."""
+        failed = self._failed_in()
+        if hidden is not None and failed is not None and failed != hidden:
+            return []  # failed in the other part: nothing more to learn here
         return [(k, c) for k, c in enumerate(self.check.calls) if hidden is None or c.hidden == hidden]
 
     def took(self, call: Call, got) -> Verdict | None:
@@ -742,8 +852,9 @@ class CheckRun:
             verdict = judge(call, got)
         except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
             verdict = Verdict(False, None, f"unusable result ({type(exc).__name__}: {str(exc)[:200]})")
-        verdict = self.judged(call, verdict)
-        return self.failed(call, verdict) if not verdict.passed else self._add(call, verdict)
+        if _independent(call):
+            self.observed.append((call, None if verdict.passed else got))
+        return self._add(call, self.judged(call, verdict))
 
     def judged(self, call: Call, verdict: Verdict) -> Verdict:
         """What is recorded of a judged call's verdict: the verdict itself (the grader redacts hidden ones)."""
@@ -754,6 +865,7 @@ class CheckRun:
         return self.failed(call, error_verdict(call, kind, message))
 
     def failed(self, call: Call, verdict: Verdict) -> Verdict:
+        """A call that gave nothing to judge (it raised, timed out, returned no array): the check stops here."""
         self.stopped = True
         return self._add(call, verdict)
 
@@ -761,19 +873,71 @@ class CheckRun:
         self.verdicts.append((call, verdict))
         return verdict
 
+    def evidence(self) -> list[tuple]:
+        """Per independent judged call: its digests and the mistakes that reproduce its result (None: it passed)."""
+        if getattr(self, "_evidence", None) is not None:
+            return self._evidence
+        observed = []
+        for call, got in self.observed:
+            digests = call.digests()
+            if got is None:
+                observed.append((digests, None))
+                continue
+            try:
+                found = mistakes.reproducing(digests, got, expected_shape(call), wrong_frames(call, got), call.judge,
+                                             bool(call.data.get("single", False)))
+            except Exception:  # noqa: BLE001 - a result the model cannot read is reproduced by no mistake
+                found = set()
+            observed.append((digests, found))
+        self._evidence = observed
+        return observed
+
+    def diagnosis(self) -> list[str]:
+        """The modelled mistakes that reproduce every failing call and leave every passing call right."""
+        return mistakes.consistent(self.evidence())
+
     def outcome(self) -> Outcome:
-        o = outcome(self.check, self.verdicts)
+        o = outcome(self.check, self.verdicts, self.diagnosis() if any(not v.passed for _, v in self.verdicts)
+                    else [])
         o.seconds = round(self.seconds, 3)
         return o
 
 
-def outcome(check: Check, verdicts: list[tuple[Call, Verdict]]) -> Outcome:
-    """The outcome of a check from the verdicts of its judged calls (the first failure decides)."""
+def note_upstream(outcomes: list[Outcome], failing: dict) -> None:
+    """Each failing outcome of a function that may call another graded function (``course.CALLS``) says how many
+    of that function's checks fail (``failing``: function -> that number), so that it is fixed first."""
+    for o in outcomes:
+        if not o.passed:
+            o.upstream = {callee: failing[callee] for callee in course.CALLS.get(o.function, ())
+                          if failing.get(callee)}
+
+
+def diagnose_together(runs: list[CheckRun]) -> list[Outcome]:
+    """The outcomes of one function's checks, diagnosed together.
+
+    Where one modelled mistake (or pair) reproduces every failing call of all of the function's checks and
+    leaves every passing call right, each check that failed on a value names it: more calls, fewer mistakes
+    that explain them all.  Otherwise each check keeps its own diagnosis."""
+    outcomes = [run.outcome() for run in runs]
+    together = mistakes.consistent([e for run in runs for e in run.evidence()])
+    if together:
+        for run, o in zip(runs, outcomes):
+            if not o.passed and any(found is not None for _, found in run.evidence()):
+                first = next(call for call, v in run.verdicts if not v.passed)
+                o.tags, o.tag, o.reproduced = list(together), together[0], first.label
+    return outcomes
+
+
+def outcome(check: Check, verdicts: list[tuple[Call, Verdict]], diagnosis: list | None = None) -> Outcome:
+    """The outcome of a check from the verdicts of its judged calls (the first failure decides) and the
+    mistakes that reproduce it (:meth:`CheckRun.diagnosis`); without one, the first failure's observation."""
     for call, verdict in verdicts:
         if not verdict.passed:
             where = f"{call.label}: " if call.label else ""
+            tags = list(diagnosis or []) or ([verdict.tag] if verdict.tag else [])
             return Outcome(check.id, check.function, check.exercise, check.points, check.what, False,
-                           where + verdict.why, verdict.tag)
+                           where + verdict.why, tags[0] if tags else None, tags=tags,
+                           reproduced=call.label if diagnosis else "")
     worst = max((v.worst for _, v in verdicts if v.worst is not None), default=0.0)
     unit = next((v.unit for _, v in verdicts if v.unit), ENTRIES)
     cases = f"{len(verdicts)} case{'s' if len(verdicts) != 1 else ''}"
@@ -783,6 +947,11 @@ def outcome(check: Check, verdicts: list[tuple[Call, Verdict]]) -> Outcome:
 
 def run_check(check: Check, function) -> Outcome:
     """Run ``check`` by calling ``function`` in this process (the self-check's executor)."""
+    return running(check, function).outcome()
+
+
+def running(check: Check, function) -> CheckRun:
+    """:class:`CheckRun` of ``check`` after calling ``function`` in this process on each of its calls."""
     import time
     import warnings
 
@@ -808,4 +977,4 @@ def run_check(check: Check, function) -> Outcome:
         if run.stopped:
             break
     run.seconds = time.perf_counter() - start
-    return run.outcome()
+    return run

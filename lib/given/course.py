@@ -38,6 +38,9 @@ FUNCTIONS = {
     "CoordFoot": "lib.segments", "CoordG2L": "lib.segments", "CoordL2G": "lib.segments",
     "joint_rotations": "lib.joints", "static_joint_rotations": "lib.joints", "largest_difference": "lib.joints",
 }
+#: graded function -> the graded functions it may call (its checks point to them when they fail their own)
+CALLS = {"RotAngConvert": ("Rot2Ang", "Ang2Rot"), "RotAngConvFix": ("Rot2Ang", "Ang2Rot"),
+         "static_joint_rotations": ("joint_rotations",)}
 #: the exercises of the handout whose functions are checked, in report order
 EXERCISES = ("習題一", "習題二", "習題三", "作業一座標系統")
 #: what a student hands in (``make submit`` packs them; the grader reads them)
@@ -67,6 +70,8 @@ CHECKS = (
     CheckSpec("ang2rot-12", "Ang2Rot", "習題二", "12 sequences, [40, 3] degrees -> [40, 3, 3]"),
     CheckSpec("ang2rot-gaps", "Ang2Rot", "習題二", "a NaN frame gives a NaN matrix, the other frames untouched",
               advisory=True),
+    CheckSpec("ang2rot-one", "Ang2Rot", "習題二", "one frame: [1, 3] gives [1, 3, 3]; one triple [3] gives [3, 3]"),
+    CheckSpec("ang2rot-radians", "Ang2Rot", "習題二", "degrees=False: the angles in radians"),
     CheckSpec("rot2ang-12", "Rot2Ang", "習題二", "12 sequences, random rotations [60, 3, 3]"),
     CheckSpec("rot2ang-branch", "Rot2Ang", "習題二", "solution 1 is the handout's branch (cos t2 > 0, sin t2 > 0)",
               advisory=True),
@@ -75,9 +80,13 @@ CHECKS = (
     CheckSpec("rot2ang-course", "Rot2Ang", "習題二", "synthetic subject: right hip, knee, ankle in zxy"),
     CheckSpec("rot2ang-gaps", "Rot2Ang", "習題二", "a NaN frame gives NaN angles, the other frames untouched",
               advisory=True),
+    CheckSpec("rot2ang-solution2", "Rot2Ang", "習題二", "solution=2: the other branch (cos t2 < 0, sin t2 < 0)"),
+    CheckSpec("rot2ang-radians", "Rot2Ang", "習題二", "degrees=False: the angles in radians"),
+    CheckSpec("rot2ang-one", "Rot2Ang", "習題二", "one frame: [1, 3, 3] gives [1, 3]; one matrix [3, 3] gives [3]"),
     CheckSpec("convert-m2a", "RotAngConvert", "習題二", "matrices [30, 3, 3] -> angles (rebuilt)"),
     CheckSpec("convert-a2m", "RotAngConvert", "習題二", "angles [40, 3] -> matrices"),
     CheckSpec("convert-three", "RotAngConvert", "習題二", "three frames of angles [3, 3] are angles, not a matrix"),
+    CheckSpec("convert-one", "RotAngConvert", "習題二", "one frame: [1, 3, 3] gives [1, 3]; [1, 3] gives [1, 3, 3]"),
     CheckSpec("convert-twice", "RotAngConvert", "習題二",
               "handout (i): convert twice gives rRt2s back (synthetic subject)"),
     CheckSpec("fix-a2m", "RotAngConvFix", "習題二", "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)"),
@@ -172,8 +181,11 @@ class Course:
         if not self._split:
             for function, total in self.points.items():
                 graded = [c for c in self.checks if c.function == function and not c.advisory]
-                for c in graded:
-                    self._split[c.id] = total / len(graded) if graded else 0.0
+                share = tidy(total / len(graded)) if graded else 0.0
+                for c in graded:  # equal shares, shown to 4 decimals; the last takes what rounding left over
+                    self._split[c.id] = share
+                if graded:
+                    self._split[graded[-1].id] = total - share * (len(graded) - 1)
         return tidy(self._split.get(check_id, 0.0))
 
     @property

@@ -23,7 +23,8 @@ import importlib
 import sys
 from collections import defaultdict
 
-from lib.given.catalogue import FUNCTIONS, Outcome, load_checks, run_check
+from lib.given.catalogue import FUNCTIONS, Outcome, diagnose_together, load_checks, note_upstream, running
+from lib.given.course import CALLS
 
 ALL_PASSED = ("所有公開檢查 (public checks) 都通過了。助教評分時還會執行更多不公開的檢查 (hidden checks),"
               "所以這不代表滿分:也請確認筆記本由上到下都能執行。")
@@ -67,7 +68,11 @@ def run(name: str) -> list[Outcome]:
     if name not in FUNCTIONS:
         raise ValueError(f"check: expected one of {', '.join(FUNCTIONS)}, got {name!r}")
     func = _function(name)
-    return [run_check(check, func) for check in public_checks().get(name, [])]
+    outcomes = diagnose_together([running(check, func) for check in public_checks().get(name, [])])
+    if any(not o.passed for o in outcomes):  # a failure may come from a function it calls: say so
+        failing = {callee: sum(not o.passed for o in run(callee)) for callee in CALLS.get(name, ())}
+        note_upstream(outcomes, failing)
+    return outcomes
 
 
 def check(name: str) -> None:
