@@ -10,11 +10,12 @@ include env.mk
 LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
-.PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student hub grade grade-all lock clean
+.PHONY: help test test-fast unit nbval book lab check check-data readme-twin bench notebooks student hub grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and build the course site in build/html/ (main job)"
 	@echo "make test       unit tests + strict nbval over every notebook"
+	@echo "make test-fast  the edit loop: the tests that execute no notebook and start no browser, sandbox or hub"
 	@echo "make lab        open the workbook in JupyterLab (root: this folder, notebook 01 open)"
 	@echo "make check      run the public checks of the homework's functions (as students do)"
 	@echo "make check-data rewrite lib/given/checkdata/ (the public checks) from tools/check_cases.py"
@@ -33,6 +34,11 @@ XDIST  := -n 2 --dist loadfile
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider --durations=12 $(XDIST) tests notebooks $(NBVAL)
+
+# the fast tier (tests/tiers.py): the tests marked notebooks, browser, sandbox or hub left out, and any test
+# that still executes a notebook or starts Chromium, bubblewrap, jupyter or a hub fails, naming the fixture it needs
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -p no:cacheprovider --durations=12 --fast tests
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests

@@ -1,4 +1,8 @@
-"""Shared fixtures: one seeded generator, passed in explicitly to every test that draws; one student edition."""
+"""Shared fixtures: one seeded generator, passed in explicitly to every test that draws; one student edition.
+
+And the run's tiers (``tests/tiers.py``): each test's marker from the fixtures it uses, ``--fast`` (``make
+test-fast``) for the fast tier alone, guarded.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from tests import tiers
 
 SEED = 20261214
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,3 +96,68 @@ def student_site(student_edition, tmp_path_factory, worker_id) -> Path:
         assert run.returncode == 0, run.stderr[-3000:]
 
     return _built_once(tmp_path_factory, worker_id, "student-site", build) / "html"
+
+
+# --------------------------------------------------------------------------- tiers (tests/tiers.py)
+
+
+@pytest.fixture(scope="session")
+def runs_notebooks() -> None:
+    """Declares that a test executes notebooks (a kernel) itself: it is in the ``notebooks`` tier."""
+
+
+@pytest.fixture(scope="session")
+def runs_browser() -> None:
+    """Declares that a test drives Chromium or JupyterLab itself: it is in the ``browser`` tier."""
+
+
+@pytest.fixture(scope="session")
+def runs_sandbox() -> None:
+    """Declares that a test runs bubblewrap sandboxes (the grader's) itself: it is in the ``sandbox`` tier."""
+
+
+@pytest.fixture(scope="session")
+def runs_grader() -> None:
+    """Declares that a test starts the grader as a program (``tools/grade.py`` builds every check each time, about
+    25 s of CPU): it is in the ``grader`` tier."""
+
+
+def pytest_addoption(parser):
+    parser.addoption("--fast", action="store_true",
+                     help=f"the fast tier alone (make test-fast): deselect the tests marked {', '.join(tiers.TIERS)} "
+                          "and fail a test that does what they do")
+
+
+def pytest_collection_modifyitems(config, items):
+    slow = []
+    for item in items:
+        found = tiers.tiers_of(item)
+        for tier in sorted(found):
+            item.add_marker(tier)
+        if found:
+            slow.append(item)
+    if config.getoption("--fast") and slow:
+        config.hook.pytest_deselected(items=slow)
+        items[:] = [item for item in items if item not in set(slow)]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _fast_tier_guard(request, tmp_path_factory):
+    """Under ``--fast``: no notebook, kernel, browser, sandbox or hub, in this process or in what it starts."""
+    if not request.config.getoption("--fast"):
+        yield None
+        return
+    with tiers.guard(tmp_path_factory.mktemp("fast-tier-guard")) as log:
+        yield log
+
+
+@pytest.fixture(autouse=True)
+def _fast_tier_check(_fast_tier_guard):
+    """Under ``--fast``: a program this test started ran what the fast tier never runs: the test fails."""
+    if _fast_tier_guard is None:
+        yield
+        return
+    since = _fast_tier_guard.stat().st_size
+    yield
+    if (why := tiers.reported(_fast_tier_guard, since)) is not None:
+        pytest.fail(why, pytrace=False)

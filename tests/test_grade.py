@@ -62,7 +62,7 @@ OTHER_BRANCH = textwrap.dedent('''
 
 
 @pytest.fixture(scope="module")
-def grader():
+def grader(runs_sandbox):  # every grade here runs the submission in its sandbox
     sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
     import grade
 
@@ -159,7 +159,7 @@ def test_patching_numpy_or_importing_the_solution_cannot_pass(grader, checks, tm
     assert grader.grade(submission(tmp_path, "garbage.py", garbage), checks).score == 0
 
 
-def test_command_line_single_and_folder(tmp_path):
+def test_command_line_single_and_folder(tmp_path, runs_sandbox):
     folder = tmp_path / "class"
     (folder / "alice").mkdir(parents=True)
     (folder / "alice" / "rotations.py").write_text(OTHER_BRANCH)

@@ -153,7 +153,7 @@ def _symlink_entry(name: str, target: str):
     ("many", [(f"junk/{k}.txt", b"") for k in range(300)], "more than the limit"),
     ("bomb", [("lib/rotations.py", b"0" * (40 * 2**20))], "zip bomb"),
 ])
-def test_unsafe_zips_are_refused_and_nothing_is_written_outside(tmp_path, case, entries, why):
+def test_unsafe_zips_are_refused_and_nothing_is_written_outside(tmp_path, case, entries, why, runs_grader):
     submission = _zip_with(tmp_path, f"{case}.zip", entries)
     assert submission.stat().st_size < 2**20  # the bomb is small packed
     run = run_grade(submission, "--out", tmp_path / "out", "--no-notebooks", timeout=120)
@@ -163,7 +163,7 @@ def test_unsafe_zips_are_refused_and_nothing_is_written_outside(tmp_path, case, 
     assert not (ROOT / "escaped.py").exists() and not (ROOT / "tools" / "escaped.py").exists()
 
 
-def test_not_a_zip_is_refused(tmp_path):
+def test_not_a_zip_is_refused(tmp_path, runs_grader):
     fake = tmp_path / "hw2-b1.zip"
     fake.write_bytes(b"this is not a zip")
     run = run_grade(fake, "--out", tmp_path / "out", timeout=120)

@@ -23,7 +23,7 @@ NOTEBOOKS = ["02_joint_angles", "03_static_offset", "04_questions", "05_beyond_z
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 @pytest.mark.parametrize("trial", TRIALS)
-def test_a_notebook_runs_on_another_trial(trial, notebook):
+def test_a_notebook_runs_on_another_trial(trial, notebook, runs_notebooks):
     nb = jupytext.read(ROOT / "notebooks" / f"{notebook}.py")
     nb.metadata.pop("jupytext", None)
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
