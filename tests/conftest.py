@@ -1,11 +1,12 @@
 """Shared fixtures: one seeded generator, passed in explicitly to every test that draws; one student edition.
 
 And the run's tiers (``tests/tiers.py``): each test's marker from the fixtures it uses, ``--fast`` (``make
-test-fast``) for the fast tier alone, guarded.
+test-fast``) for the fast tier alone, guarded; and the run's CPU time printed at its end.
 """
 
 from __future__ import annotations
 
+import resource
 import subprocess
 import sys
 from pathlib import Path
@@ -161,3 +162,39 @@ def _fast_tier_check(_fast_tier_guard):
     yield
     if (why := tiers.reported(_fast_tier_guard, since)) is not None:
         pytest.fail(why, pytrace=False)
+
+
+# --------------------------------------------------------------------------- the run's CPU time
+
+def _cpu_seconds(who: int) -> float:
+    usage = resource.getrusage(who)
+    return usage.ru_utime + usage.ru_stime
+
+
+def pytest_sessionfinish(session):
+    if hasattr(session.config, "workerinput"):  # an xdist worker: its own and its children's, to the controller
+        session.config.workeroutput["cpu_seconds"] = (_cpu_seconds(resource.RUSAGE_SELF) +
+                                                      _cpu_seconds(resource.RUSAGE_CHILDREN))
+
+
+_WORKERS_CPU = []
+
+
+@pytest.hookimpl(optionalhook=True)  # an xdist hook
+def pytest_testnodedown(node, error):
+    _WORKERS_CPU.append(getattr(node, "workeroutput", {}).get("cpu_seconds", 0.0))
+
+
+def _minutes(seconds: float) -> str:
+    return f"{int(seconds // 60)} m {seconds % 60:04.1f} s"
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """One line: the run's CPU time, this process's and that of every process it waited for (the xdist workers,
+    which have exited by now, and what each waited for: kernels, tools, browsers)."""
+    if hasattr(config, "workerinput"):
+        return
+    own, children = _cpu_seconds(resource.RUSAGE_SELF), _cpu_seconds(resource.RUSAGE_CHILDREN)
+    workers = f"; the {len(_WORKERS_CPU)} xdist workers reported {_minutes(sum(_WORKERS_CPU))}" if _WORKERS_CPU else ""
+    terminalreporter.write_line(f"CPU time {_minutes(own + children)} (this process {_minutes(own)}, the processes "
+                                f"it waited for {_minutes(children)}{workers})")

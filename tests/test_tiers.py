@@ -1,8 +1,9 @@
 """The test tiers (tests/tiers.py): a test's tier follows from what it uses, and the fast tier's guard stops what
-the slow tiers do, in the test's process and in the programs it starts."""
+the slow tiers do, in the test's process and in the programs it starts; and the CPU time a run prints."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -81,3 +82,20 @@ def test_the_fast_tiers_guard_stops_a_notebook_a_sandbox_a_browser_and_the_grade
         assert "runs_notebooks" in tiers.reported(log, since)
         assert subprocess.run(["sh", "-c", "exit 0"]).returncode == 0  # everything else runs
     assert (lib.given.nbrun.execute, subprocess.Popen.__init__) == before  # put back
+
+
+def test_a_run_prints_its_cpu_time_with_its_xdist_workers():
+    """The run's CPU time (tests/conftest.py) counts the xdist workers: they have exited, and been waited for,
+    before the summary is printed, so what the controller's children used covers what they reported."""
+    run = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "-n", "2",
+                          "tests/test_trig.py"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:]
+    line = next(ln for ln in run.stdout.splitlines() if ln.startswith("CPU time "))
+
+    def seconds(text):
+        m, s = re.fullmatch(r"(\d+) m (\d+\.\d) s", text).groups()
+        return 60 * int(m) + float(s)
+
+    total, own, children, workers = map(seconds, re.findall(r"\d+ m \d+\.\d s", line))
+    assert "the 2 xdist workers reported" in line and workers > 0, line
+    assert children >= workers and abs(total - own - children) < 0.11, line
