@@ -37,9 +37,15 @@ def test_rotation_defects_match_definition(rng):
 
 
 def test_check_rotations_accepts_nan_gaps(rng):
+    """A gap (a NaN frame) is accepted as a gap, and hides no bad frame after it."""
     R = random_rotations(rng, 4)
     R[1] = np.nan
-    check_rotations(R)
+    assert check_rotations(R) is None  # accepted
+    err, det = rotation_defects(R)
+    assert np.isnan(err[1]) and np.isnan(det[1]) and (err[[0, 2, 3]] <= ORTHO_TOL).all()
+    R[3] *= 1.01
+    with pytest.raises(ValueError, match=r"1 of 4 frame\(s\) are not orthonormal; first is frame 3"):
+        check_rotations(R)
 
 
 def test_check_rotations_messages(rng):

@@ -8,6 +8,8 @@ from pathlib import Path
 import jupytext
 import pytest
 
+from lib.given import course
+
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 
 
@@ -15,8 +17,13 @@ def cells(path: Path) -> list[tuple[str, str]]:
     return [(c.cell_type, c.source.strip()) for c in jupytext.read(path).cells]
 
 
-def test_there_are_notebooks():
-    assert NOTEBOOKS, "no notebooks found"
+def test_the_checks_below_cover_every_notebook():
+    """The tests below run over NOTEBOOKS: it holds the notebooks a submission holds, and each py:percent
+    source has its .ipynb (a .py without one would escape every check of this file)."""
+    stems = [p.stem for p in NOTEBOOKS]
+    assert set(course.NOTEBOOKS) <= set(stems), f"missing: {sorted(set(course.NOTEBOOKS) - set(stems))}"
+    sources = sorted(p.stem for p in (Path(__file__).resolve().parents[1] / "notebooks").glob("*.py"))
+    assert stems == sources, f"unpaired: {sorted(set(stems) ^ set(sources))}"
 
 
 @pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
