@@ -73,11 +73,14 @@ def _built_once(tmp_path_factory, worker_id, name: str, build) -> Path:
 
 @pytest.fixture(scope="session")
 def site(tmp_path_factory, worker_id) -> Path:
-    """The workbook's site (make book's build, the notebooks executed afresh), built once per test run."""
+    """The workbook's site, built once per test run as make book builds it but from the notebooks' stored outputs
+    (``--no-execute``): strict nbval checks in the same ``make test`` that a fresh run gives those outputs, so the
+    notebooks are not executed a second time here; that make book executes them afresh is
+    ``tests/test_book.py::test_make_book_executes_each_notebook_afresh_in_its_folder``."""
     from tests.test_book import NOTEBOOKS
 
     def build(folder):
-        run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(folder / "html"),
+        run = subprocess.run([sys.executable, "tools/build_book.py", "--out", str(folder / "html"), "--no-execute",
                               *[f"notebooks/{n}.ipynb" for n in NOTEBOOKS]], cwd=ROOT, capture_output=True,
                              text=True, timeout=900)
         assert run.returncode == 0, run.stderr[-3000:]

@@ -138,15 +138,17 @@ def test_public_checks_of_the_handouts_quantities_run_on_another_subject(answers
             assert "synthetic" in check.what or all("synthetic" in c.label for c in check.calls), check.id
 
 
-def test_returning_the_public_results_passes_no_hidden_check_on_the_course_trial():
+def test_returning_the_public_results_passes_no_hidden_check_on_the_course_trial(monkeypatch):
     """A submission that hands back the stored expected result of whichever public call it recognises passes the
     public checks of the handout's quantities and none of their hidden parts (on the course trial)."""
     import check_cases
 
-    public = {c.id: c for c in catalogue.load_checks()}
-    built = {c.id: c for c in check_cases.build(hidden=True, secret="a course secret for this test")}
     ids = ["rot2ang-course", "convert-twice", "joints-course", "static-course", "offset-rc1", "offset-rc2",
            "pelvis", "thigh", "shank", "foot"]
+    public = {c.id: c for c in catalogue.load_checks()}
+    # only these checks built: a check's data follows its id, not the others (tests/test_catalogue.py)
+    monkeypatch.setattr(check_cases.lib_course, "CHECKS", [c for c in check_cases.lib_course.CHECKS if c.id in ids])
+    built = {c.id: c for c in check_cases.build(hidden=True, secret="a course secret for this test")}
     for check_id in ids:
         calls = public[check_id].calls
 

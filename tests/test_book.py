@@ -1,6 +1,6 @@
 """The course site (tools/build_book.py: Sphinx + myst-nb + sphinx-book-theme), checked as readers see it.
 
-The site is built once (notebooks executed afresh).  Structure is checked in the
+The site is built once (from the notebooks' stored outputs, which strict nbval checks).  Structure is checked in the
 HTML; what needs a browser (math typeset, players playing, search, a phone's
 width, and that no page asks the network for anything) in headless Chromium
 through Playwright, skipped with a message where Chromium is absent.
@@ -67,6 +67,27 @@ def test_setup_cells_are_toggles_and_code_has_copy_buttons(site):
     external = re.findall(r'<(?:script|link|img|iframe)[^>]+(?:src|href)="(https?:[^"]+)"', page)
     assert external == [] and "font-awesome" not in page
     assert (site / "_static" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000
+
+
+def test_make_book_executes_each_notebook_afresh_in_its_folder(tmp_path, runs_notebooks):
+    """make book runs build_book.py without --no-execute, and so each notebook is executed again, in its own
+    folder, before the site is assembled: its stored outputs are not what the site shows."""
+    recipe = re.search(r"^book: .*\n\t(.+)$", (ROOT / "Makefile").read_text(encoding="utf-8"), flags=re.M).group(1)
+    assert "tools/build_book.py" in recipe and "--no-execute" not in recipe, recipe
+    import nbformat
+
+    sys.path.insert(0, str(ROOT / "tools"))
+    from build_book import assemble
+
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# A notebook\n\nWhere it runs."),
+                                         nbformat.v4.new_code_cell("import os\nprint(os.getcwd())")])
+    nb.cells[1].outputs = [nbformat.v4.new_output("stream", name="stdout", text="a stale output\n")]
+    nbformat.write(nb, folder / "01_here.ipynb")
+    assemble([folder / "01_here.ipynb"], tmp_path / "src", "workbook", run=True)
+    shown = nbformat.read(tmp_path / "src" / "01_here.ipynb", as_version=4).cells[1].outputs
+    assert [o.get("text", "").strip() for o in shown] == [str(folder.resolve())]
 
 
 def requests_of(page) -> list:

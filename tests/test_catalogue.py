@@ -34,6 +34,12 @@ def built():
     return check_cases.build(hidden=False)
 
 
+@pytest.fixture(scope="module")
+def built_hidden():
+    """Every check with its hidden calls (this installation's secret): built once, read by the tests here."""
+    return check_cases.build(hidden=True)
+
+
 def _same(a, b) -> bool:
     a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
@@ -81,7 +87,7 @@ def test_the_stored_public_checks_are_what_check_cases_builds(built):
                     assert value_s == value_b, (s.id, k, key)
 
 
-def test_the_spec_points_and_exercises():
+def test_the_spec_points_and_exercises(built):
     ids = list(course.CHECK_IDS)
     assert len(ids) == len(set(ids))
     assert {c.function for c in course.CHECKS} == set(catalogue.FUNCTIONS)
@@ -92,8 +98,7 @@ def test_the_spec_points_and_exercises():
         graded = [c.id for c in course.CHECKS if c.function == function and not c.advisory]
         assert sum(spec.points_of(i) for i in graded) == pytest.approx(points), function
     assert all(spec.points_of(c.id) == 0 for c in course.CHECKS if c.id.endswith(("-gaps", "-branch")))
-    built = {c.id: c.points for c in check_cases.build(hidden=False)}
-    assert sum(built.values()) == pytest.approx(spec.graded_total)
+    assert sum(c.points for c in built) == pytest.approx(spec.graded_total)
 
 
 def test_a_check_s_data_follows_its_id_not_its_position():
@@ -104,7 +109,9 @@ def test_a_check_s_data_follows_its_id_not_its_position():
     assert course.seed_of("a" * 32, "rot2ang-12") != course.seed_of("b" * 32, "rot2ang-12")
 
 
-def test_two_installations_grade_on_different_hidden_data():
+def test_two_installations_grade_on_different_hidden_data(monkeypatch):
+    # the one check looked at, built alone: a check's data follows its id, not the others (the test above)
+    monkeypatch.setattr(check_cases.lib_course, "CHECKS", [c for c in course.CHECKS if c.id == "rot2ang-12"])
     one = {c.id: c for c in check_cases.build(hidden=True, secret="first-course-secret-0001")}
     two = {c.id: c for c in check_cases.build(hidden=True, secret="second-course-secret-002")}
     hidden_one = [c for c in one["rot2ang-12"].calls if c.hidden]
@@ -160,15 +167,15 @@ def test_every_function_has_public_checks():
     assert set(by_function) == set(catalogue.FUNCTIONS)
 
 
-def test_the_reference_passes_every_public_and_hidden_check():
-    for check in check_cases.build(hidden=True):
+def test_the_reference_passes_every_public_and_hidden_check(built_hidden):
+    for check in built_hidden:
         module = BY_NAME[catalogue.FUNCTIONS[check.function]]
         result = catalogue.run_check(check, getattr(module, check.function))
         assert result.passed, (check.id, result.why)
 
 
-def test_hidden_parts_add_calls_with_other_inputs(built):
-    hidden = {c.id: c for c in check_cases.build(hidden=True)}
+def test_hidden_parts_add_calls_with_other_inputs(built, built_hidden):
+    hidden = {c.id: c for c in built_hidden}
     for check in built:
         extra = hidden[check.id].calls[len(check.calls):]
         if check.points == 0:

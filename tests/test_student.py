@@ -17,9 +17,10 @@ import numpy as np
 import jupytext
 import nbformat
 import pytest
-from nbclient import NotebookClient
 
 from lib.given.course import FILES
+from lib.given.nbrun import execute
+from tests.conftest import _built_once
 from tests.planted import PLANTED
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,6 +29,48 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def edition(student_edition) -> Path:
     return student_edition
+
+
+@pytest.fixture(scope="session")
+def solution_run(student_edition, tmp_path_factory, worker_id) -> Path:
+    """The edition with the solution's files copied in (``work/``, :func:`_working_copy`), each notebook executed
+    once per test run by the students' own tool, ``jupyter nbconvert --execute`` (kernel in ``notebooks/``, the
+    copy's lib on PYTHONPATH): ``work/notebooks/<stem>.out.ipynb``, and ``nbconvert.json`` (each notebook's
+    return code and the tail of its stderr). Read by the two tests that ran it each before."""
+    def build(folder):
+        work = _working_copy(student_edition, folder)
+        runs = {}
+        for path in sorted((work / "notebooks").glob("*.ipynb")):
+            run = subprocess.run([sys.executable, "-m", "jupyter", "nbconvert", "--to", "notebook", "--execute",
+                                  "--output", f"{path.stem}.out", str(path)], cwd=work / "notebooks",
+                                 capture_output=True, text=True, timeout=600,
+                                 env={**os.environ, "PYTHONPATH": str(work)})
+            runs[path.stem] = {"returncode": run.returncode, "stderr": run.stderr[-1500:]}
+        (folder / "nbconvert.json").write_text(json.dumps(runs), encoding="utf-8")
+
+    return _built_once(tmp_path_factory, worker_id, "solution-run", build)
+
+
+#: appended to each stub notebook run by :func:`stub_run`: where the kernel's lib came from
+_WHERE_FROM = "import lib, lib.rotations\nprint(lib.__file__, lib.rotations.__file__)"
+
+
+@pytest.fixture(scope="session")
+def stub_run(student_edition, tmp_path_factory, worker_id) -> Path:
+    """Each notebook of the edition as handed out (stubs), executed once per test run as on a hub: a copy of the
+    edition in ``edition/``, a kernel started in its ``notebooks/`` with no PYTHONPATH, raising at a failing cell
+    not tagged ``raises-exception``; with one last cell (:data:`_WHERE_FROM`) printing where ``lib`` and
+    ``lib.rotations`` came from. The executed notebooks: ``<stem>.ipynb``."""
+    def build(folder):
+        edition = folder / "edition"
+        shutil.copytree(student_edition, edition, symlinks=True)
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+        for path in sorted((edition / "notebooks").glob("*.ipynb")):
+            nb = nbformat.read(path, as_version=4)
+            nb.cells.append(nbformat.v4.new_code_cell(_WHERE_FROM))
+            nbformat.write(execute(nb, path.parent, env=env), folder / path.name)  # raises at an untagged error
+
+    return _built_once(tmp_path_factory, worker_id, "stub-run", build)
 
 
 def split_lines(source: str, names) -> tuple[set[str], set[str]]:
@@ -132,10 +175,10 @@ def test_notebooks_hold_no_solution_source(edition):
         assert [c.source.strip() for c in pair.cells] == [c.source.strip() for c in nb.cells]
 
 
-def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(edition, tmp_path):
+def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(solution_run):
     """Run the student notebooks with the reference lib: no output of a solution cell or region of the
     instructor's stored run appears, and every notebook runs without an error (no scaffolding needs an answer)."""
-    work = _working_copy(edition, tmp_path)
+    ran = json.loads((solution_run / "nbconvert.json").read_text(encoding="utf-8"))
     for source in sorted((ROOT / "notebooks").glob("*.py")):
         instructor = nbformat.read(ROOT / "notebooks" / f"{source.stem}.ipynb", as_version=4)
         answer_out, other_out = set(), set()
@@ -152,11 +195,8 @@ def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(editio
         answer_out = {t for t in answer_out - other_out if len(t) > 12 and not t.startswith("<Figure size")}
         if "tags=[\"prompt\"" in source.read_text(encoding="utf-8"):  # a notebook with exercises
             assert answer_out, source.name  # the instructor's answers print something to look for
-        path = work / "notebooks" / f"{source.stem}.ipynb"
-        nb = nbformat.read(path, as_version=4)
-        NotebookClient(nb, kernel_name="python3", timeout=600, allow_errors=True,
-                       resources={"metadata": {"path": str(path.parent)}}).execute(env={**os.environ,
-                                                                                         "PYTHONPATH": str(work)})
+        assert ran[source.stem]["returncode"] == 0, (source.name, ran[source.stem]["stderr"])
+        nb = nbformat.read(solution_run / "work" / "notebooks" / f"{source.stem}.out.ipynb", as_version=4)
         errors = [(k, o.ename) for k, c in enumerate(nb.cells) if c.cell_type == "code" for o in c.outputs
                   if o.output_type == "error"]
         assert not errors, (source.name, errors)
@@ -284,12 +324,18 @@ def test_the_generator_refuses_an_exercise_without_its_own_prompt():
     assert "y = 2" not in out[2].source and "x = 1" in out[2].source and "# ✏️" in out[2].source
 
 
-def test_notebooks_run_to_the_first_unfinished_exercise(edition, monkeypatch):
-    monkeypatch.setenv("PYTHONPATH", str(edition))  # the student's lib, not the solution
+def test_notebooks_run_to_the_first_unfinished_exercise(stub_run):
+    """With the student's lib (the stubs), not the solution: a kernel started in the edition's notebooks/ imports
+    the edition's lib with nothing set up (no PYTHONPATH: as on a hub, on Binder or in nbconvert; this test's own
+    environment has the instructor's workbook installed), and each notebook runs to its first exercise."""
+    edition = stub_run / "edition"
     for path in sorted((edition / "notebooks").glob("*.ipynb")):
-        nb = nbformat.read(path, as_version=4)
-        NotebookClient(nb, kernel_name="python3", timeout=600, resources={"metadata": {"path": str(path.parent)}}
-                       ).execute()  # raises if an untagged cell fails
+        nb = nbformat.read(stub_run / path.name, as_version=4)  # run by stub_run (raised if an untagged cell failed)
+        where = nb.cells.pop()
+        assert where.source == _WHERE_FROM
+        paths = [Path(p) for p in where.outputs[0]["text"].split()]
+        assert [p.resolve() for p in paths] == [(edition / "lib" / n).resolve() for n in ("__init__.py",
+                                                                                          "rotations.py")], path.name
         errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
         assert errors and errors[0].ename == "NotImplementedError", path.name
         first = next(k for k, c in enumerate(nb.cells) if c.cell_type == "code" and
@@ -307,18 +353,16 @@ def test_student_lib_is_the_one_imported(edition):
     assert Path(path).resolve().is_relative_to(edition.resolve()) and ok == "True"
 
 
-@pytest.mark.parametrize("folder", ["notebooks", "."])
-def test_import_lib_needs_no_install(edition, folder):
-    """A kernel started in the edition's notebooks/ (or its root) imports the edition's lib, with nothing set up.
+def test_import_lib_needs_no_install(edition):
+    """A kernel started in the edition's root imports the edition's lib, with nothing set up (in its notebooks/:
+    test_notebooks_run_to_the_first_unfinished_exercise).
 
     As on a hub (nbgitpuller), on Binder or in nbconvert: no PYTHONPATH, and this test's own environment has
     the instructor's workbook installed, whose lib must not be the one a student's notebook gets."""
-    from lib.given.nbrun import execute
-
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
         "import lib, lib.rotations, lib.given.checks\nprint(lib.__file__, lib.rotations.__file__)")])
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    execute(nb, edition / folder, env=env)
+    execute(nb, edition, env=env)
     paths = [Path(p) for p in nb.cells[0].outputs[0]["text"].split()]
     assert [p.resolve() for p in paths] == [(edition / "lib" / n).resolve() for n in ("__init__.py", "rotations.py")]
 
@@ -525,15 +569,13 @@ def test_every_student_notebook_is_valid_nbformat(edition):
         nbformat.validate(nb)  # raises ValidationError, naming the cell
 
 
-def test_the_edition_runs_with_nbconvert_once_the_solution_is_in(edition, tmp_path):
-    """The students' own tool: jupyter nbconvert --execute, on each notebook, with the reference lib copied in."""
-    work = _working_copy(edition, tmp_path)
-    for path in sorted((work / "notebooks").glob("*.ipynb")):
-        run = subprocess.run([sys.executable, "-m", "jupyter", "nbconvert", "--to", "notebook", "--execute",
-                              "--output", f"{path.stem}.out", str(path)], cwd=work / "notebooks",
-                             capture_output=True, text=True, timeout=600,
-                             env={**os.environ, "PYTHONPATH": str(work)})
-        assert run.returncode == 0, f"{path.name}: {run.stderr[-1500:]}"
+def test_the_edition_runs_with_nbconvert_once_the_solution_is_in(edition, solution_run):
+    """The students' own tool: jupyter nbconvert --execute, on each notebook, with the reference lib copied in
+    (run by :func:`solution_run`)."""
+    ran = json.loads((solution_run / "nbconvert.json").read_text(encoding="utf-8"))
+    assert sorted(ran) == sorted(p.stem for p in (edition / "notebooks").glob("*.ipynb"))
+    for stem, run in ran.items():
+        assert run["returncode"] == 0, f"{stem}.ipynb: {run['stderr']}"
 
 
 def test_no_answer_is_handed_out(edition):
