@@ -87,7 +87,7 @@ def test_the_fast_tiers_guard_stops_a_notebook_a_sandbox_a_browser_and_the_grade
 def test_a_run_prints_its_cpu_time_with_its_xdist_workers():
     """The run's CPU time (tests/conftest.py) counts the xdist workers: they have exited, and been waited for,
     before the summary is printed, so what the controller's children used covers what they reported."""
-    run = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "-n", "2",
+    run = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-p", "no:nbval", "-q", "-n", "2",
                           "tests/test_trig.py"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-2000:]
     line = next(ln for ln in run.stdout.splitlines() if ln.startswith("CPU time "))
