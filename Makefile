@@ -35,10 +35,11 @@ XDIST  := -n 2 --dist loadfile
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider --durations=12 $(XDIST) tests notebooks $(NBVAL)
 
-# the fast tier (tests/tiers.py): the tests marked notebooks, browser, sandbox or hub left out, and any test
-# that still executes a notebook or starts Chromium, bubblewrap, jupyter or a hub fails, naming the fixture it needs
+# the fast tier (tests/tiers.py): the tests marked notebooks, browser, sandbox, hub or grader left out, and any
+# test that still executes a notebook or starts Chromium, bubblewrap, jupyter, a hub or the grader fails, naming
+# the fixture it needs
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -p no:cacheprovider --durations=12 --fast tests
+	$(BIN)/python -m pytest -p no:cacheprovider --durations=12 $(XDIST) --fast tests
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests
