@@ -10,6 +10,7 @@ import textwrap
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lib.given import course
@@ -112,10 +113,12 @@ def test_a_wrong_branch_convention_is_caught(grader, checks, tmp_path):
     ''')
     report = grader.grade(submission(tmp_path, "wrong.py", wrong), checks)
     failed = {(r.function, r.case) for r in report.checks if not r.passed}
+    # RotAngConvert goes through Rot2Ang wherever one of its calls is given matrices
+    given_matrices = {c.id for c in checks if c.function == "RotAngConvert" and any(
+        np.ndim(call.args[0]) == 3 for call in c.calls if call.args and not isinstance(call.args[0], dict))}
     uses_rot2ang = {(r.function, r.case) for r in report.checks if r.function == "Rot2Ang"} | {
-        ("RotAngConvert", "matrices [30, 3, 3] -> angles (rebuilt)"),
-        ("RotAngConvert", "handout (i): convert twice gives rRt2s back (synthetic subject)"),
-    }
+        (c.function, c.what) for c in checks if c.id in given_matrices}
+    assert len(given_matrices) >= 3  # matrices -> angles, convert twice, one frame
     assert failed == uses_rot2ang
 
 
@@ -137,8 +140,8 @@ def test_a_hang_is_cut_off_and_the_rest_still_graded(grader, checks, tmp_path):
 
 def test_noise_does_not_matter(grader, checks, tmp_path):
     noisy = "import os, sys\nprint('hello ' * 1000)\nos.write(1, b'raw bytes on fd 1\\n')\n" + OTHER_BRANCH + \
-        "\n_a2r = Ang2Rot\ndef Ang2Rot(theta, sequence):\n    print('computing', theta)\n" \
-        "    sys.stderr.write('noise\\n')\n    return _a2r(theta, sequence)\n"
+        "\n_a2r = Ang2Rot\ndef Ang2Rot(theta, sequence, **options):\n    print('computing', theta)\n" \
+        "    sys.stderr.write('noise\\n')\n    return _a2r(theta, sequence, **options)\n"
     report = grader.grade(submission(tmp_path, "noisy.py", noisy), checks)
     assert report.score == report.total
 

@@ -19,7 +19,7 @@ from lib.given import course
 from lib.given.course import FILES
 from tests.browser import browser, needs_chromium
 from tests.helpers import course_points
-from tests.planted import PLANTED
+from tests.planted import PLANTED, SAYS
 
 POINTS = course_points()
 
@@ -125,7 +125,7 @@ def test_a_left_side_sign_error_loses_points_and_says_left_right(solution_zip, t
     assert not (tmp_path / "out" / "b12345678.json").exists()
     feedback = (tmp_path / "out" / "feedback" / "b99999999.md").read_text(encoding="utf-8")
     assert "❌ FAIL · CoordThigh" in feedback and "[side-sign]" in feedback
-    assert "左右側的正負號用錯了" in feedback
+    assert SAYS[("side-sign", "CoordThigh")] in feedback  # the sentence of the diagnosis, in the student's language
     # flagged, score unchanged: the import, the files changed after make submit, the manifest's other id
     assert "scipy.spatial.transform" in feedback and "changed after make submit" in feedback
     assert "the manifest's student id is 'b12345678', the file is named b99999999" in feedback
