@@ -64,6 +64,7 @@ from pathlib import Path
 import nbformat
 import numpy as np
 
+import boxtime
 import check_cases
 import sandbox
 from lib.given import catalogue
@@ -78,6 +79,7 @@ from untrusted import clean
 ROOT = Path(__file__).resolve().parents[1]
 WORKER = Path(__file__).resolve().parent / "grade_worker.py"
 NOTEBOOK_RUNNER = Path(__file__).resolve().parent / "sandbox_notebook.py"
+BOXTIME = Path(boxtime.__file__).resolve()  # the notebook's runner measures its box's time with it
 OUT = ROOT / "build" / "grades"
 LIMITS = lib_course.current().limits  # course.toml's [limits]: the same for make submit and the grader
 CALL_LIMIT = LIMITS.call_seconds  # seconds per call; RotFormula calls get twice that
@@ -97,14 +99,39 @@ ROTATION_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.rotation
 # --------------------------------------------------------------------------- the worker
 
 
+class Budget:
+    """A submission's whole time (``submission_seconds``): the box time its sandboxes used (:mod:`boxtime`: never
+    the time they waited for a CPU that a neighbour held) and the wall time the grader spent on it outside them;
+    whatever the meters say, it ends after :data:`boxtime.WALL_FACTOR` times the limit of wall time."""
+
+    def __init__(self, limit: float):
+        self.limit, self.start = limit, time.monotonic()
+        self.boxed = self.boxed_wall = 0.0  # box time used, and the wall time it took
+        self.lock = threading.Lock()
+
+    def spend(self, watch) -> None:
+        """Add what a box used while ``watch`` (a :class:`boxtime.Stopwatch`) ran."""
+        used, wall = watch.elapsed(), watch.wall()
+        with self.lock:
+            self.boxed += used
+            self.boxed_wall += wall
+
+    def left(self) -> float:
+        wall = time.monotonic() - self.start
+        if wall >= boxtime.WALL_FACTOR * self.limit:
+            return 0.0
+        return self.limit - self.boxed - max(0.0, wall - self.boxed_wall)
+
+
 class Worker:
     """The submission's functions in a sandbox of their own (``grade_worker.py``): one request at a time,
     each within a time limit; a reply is data only (JSON, arrays as ``.npy`` bytes read without pickle)."""
 
-    def __init__(self, box: sandbox.Box, mode: str, limit: float = IMPORT_LIMIT):
+    def __init__(self, box: sandbox.Box, mode: str, limit: float = IMPORT_LIMIT, budget: Budget | None = None):
         argv = [sandbox.python(), box.path("grader/grade_worker.py"), mode, box.path()]
         if mode == "file":
             argv.append(box.path("submission.py"))
+        self.budget = budget or Budget(SUBMISSION_LIMIT)
         self.proc = box.popen(argv)
         self.reader = sandbox.Reader(self.proc)
         self.sent = 0  # requests answered (or lost) by this process: the index a later {"result": k} names
@@ -131,8 +158,12 @@ class Worker:
         reply = self.call({"loaded": True}, 5.0)
         return sorted(set(self.loaded) | set(self._names(reply.get("loaded"))))
 
-    def _reply(self, limit: float, nominal: float | None = None) -> dict:
-        line, why = self.reader.line(limit)
+    def _reply(self, limit: float, nominal: float | None = None, watch=None) -> dict:
+        watch = watch or sandbox.stopwatch(self.proc)
+        try:
+            line, why = self.reader.line(limit, watch)
+        finally:
+            self.budget.spend(watch)
         if why is not None:
             self.lost = True
             self.stop()
@@ -156,19 +187,20 @@ class Worker:
         data = (json.dumps(request) + "\n").encode()
         fd = self.proc.stdin.fileno()
         os.set_blocking(fd, False)
-        deadline = time.monotonic() + limit
+        watch = sandbox.stopwatch(self.proc)  # the call's limit is the box's own time: writing it, and its reply
         try:
             while data:  # never blocks: a process that stops reading its input only runs out of time
-                if time.monotonic() > deadline:
+                if watch.over(limit):
                     raise TimeoutError
                 if select.select([], [fd], [], 0.1)[1]:
                     data = data[os.write(fd, data):]
         except (BrokenPipeError, TimeoutError, OSError):
+            self.budget.spend(watch)
             self.lost = True
             self.stop()
             return {"ok": False, "grader": True, "error": "the submission's process stopped reading its requests"}
         self.sent += 1
-        return self._reply(max(0.1, deadline - time.monotonic()), limit)
+        return self._reply(limit, limit, watch)
 
     def stop(self):
         # its replies are all read: ending it now saves the interpreter's own teardown (~0.2 s a submission)
@@ -371,14 +403,15 @@ class _State(catalogue.CheckRun):
 
 
 def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs, call_limit: float | None,
-               missing: tuple = (), deadline: float | None = None, timeouts: int = TIMEOUTS) -> Checked:
+               missing: tuple = (), budget: Budget | None = None, timeouts: int = TIMEOUTS) -> Checked:
     """The results of ``checks`` on the submission in ``box``, each call in the sandboxed worker.
 
     Every public call of every check is made first, then every hidden call: the
     submission meets a hidden input only after the last call whose message it
     may show (:func:`_error_verdict`).  ``missing``: modules not submitted, whose
-    functions' checks fail saying so; ``deadline`` (``time.monotonic()``): the
-    submission's whole time, after which the remaining checks fail.  A module
+    functions' checks fail saying so; ``budget`` (:class:`Budget`): the
+    submission's whole time, after which the remaining checks fail.  Every time
+    limit is the box's own time (:mod:`boxtime`), not the wall clock.  A module
     that fails to import (or whose import runs out of time) fails all of its
     checks at once: it is imported once per submission, not once per check.
     A function whose call ran out of time is not called again (its other checks
@@ -405,7 +438,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
             start = time.perf_counter()
             module = FUNCTIONS[check.function]
             key = "submission" if mode == "file" else module
-            left = None if deadline is None else deadline - time.monotonic()
+            left = None if budget is None else budget.left()
             if mode == "lib" and module in missing:
                 skip(state, f"not submitted: the submission holds no {module.replace('.', '/')}.py")
                 continue
@@ -423,7 +456,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                 if worker is not None:
                     loaded |= set(worker.loaded)
                     worker.stop()
-                worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left))
+                worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left), budget)
                 generation += 1
                 ready = worker.ready
                 if worker.lost:  # the import itself ran out of time or died: every check fails at once
@@ -440,8 +473,8 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                 continue
             for k, call in calls:
                 limit = _limit(check, call_limit)
-                if deadline is not None:
-                    limit = min(limit, max(0.1, deadline - time.monotonic()))
+                if budget is not None:
+                    limit = min(limit, max(0.1, budget.left()))
                 here = {j: index for j, (gen, index) in state.sent.items() if gen == generation}
                 try:
                     request = inputs.request(check, call, here, worker.arrays)
@@ -512,13 +545,19 @@ def _answers(nb, stem: str) -> list[dict]:
     return found
 
 
-def run_notebook_boxed(box: sandbox.Box, name: str, limit: float) -> tuple:
-    """Run one notebook and its kernel in ``box`` (``sandbox_notebook.py``); ``(notebook or None, status)``."""
+def run_notebook_boxed(box: sandbox.Box, name: str, limit: float, budget: Budget | None = None) -> tuple:
+    """Run one notebook and its kernel in ``box`` (``sandbox_notebook.py``); ``(notebook or None, status)``.
+
+    ``limit`` is seconds of the box's own time: the runner stops the kernel there itself (keeping the cells run
+    so far), and this process ends the box after ``NOTEBOOK_STARTUP`` more."""
     proc = box.popen([sandbox.python(), box.path("grader/sandbox_notebook.py"), box.path(f"in/{name}"),
                       box.path(), str(limit)])
+    watch = sandbox.stopwatch(proc)
     try:
-        line, why = sandbox.Reader(proc, NOTEBOOK_REPLY).line(limit + NOTEBOOK_STARTUP)
+        line, why = sandbox.Reader(proc, NOTEBOOK_REPLY).line(limit + NOTEBOOK_STARTUP, watch)
     finally:
+        if budget is not None:
+            budget.spend(watch)
         sandbox.stop(proc, grace=10.0)  # the runner, its kernel, anything they started: gone before it is read
     if why is not None:
         failure = {"timeout": None, "closed": "the notebook's sandbox ended without a result",
@@ -538,21 +577,21 @@ def run_notebook_boxed(box: sandbox.Box, name: str, limit: float) -> tuple:
 
 
 def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandboxed: bool = True,
-                  deadline: float | None = None) -> tuple[dict, list]:
+                  budget: Budget | None = None) -> tuple[dict, list]:
     """Execute each submitted notebook in a sandbox of its own (the student's lib and the data, read-only):
     statuses, and the ✏️ answers."""
     statuses, answers = {}, []
     for stem, path in sub.notebooks.items():
-        left = limit if deadline is None else min(limit, deadline - time.monotonic())
+        left = limit if budget is None else min(limit, budget.left())
         if left <= 1:
             statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
                               "failure": "not run: the submission's time limit ran out"}
             continue
         box = sandbox.Box(ro={"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
-                              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER,
+                              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME,
                               f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot, sandboxed=sandboxed)
         try:
-            nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left)
+            nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left, budget)
         finally:
             box.close()
         if nb is not None:
@@ -612,7 +651,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     """
     if sandboxed and (why := sandbox.unavailable()):
         raise sandbox.SandboxUnavailable(why)
-    deadline = time.monotonic() + submission_limit
+    budget = Budget(submission_limit)
     checks = list(checks) if checks is not None else build_checks(FUNCTIONS, advisory=True)
     sub = open_submission(submission)
     sub.sandboxed = sandboxed
@@ -630,13 +669,13 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
             box = sandbox.Box(ro=ro, slot=slot, sandboxed=sandboxed)
             missing = tuple(m for m in set(FUNCTIONS.values()) if f"{m.replace('.', '/')}.py" not in sub.modules)
             try:
-                checked = run_checks(checks, box, mode, own, call_limit, missing, deadline)
+                checked = run_checks(checks, box, mode, own, call_limit, missing, budget)
             finally:
                 box.close()
             results = checked.results
             if notebooks and sub.notebooks:
                 report.notebooks, report.answers = run_notebooks(sub, Path(tmp) / "lib", notebook_limit, slot,
-                                                                 sandboxed, deadline)
+                                                                 sandboxed, budget)
         report.checks = [r for r in results if r.points > 0]
         report.notes = [r for r in results if r.points == 0]
         _totals(report)

@@ -50,9 +50,10 @@ import stat
 import subprocess
 import sys
 import sysconfig
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import boxtime
 
 BOX = "/box"
 SITE = "/opt/site-packages"
@@ -74,6 +75,7 @@ class Limits:
     open_files: int = 512
     processes: int = 256  # processes and threads of the sandbox's user id
     box_size: int = 256 * 2**20  # the writable tmpfs /box (and as much again for /tmp)
+    shm_size: int = 16 * 2**20  # the writable tmpfs /dev/shm (POSIX shared memory, semaphores)
 
     def apply(self, processes: int) -> None:
         """Set the rlimits in this process (called between fork and exec: inherited by everything after)."""
@@ -322,14 +324,17 @@ class Box:
         if not prefix.startswith("/usr"):
             parents(prefix)
             cmd += ["--ro-bind", prefix, prefix]
-        for hidden in _base_site_packages():
-            cmd += ["--tmpfs", hidden]
+        masks = list(_base_site_packages())
+        for hidden in masks:  # empty, read-only (remounted below), a page at most
+            cmd += ["--perms", "0555", "--size", "4096", "--tmpfs", hidden]
         parents(SITE)
         purelib = _purelib()
         cmd += ["--ro-bind", str(purelib), SITE]
         for editable in sorted(purelib.glob("__editable__*")):  # the workbook's editable install: masked
             cmd += ["--ro-bind", "/dev/null", f"{SITE}/{editable.name}"]
-        cmd += ["--dev", "/dev", "--proc", "/proc"]
+        # /dev: the device nodes and a capped /dev/shm; the tmpfs that holds them is read-only (below)
+        cmd += ["--dev", "/dev", "--perms", "1777", "--size", str(self.limits.shm_size), "--tmpfs", "/dev/shm",
+                "--proc", "/proc"]
         for listing in ("/proc/keys", "/proc/key-users"):  # keys are not namespaced: their names stay unseen
             if Path(listing).exists():
                 cmd += ["--ro-bind", "/dev/null", listing]
@@ -344,6 +349,10 @@ class Box:
                     cmd += ["--perms", "0755", "--dir", f"{BOX}/{parent}"]
                     made.add(f"{BOX}/{parent}")
             cmd += ["--ro-bind", str(Path(host).resolve()), f"{BOX}/{name}"]
+        # nothing else is writable: the sandbox's root and its /dev are tmpfs that bwrap made (owned by the grader's
+        # user when it is not root), remounted read-only once every mount point in them exists
+        for read_only in ("/dev", *masks, "/"):
+            cmd += ["--remount-ro", read_only]
         for key, value in self.environment().items():
             cmd += ["--setenv", key, value]
         cmd += ["--chdir", f"{BOX}/work"]
@@ -364,9 +373,13 @@ class Box:
 
         The returned process has ``sandbox_pid``: the command, the init of the
         sandbox's PID namespace (as seen here); :func:`stop` ends it, and with it
-        every process in the namespace, before the ``bwrap`` process returns.
+        every process in the namespace, before the ``bwrap`` process returns.  It
+        also has ``meter`` (:class:`boxtime.Meter`): the box's own cgroups (its CPU
+        share and quota, its process count), joined before ``bwrap`` runs, and what
+        the box has used -- :class:`Reader` judges time limits on it.
         """
         processes = self._processes()
+        meter = boxtime.Meter(processes=self.limits.processes)  # the box's CPU share, and what it uses
         info_read, info_write = os.pipe()
         passed = [info_write]
         if self.sandboxed:
@@ -381,6 +394,7 @@ class Box:
             cmd, env, cwd = list(argv), self.environment(), self.path("work")
 
         def before_exec():
+            meter.join()
             join_fresh_session_keyring()
             self.limits.apply(processes)
 
@@ -388,9 +402,14 @@ class Box:
             proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                     env=env, cwd=cwd, start_new_session=True, pass_fds=tuple(passed),
                                     preexec_fn=before_exec)
+        except BaseException:
+            meter.close()
+            raise
         finally:
             for fd in passed:
                 os.close(fd)
+        meter.root = proc.pid
+        proc.meter = meter
         with os.fdopen(info_read, "rb") as info:  # bwrap writes it, then closes it, before the command starts
             text = info.read(4096) if self.sandboxed else b""
         try:
@@ -434,31 +453,43 @@ def stop(proc: subprocess.Popen, grace: float = 0.0) -> None:
                 os.kill(pid, 9)
             else:
                 os.killpg(proc.pid, 9)
+    meter = getattr(proc, "meter", None)
+    if meter is not None and proc.poll() is None:
+        meter.kill()  # whatever is left in the box's groups (unsandboxed: what left the process group too)
     with contextlib.suppress(subprocess.TimeoutExpired):
         proc.wait(timeout=30)
+    if meter is not None:
+        meter.close()
     with contextlib.suppress(OSError):
         if proc.stdout is not None:
             proc.stdout.close()
 
 
+def stopwatch(proc: subprocess.Popen) -> boxtime.Stopwatch:
+    """The box's own time from now on (:class:`boxtime.Stopwatch` of the process's meter)."""
+    return boxtime.Stopwatch(proc.meter)
+
+
 class Reader:
-    """Lines from a box's standard output, each within a deadline and :data:`MAX_REPLY` bytes."""
+    """Lines from a box's standard output, each within a limit of the box's own time and :data:`MAX_REPLY` bytes."""
 
     def __init__(self, proc: subprocess.Popen, max_bytes: int = MAX_REPLY):
         self.proc, self.fd, self.max_bytes = proc, proc.stdout.fileno(), max_bytes
         self.buffer = b""
         os.set_blocking(self.fd, False)
 
-    def line(self, limit: float) -> tuple[bytes | None, str | None]:
-        """``(line, None)``, or ``(None, why)``: ``"timeout"``, ``"closed"`` (the process ended) or ``"too long"``."""
-        deadline = time.monotonic() + limit
+    def line(self, limit: float, watch: boxtime.Stopwatch | None = None) -> tuple[bytes | None, str | None]:
+        """``(line, None)``, or ``(None, why)``: ``"timeout"``, ``"closed"`` (the process ended) or ``"too long"``.
+
+        ``limit`` is seconds of the box's own time (:mod:`boxtime`: its CPU, or the wall time it did not spend
+        waiting for a CPU), counted by ``watch`` (default: from now)."""
+        watch = watch or stopwatch(self.proc)
         while b"\n" not in self.buffer:
             if len(self.buffer) > self.max_bytes:
                 return None, "too long"
-            left = deadline - time.monotonic()
-            if left <= 0:
+            if watch.over(limit):
                 return None, "timeout"
-            ready, _, _ = select.select([self.fd], [], [], min(left, 0.5))
+            ready, _, _ = select.select([self.fd], [], [], 0.1)
             if ready:
                 try:
                     chunk = os.read(self.fd, 1 << 20)
@@ -482,7 +513,10 @@ def unavailable() -> str | None:
     box = Box()
     try:
         proc = box.popen([python(), "-c", "print('ok')"])
-        out, _ = proc.communicate(timeout=60)
+        try:
+            out, _ = proc.communicate(timeout=60)
+        finally:
+            stop(proc)
     except (OSError, subprocess.TimeoutExpired, SandboxUnavailable) as exc:
         return f"bubblewrap could not start a sandbox ({exc})"
     if proc.returncode != 0 or out.strip() != b"ok":
