@@ -61,10 +61,13 @@ CANVAS_ROSTER = """Student,ID,SIS User ID,SIS Login ID,Section,HW2: 3-D rotation
 """
 
 
+GRADED_AT = "2027-02-01T09:00:00+08:00"  # the term's grading, after every submission time of these fixtures
+
+
 def grade_all(folder: Path, out: Path, *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--out", str(out),
-                           "--no-notebooks", "--jobs", "2", *extra], cwd=ROOT, capture_output=True, text=True,
-                          timeout=600)
+                           "--no-notebooks", "--jobs", "2", "--graded-at", GRADED_AT, *extra], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
 
 
 @pytest.fixture(scope="module")
@@ -106,11 +109,13 @@ def test_a_canvas_download_gives_one_row_per_roster_student(canvas):
     run = canvas["run"]
     assert run.returncode == 0, run.stderr[-2000:]
     rows = rows_of(canvas["out"] / "summary.csv")
-    # every roster student exactly once (the test student is not one), and the stranger listed, never dropped
-    assert list(rows) == ["s001", "s002", "s003", "s004", "s005", "s006", "x01"]
+    # every roster student exactly once (the test student is not one), and the stranger listed, never dropped,
+    # under its LMS account (its file's name is its own claim)
+    assert list(rows) == ["s001", "s002", "s003", "s004", "s005", "s006", "canvas-99999"]
     total = POINTS["total"]
     assert rows["s005"]["status"] == "no submission" and rows["s005"]["final"] == ""
-    assert rows["x01"]["status"] == "not on the roster" and "matches no roster student" in rows["x01"]["flags"]
+    stranger = rows["canvas-99999"]
+    assert stranger["status"] == "not on the roster" and "matches no roster student" in stranger["flags"]
     assert rows["s001"]["status"] == "graded" and rows["s001"]["score"] == str(total)
     assert rows["s001"]["late"] == "on time" and rows["s001"]["lms_id"] == "10001"
     # a Canvas file name is not a manifest mismatch; a real mismatch against the roster is
@@ -231,11 +236,12 @@ def test_an_extension_moves_the_deadline():
         score, total, flags, manifest_id, error, checks, notebooks = 10, 28, [], "b1", None, [], {}
         created = (spec.late.due.replace(microsecond=0) + __import__("datetime").timedelta(hours=30)).isoformat()
 
+    graded_at = spec.late.due + __import__("datetime").timedelta(days=30)
     late = semester.Row("b1", None, "graded", Report(), entry)
-    semester._lateness(late, spec)
+    semester._lateness(late, spec, graded_at)
     assert late.late is not None and late.factor < 1
     excused = semester.Row("b1", student, "graded", Report(), entry)
-    semester._lateness(excused, spec)
+    semester._lateness(excused, spec, graded_at)
     assert excused.late is None and excused.factor == 1
 
 
@@ -249,5 +255,6 @@ def test_a_plain_folder_of_two_zips_is_one_student_with_one_grade(tmp_path):
     run = grade_all(folder, tmp_path / "grades")
     assert run.returncode == 0, run.stderr[-2000:]
     rows = rows_of(tmp_path / "grades" / "summary.csv")
-    assert list(rows) == ["b2", "b1"] and rows["b1"]["score"] == str(POINTS["total"])  # the later zip
+    assert list(rows) == ["b1", "b2"]  # in the folder's order
+    assert rows["b1"]["score"] == str(POINTS["total"])  # the later zip
     assert rows["b1"]["other submissions"] == "b1/hw2-b1-old.zip" and "manifest" not in rows["b2"]["flags"]

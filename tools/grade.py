@@ -749,6 +749,9 @@ def main() -> None:
     parser.add_argument("--marks", type=Path, help="the TA's marks of the written exercises "
                         "(student_id,exercise,points,comment; from marking.html)")
     parser.add_argument("--extensions", type=Path, help="student_id,hours: extensions of the deadline")
+    parser.add_argument("--graded-at", type=_aware_time, metavar="TIME",
+                        help="the time of grading, ISO 8601 with its zone (default: now): a submission time after "
+                             "it is not believed (flagged, lateness unknown); to regrade a past term")
     parser.add_argument("--unsandboxed", action="store_true",
                         help="run the students' code WITHOUT bubblewrap (unsafe; every report says so)")
     args = parser.parse_args()
@@ -783,8 +786,26 @@ def main() -> None:
         grade_class(args, checks, options, inputs, Path(tmp), parser)
 
 
+def _aware_time(text: str):
+    from datetime import datetime
+
+    when = datetime.fromisoformat(text)
+    if when.tzinfo is None:
+        raise ValueError(f"{text!r} needs its time zone (e.g. +08:00)")
+    return when
+
+
+def say(text: str) -> None:
+    """A line of grade-all's output: every name in it came from a download, so nothing in it reaches the terminal
+    unescaped (:func:`untrusted.clean`; a TA's own path is shown the same way)."""
+    print(clean(text, 2000))
+
+
 def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
-    """``--all``: every submission of an LMS download or a folder, one gradebook row per student."""
+    """``--all``: every submission of an LMS download or a folder, one gradebook row per student.
+
+    No entry stops the class: a download's member that cannot be unpacked is a line, a submission that cannot
+    be graded is a report saying why, and every row is written."""
     import grade_reports
     import lms
     import semester
@@ -793,26 +814,17 @@ def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
         roster = lms.read_roster(args.roster) if args.roster else None
         if roster and args.extensions:
             lms.read_extensions(args.extensions, roster)
-        folder = args.all
-        if folder.is_file() and folder.suffix.lower() == ".zip":  # Canvas's "Download Submissions" zip
-            folder = lms.unpack_download(folder, tmp / "download")
-    except ValueError as exc:
-        parser.error(str(exc))
-    entries, skipped = lms.collect(folder)
-    if not any(e.lms != "plain" for e in entries):  # a plain folder: its submissions as before
-        entries = [lms.Entry(path, name, "plain", person=name, file=path.name)
-                   for name, path in grade_reports.submissions_in(folder).items()]
-        for sub_folder in sorted(p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()
-                                 and not (p / "lib").is_dir() and not (p / "manifest.json").is_file()):
-            zips = sorted(p for p in sub_folder.iterdir() if p.suffix.lower() == ".zip")
-            if len(zips) > 1:  # one student's folder of several zips: every one graded, the latest kept
-                entries += [lms.Entry(z, f"{sub_folder.name}/{z.name}", "plain", person=sub_folder.name,
-                                      file=z.name) for z in zips]
+        entries, skipped = lms.gather(args.all, tmp)
+    except (OSError, ValueError) as exc:
+        parser.error(clean(str(exc), 500))
+    if roster:
+        entries = [lms.resolve(e, roster) for e in entries]
     if not entries:
-        parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
+        parser.error(f"{clean(str(args.all), 300)}: no submissions found (zips, folders or .py files)")
 
     def one(entry):
-        identity = None if entry.lms == "plain" else ("" if roster else name_of(Path(entry.file)))
+        # the id its manifest should carry: a plain folder's name of it; an LMS's file name (the roster checks it)
+        identity = entry.person if entry.lms == "plain" else ("" if roster else name_of(Path(entry.file)))
         try:
             return grade(entry.path, checks, inputs=inputs, identity=identity, **options)
         except SubmissionError as exc:
@@ -822,37 +834,40 @@ def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
 
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         reports = list(pool.map(one, entries))
+    for entry, report in zip(entries, reports):
+        report.submission = entry.label  # the LMS's name of it, not the grader's copy
     # every submission's processes have ended: only now is anything written
-    rows = semester.assemble(list(zip(entries, reports)), roster)
+    rows = semester.assemble(list(zip(entries, reports)), roster, now=args.graded_at)
     if args.marks:
         try:
             counts = semester.read_marks(args.marks, rows)
         except (OSError, ValueError) as exc:
             parser.error(str(exc))
-        print(f"marks: {counts['marked']} written answers marked ({args.marks})")
+        say(f"marks: {counts['marked']} written answers marked ({args.marks})")
     named = {}
     for row in rows:
         if row.report is None:
-            print(f"{row.key}: no submission")
+            say(f"{row.key}: no submission")
             continue
-        named[row.key] = row.report
-        write_report(row.report, row.key, args.out)
-        grade_reports.write_feedback(row.report, row.key, args.out, semester.feedback_lines(row))
-        late = "" if row.late is None else f", {semester.late_text(row.late)} (x{row.factor:g})"
+        named[row.key] = row.report  # the pages and marks.csv name the row; its files are named row.file
+        write_report(row.report, row.file, args.out)
+        grade_reports.write_feedback(row.report, row.file, args.out, semester.feedback_lines(row))
+        late = "" if row.late is None and not row.late_unknown else \
+            f", {semester.late_text(row.late, row.late_unknown)} (x{row.factor:g})"
         note = f"  ({len(row.report.flags)} flag(s))" if row.report.flags else ""
         status = "" if row.status == "graded" else f" [{row.status}]"
-        print(f"{row.key}: score {row.report.score}/{row.report.total}, final {row.final}{late}{status}{note}")
+        say(f"{row.key}: score {row.report.score}/{row.report.total}, final {row.final}{late}{status}{note}")
     for line in skipped:
-        print(f"skipped: {clean(line)}")
-    print(f"summary: {semester.write_summary(rows, args.out)}")
+        say(f"skipped: {line}")
+    say(f"summary: {semester.write_summary(rows, args.out)}")
     for written in (semester.write_canvas(rows, args.out, roster), semester.write_moodle(rows, args.out, roster)):
         if written:
-            print(f"gradebook: {written}")
+            say(f"gradebook: {written}")
+    if any(r.answers for r in named.values()):  # the pages first: nothing after grading waits on the similarity
+        say(f"answers: {grade_reports.write_answers(named, args.out)}")
+        say(f"marking page: {grade_reports.write_marking(named, rows, args.out)}")
     similar = grade_reports.write_similar(named, args.out)
-    print(f"similar code and answers (to look at, not a verdict): {similar}")
-    if any(r.answers for r in named.values()):
-        print(f"answers: {grade_reports.write_answers(named, args.out)}")
-        print(f"marking page: {grade_reports.write_marking(named, rows, args.out)}")
+    say(f"similar code and answers (to look at, not a verdict): {similar}")
 
 
 if __name__ == "__main__":

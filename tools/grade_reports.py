@@ -30,64 +30,9 @@ import similarity
 from lib.given import course as lib_course
 from lib.given.course import FILES
 from make_student import ROOT, stub_module, student_notebook
-from submissions import name_of, special
 from untrusted import SafeWriter
 
 PASS, FAIL = "✅ PASS", "❌ FAIL"
-
-
-# --------------------------------------------------------------------------- which submissions
-
-
-def submissions_in(folder: Path) -> dict[str, Path]:
-    """name -> path of every submission in ``folder``.
-
-    Each ``*.zip`` (``hw2-<id>.zip`` is named ``<id>``) and ``*.py``; a symbolic link or special file is
-    listed too, never followed (grading refuses it, naming it); each subfolder
-    that is an unpacked submission (it has ``lib/`` or ``manifest.json``), or that
-    holds one zip, or one ``.py`` (else its ``rotations.py`` or ``Function.py``).
-    """
-    found = {}
-    for path in sorted(folder.iterdir()):
-        if path.name.startswith("."):
-            continue
-        if special(path) is not None:  # a link or a FIFO is listed, to be refused with its name: never followed
-            found[name_of(path)] = path
-            continue
-        if path.is_file() and path.suffix.lower() == ".zip":
-            found[name_of(path)] = path
-        elif path.is_file() and path.suffix == ".py":
-            found[path.stem] = path
-        elif path.is_dir():
-            inside = [p for p in sorted(path.iterdir()) if p.suffix.lower() in (".zip", ".py")]
-            odd = [p for p in inside if special(p) is not None]
-            if odd:
-                found[name_of(path)] = odd[0]
-                continue
-            zips = [p for p in inside if p.suffix.lower() == ".zip"]
-            files = [p for p in inside if p.suffix == ".py"]
-            if (path / "lib").is_dir() or (path / "manifest.json").is_file():
-                found[name_of(path)] = path
-            elif len(zips) == 1:
-                found[name_of(path)] = zips[0]
-            elif len(files) == 1:
-                found[name_of(path)] = files[0]
-            elif files:
-                preferred = [f for f in files if f.name in ("rotations.py", "Function.py")]
-                if preferred:
-                    found[name_of(path)] = preferred[0]
-    return found
-
-
-def unique_names(pairs) -> dict:
-    """``(name, report)`` pairs as a dict, a repeated name made unique with ``-2``, ``-3``, ..."""
-    named = {}
-    for name, report in pairs:
-        key, k = name, 2
-        while key in named:
-            key, k = f"{name}-{k}", k + 1
-        named[key] = report
-    return named
 
 
 # --------------------------------------------------------------------------- feedback

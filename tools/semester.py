@@ -3,18 +3,22 @@
 ``make grade-all DIR=... [ROSTER=...] [MARKS=...] [EXTENSIONS=...]`` grades every
 submission it finds (:mod:`lms`), then here:
 
-* each submission is matched to its roster student: by the LMS id in its name,
-  else by the manifest's student id, else by the name in the LMS's file name (flagged);
-  the manifest's id is then checked against that student (a mismatch is flagged,
-  an LMS's renaming of the file is not);
+* each submission is matched to its roster student by the LMS: the account id in
+  its LMS name (:func:`lms.match`; a roster without LMS ids: the LMS's name of the
+  account, flagged), or in a plain folder the name of its file or folder; never by
+  what its manifest says: the manifest's id is only checked against that student
+  (a mismatch is flagged, an LMS's renaming of the file is not);
 * a student with several submissions gets one grade: the latest (LMS order, then
   the manifest's time) is graded, the others are listed in the student's report;
 * every roster student gets exactly one row (graded, or "no submission"), and a
   submission that matches no roster student gets its own row ("not on the roster");
-* lateness (``course.toml`` ``[deadline]``): the manifest's time against the
-  deadline plus the grace and the student's extension; an LMS's LATE marker makes
-  a submission late even when the manifest's time says otherwise (at least one
-  started day, flagged); the penalty multiplies the whole total;
+* lateness (``course.toml`` ``[deadline]``): the LMS's time (Moodle's grading
+  worksheet, a roster's ``submitted`` column) against the deadline plus the grace
+  and the student's extension; Canvas's LATE marker (late by at least one started
+  day, or by the manifest's time when that says more) or its absence (on time);
+  the manifest's time only where the LMS gives none; a time missing, unreadable or
+  in the future is "time unknown" and flagged, never "on time"; the penalty
+  multiplies the whole total;
 * the TA's marks of the ✏️ written exercises (``MARKS=marks.csv``:
   ``student_id,exercise,points,comment``, from the marking page or by hand) add
   to the total and reach the feedback; grading again keeps them (they live in the
@@ -28,6 +32,7 @@ submission it finds (:mod:`lms`), then here:
 from __future__ import annotations
 
 import csv
+import re
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from pathlib import Path
@@ -55,6 +60,10 @@ class Row:
     late_note: str = ""
     factor: float = 1.0
     written: dict = field(default_factory=dict)  # exercise -> (points, comment)
+    when: datetime | None = None  # the submission time the lateness was judged on
+    time_source: str = ""  # where that time came from: 'LMS', 'Canvas …', 'manifest' or '' (none)
+    late_unknown: bool = False  # no time anyone can vouch for: said, never counted as on time
+    file: str = ""  # the report's and the feedback's file name (file_names)
 
     @property
     def written_points(self) -> float:
@@ -77,8 +86,13 @@ def _when(text) -> datetime | None:
     return when if when.tzinfo else None
 
 
-def late_text(late: timedelta | None) -> str:
-    """``on time`` or ``late 1 d 2 h 5 min``."""
+UNKNOWN = "time unknown"  # late_text of a row whose submission time nobody can vouch for
+
+
+def late_text(late: timedelta | None, unknown: bool = False) -> str:
+    """``on time``, ``late 1 d 2 h 5 min`` or :data:`UNKNOWN`."""
+    if unknown:
+        return UNKNOWN
     if late is None:
         return "on time"
     minutes = int(late.total_seconds() // 60)
@@ -87,25 +101,59 @@ def late_text(late: timedelta | None) -> str:
     return "late " + " ".join(p for p in (f"{d} d" if d else "", f"{h} h" if h else "", f"{m} min") if p)
 
 
-def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
-    """The gradebook's rows from ``(entry, report)`` pairs (every submission found, graded) and the roster."""
+def file_names(rows: list[Row]) -> None:
+    """Each row's report and feedback file name: its key with only letters, digits, ``._-`` (a roster's id is
+    the LMS's text), unique in the class."""
+    used: set = set()
+    for row in rows:
+        base = re.sub(r"[^A-Za-z0-9._-]", "_", row.key)[:64].lstrip(".") or "unnamed"
+        name, k = base, 2
+        while name.lower() in used:
+            name, k = f"{base}-{k}", k + 1
+        used.add(name.lower())
+        row.file = name
+
+
+def _claims(entry: Entry, report) -> set:
+    """The student ids an upload claims for itself: its file's name (``hw2-<id>.zip``) and its manifest's id."""
+    found = {name_of(Path(entry.file)).lower()} if entry.file else set()
+    if report.manifest_id:
+        found.add(str(report.manifest_id).strip().lower())
+    return found - {"", "unnamed"}
+
+
+def assemble(graded: list, roster: Roster | None, spec=None, now: datetime | None = None) -> list[Row]:
+    """The gradebook's rows from ``(entry, report)`` pairs (every submission found, graded) and the roster.
+
+    Who: :func:`lms.match` (the LMS's account, or a plain folder's file name; never the manifest).  A roster
+    student whom uploads of two LMS accounts match (by name: a roster without LMS ids) is given neither: each
+    is kept on its own row, flagged.  Without a roster each LMS account is a row of its own (keyed
+    ``<lms>-<id>``), and uploads of different accounts that claim the same student id are each flagged.
+    When: :func:`_lateness`."""
     spec = spec or lib_course.current()
-    groups: dict[str, list] = {}
+    assigned: dict[str, list] = {}
     students: dict[str, Student] = {}
-    how: dict[int, str] = {}
     loose = []
     for entry, report in graded:
-        student, found = match(entry, roster, report.manifest_id) if roster else (None, "")
+        student, how = match(entry, roster) if roster else (None, "")
         if student is None:
             loose.append((entry, report))
             continue
-        groups.setdefault(student.student_id, []).append((entry, report))
+        assigned.setdefault(student.student_id, []).append((entry, report, how))
         students[student.student_id] = student
-        how[id(report)] = found
+    for sid, items in list(assigned.items()):
+        accounts = {e.identity for e, _, _ in items if e.lms_id}
+        if len(accounts) > 1:  # two LMS accounts for one student: the LMS does not say which is theirs
+            del assigned[sid]
+            for entry, report, _ in items:
+                report.flags.append(f"uploads of {len(accounts)} LMS accounts ({', '.join(sorted(accounts))}) match "
+                                    f"roster student {sid} ({students[sid].name}) by name: given to neither")
+                loose.append((entry, report))
 
     rows = []
-    for sid, pairs in groups.items():
-        entry, report, others = _latest(pairs)
+    for sid, items in assigned.items():
+        how = {id(r): h for _, r, h in items}
+        entry, report, others = _latest([(e, r) for e, r, _ in items])
         row = Row(sid, students[sid], "refused" if report.error else "graded", report, entry, how[id(report)],
                   others=others)
         manifest = (report.manifest_id or "").strip().lower()
@@ -119,26 +167,42 @@ def assemble(graded: list, roster: Roster | None, spec=None) -> list[Row]:
     ordered = []
     for student in (roster.students if roster else []):
         ordered.append(by_id.get(student.student_id) or Row(student.student_id, student, "no submission"))
-    used = {r.key for r in ordered}
-    same: dict[tuple, list] = {}  # without a roster, one LMS id (or one student's folder) is one student
+    used = {r.key.lower() for r in ordered}
+    same: dict[str, list] = {}  # an LMS account (or a plain folder's name) is one student
     for pair in loose:
-        entry = pair[0]
-        ident = (entry.lms, entry.lms_id or entry.person) if (entry.lms_id or entry.person) else (id(pair),)
-        same.setdefault(ident, []).append(pair)
+        same.setdefault(pair[0].identity, []).append(pair)
+    claimed: dict[str, set] = {}
+    for ident, pairs in same.items():
+        if not ident.startswith("plain:"):
+            for entry, report in pairs:
+                for claim in _claims(entry, report):
+                    claimed.setdefault(claim, set()).add(ident)
     for entry, report, others in (_latest(pairs) for pairs in same.values()):
         key, k = _name(entry), 2
         base = key
-        while key in used:
+        while key.lower() in used:
             key, k = f"{base}-{k}", k + 1
-        used.add(key)
+        used.add(key.lower())
         status = "refused" if report.error else ("not on the roster" if roster else "graded")
         row = Row(key, None, status, report, entry, others=others)
-        if roster:
+        if entry.ambiguous:
+            report.flags.append(f"the LMS name {entry.label!r} reads as {len(entry.ambiguous)} accounts ("
+                                + ", ".join(r["lms_id"] for r in entry.ambiguous) + "): kept on its own row, given "
+                                "to no one")
+        elif roster:
             report.flags.append(f"matches no roster student (LMS id {entry.lms_id or 'none'}, manifest id "
                                 f"{report.manifest_id!r})")
+        for claim in sorted(c for c in _claims(entry, report) if len(claimed.get(c, ())) > 1):
+            report.flags.append(f"uploads of {len(claimed[claim])} LMS accounts claim the student id {claim!r} ("
+                                f"{', '.join(sorted(claimed[claim]))}): each kept under its own account")
         ordered.append(row)
+    if any(e.note for e, _ in graded):
+        for row in ordered:
+            if row.entry is not None and row.entry.note and row.report is not None:
+                row.report.flags.append(row.entry.note)
     for row in ordered:
-        _lateness(row, spec)
+        _lateness(row, spec, now)
+    file_names(ordered)
     return ordered
 
 
@@ -160,29 +224,72 @@ def _latest(pairs: list) -> tuple:
 
 
 def _name(entry: Entry) -> str:
-    """A submission's row name without a roster: the id in ``hw2-<id>.zip``, else the file's own name (a student's
-    folder of several zips: the folder's name)."""
-    if entry.lms == "plain":
-        return entry.person or name_of(entry.path)
-    return name_of(Path(entry.file)) if entry.file else name_of(entry.path)
+    """A submission's row name without a roster student: its LMS account (``canvas-10001``; an ambiguous name:
+    ``unidentified-<its name>``), else the plain folder's name of it."""
+    if entry.ambiguous:
+        return f"unidentified-{name_of(Path(entry.label))}"
+    if entry.lms_id:
+        return f"{entry.lms}-{entry.lms_id}"
+    return entry.person or name_of(entry.path)
 
 
-def _lateness(row: Row, spec) -> None:
+FUTURE = timedelta(minutes=10)  # a submission time further ahead of the grader's clock is not a time
+
+
+def _lateness(row: Row, spec, now: datetime | None = None) -> None:
+    """How late the row's graded submission was, from the LMS where it says (Moodle's worksheet time, a roster's
+    ``submitted`` time; Canvas's LATE marker), else from the manifest's time (the student's own clock).  A time
+    that is missing, unreadable or in the future is never "on time": the row says "time unknown", no penalty is
+    applied, and a flag asks the TA to look."""
     if row.report is None:
         return
     policy = spec.late
+    now = now or datetime.now().astimezone()
     extension = row.student.extension_hours if row.student else 0.0
-    when = _when(row.report.created)
-    late = policy.late_by(when, extension) if when else None
-    if row.entry is not None and row.entry.late and late is None and policy.due is not None:
-        late = timedelta(seconds=1)  # the LMS says late; by how much it does not say
-        row.late_note = ("the LMS marked it late, the manifest's time says on time: counted one started day late"
-                         if when else "the LMS marked it late (no manifest time): counted one started day late")
-        row.report.flags.append(row.late_note)
-    elif when is None and policy.due is not None:
-        row.late_note = "no submission time (no manifest): counted as on time"
-    row.late = late
-    row.factor = policy.factor(late)
+    manifest = _when(row.report.created)
+    lms_time = row.student.submitted if row.student else None
+    canvas = row.entry is not None and row.entry.lms == "canvas"
+    notes = []
+    if row.student and row.student.submitted_text and lms_time is None:
+        notes.append(f"the roster's submission time {row.student.submitted_text!r} cannot be read")
+    if lms_time is not None and lms_time <= now + FUTURE:
+        row.when, row.time_source = lms_time, "LMS"
+        if manifest is not None and manifest > lms_time + FUTURE:
+            notes.append(f"the manifest's time {row.report.created} is after the LMS's {lms_time.isoformat()}")
+    elif canvas:  # Canvas says late or not late, and not by how much
+        row.time_source = "Canvas LATE marker" if row.entry.late else "Canvas (not marked late)"
+        row.when = manifest if manifest is not None and manifest <= now + FUTURE else None
+        late = policy.late_by(row.when, extension) if row.when else None
+        if row.entry.late and policy.due is not None:
+            late = max(late or timedelta(0), timedelta(seconds=1))
+            notes.append("the LMS marked it late" + (
+                f" (Canvas's LATE); the manifest's time says by how much: {late_text(late)}"
+                if late.total_seconds() > 1 else "; by how much it does not say: counted one started day late"))
+        elif late is not None:
+            notes.append(f"the manifest's time says {late_text(late)}; Canvas did not mark it late: counted on time")
+            late = None
+        _set(row, policy, late, notes)
+        return
+    elif manifest is not None and manifest <= now + FUTURE:
+        row.when, row.time_source = manifest, "manifest"
+    else:
+        row.time_source = ""
+        if policy.due is not None:
+            why = ("in the future" if manifest is not None else "missing" if not row.report.created
+                   else "not a time with its zone")
+            notes.append(f"no submission time from the LMS, and the manifest's is {why}"
+                         + (f" ({row.report.created!r})" if row.report.created else "")
+                         + ": lateness unknown, no penalty applied (check it)")
+            row.late_unknown = True
+        _set(row, policy, None, notes)
+        return
+    _set(row, policy, policy.late_by(row.when, extension), notes)
+
+
+def _set(row: Row, policy, late: timedelta | None, notes: list) -> None:
+    row.late, row.factor = late, policy.factor(late)
+    row.late_note = "; ".join(notes)
+    row.report.flags.extend(notes)
 
 
 # --------------------------------------------------------------------------- the TA's marks
@@ -236,9 +343,10 @@ def feedback_lines(row: Row, spec=None) -> list[str]:
              f"| ✏️ 問答(助教評分) | {row.written_points}/{written}{'' if row.written else '(尚未評分)'} |"]
     if spec.late.due is not None:
         penalty = lib_course.tidy((1 - row.factor) * 100)
-        when = row.report.created or "不明"
-        lines.append(f"| 繳交時間 | {when}({'準時' if row.late is None else late_text(row.late).replace('late', '遲交')}"
-                     f"{f',扣 {penalty}%' if penalty else ''}) |")
+        when = row.when.isoformat() if row.when else ("Canvas 標示遲交" if row.late is not None else "不明")
+        status = ("不明,未扣分,助教會確認" if row.late_unknown else "準時" if row.late is None
+                  else late_text(row.late).replace("late", "遲交"))
+        lines.append(f"| 繳交時間 | {when}({status}{f',扣 {penalty}%' if penalty else ''}) |")
     lines += [f"| **最後得分** | **{row.final}/{lib_course.tidy(graded + written)}** |", ""]
     if row.written:
         lines += ["### ✏️ 問答的評分與評語", ""]
@@ -262,7 +370,8 @@ def write_summary(rows: list[Row], out: Path, spec=None) -> Path:
     with path.open("w", newline="", encoding="utf-8") as fh:
         writer = SafeWriter(fh)
         writer.writerow(["submission", "student_id", "name", "lms_id", "status", "file", "score", "total",
-                         "written", "submitted", "late", "penalty %", "final", "max", *exercises, *check_ids,
+                         "written", "submitted", "time from", "late", "penalty %", "final", "max", *exercises,
+                         *check_ids,
                          *written, "notebooks ran", "other submissions", "flags", "failed checks"])
         maximum = lib_course.tidy(spec.graded_total + spec.written_total)
         for row in rows:
@@ -272,7 +381,8 @@ def write_summary(rows: list[Row], out: Path, spec=None) -> Path:
             writer.writerow([
                 row.key, s.student_id if s else "", s.name if s else "", (s.lms_id if s else None) or "", row.status,
                 (row.entry.label if row.entry else r.submission) if r else "", r.score if r else "", r.total if r else "", row.written_points if r else "",
-                (r.created or "") if r else "", late_text(row.late) if r else "",
+                (row.when.isoformat() if row.when else "") if r else "", row.time_source if r else "",
+                late_text(row.late, row.late_unknown) if r else "",
                 lib_course.tidy((1 - row.factor) * 100) if r else "", row.final if r else "", maximum,
                 *((f"{r.exercises[e][0]}/{r.exercises[e][1]}" if r and e in r.exercises else "") for e in exercises),
                 *(earned.get(c, "") for c in check_ids),
@@ -348,6 +458,6 @@ def _moodle_comment(row: Row) -> str:
     if row.report is None:
         return "no submission"
     parts = [f"functions {row.report.score}", f"written {row.written_points}"]
-    if row.late is not None:
-        parts.append(f"{late_text(row.late)}, x{row.factor:g}")
+    if row.late is not None or row.late_unknown:
+        parts.append(f"{late_text(row.late, row.late_unknown)}, x{row.factor:g}")
     return "; ".join(parts)

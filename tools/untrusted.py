@@ -16,8 +16,9 @@ import unicodedata
 
 LIMIT = 300  # characters of one message
 
-# C0 and C1 controls, DEL, and Unicode's line/paragraph separators and bidirectional overrides
-_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069\u200e\u200f]")
+# C0 and C1 controls, DEL, Unicode's line/paragraph separators and bidirectional overrides, and lone surrogates
+# (a file name's bytes that are not UTF-8, as Python reads them: they cannot be printed nor stored as UTF-8)
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069\u200e\u200f\ud800-\udfff]")
 
 
 def _escape(match: re.Match) -> str:
