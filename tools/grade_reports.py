@@ -103,29 +103,21 @@ def written_text(report, exercise: str) -> str:
     parts = [a["source"] for a in report.answers if a.get("cell_type") == "markdown" and not a.get("blank")
              and (a["id"] == exercise or a["id"].startswith(exercise + "-"))]
     text = unicodedata.normalize("NFKC", "\n".join(parts)).lower()
-    return "".join(ch for ch in text if ch.isalnum() or ch in "+-*/=^_()[]{}<>|")
+    return re.sub(r"[^\w+\-*/=^()\[\]{}<>|]", "", text)  # letters, digits and math symbols (\w: and "_")
 
 
-#: written answers this alike (difflib's ratio of the normalised texts) are listed; shorter ones never
-WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.9, 30
+#: written answers this alike (the Jaccard index of their normalised texts' 5-grams) are listed; shorter never
+WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.8, 30
 
 
 def similar_written(named: dict) -> list[tuple]:
-    """``(exercise, ratio, a, b)`` of written answers that are (nearly) the same text."""
-    import difflib
-
+    """``(exercise, similarity, a, b)`` of written answers that are (nearly) the same text (linear in each
+    answer's length, bounded per pair: :mod:`similarity`)."""
     pairs = []
     for exercise in lib_course.current().written:
         texts = {n: t for n, r in named.items() if len(t := written_text(r, exercise)) >= WRITTEN_MIN_CHARS}
-        names = sorted(texts)
-        for i, a in enumerate(names):
-            for b in names[i + 1:]:
-                matcher = difflib.SequenceMatcher(None, texts[a], texts[b], autojunk=False)
-                if matcher.real_quick_ratio() < WRITTEN_SIMILAR or matcher.quick_ratio() < WRITTEN_SIMILAR:
-                    continue
-                ratio = matcher.ratio()
-                if ratio >= WRITTEN_SIMILAR:
-                    pairs.append((exercise, ratio, a, b))
+        pairs += [(exercise, score, a, b) for score, a, b in
+                  similarity.similar_pairs(texts, threshold=WRITTEN_SIMILAR, fingerprint=similarity.text_fingerprints)]
     return sorted(pairs, key=lambda p: -p[1])
 
 
@@ -354,6 +346,20 @@ def write_answers(named: dict, out: Path) -> Path:
 MARKING_JS = Path(__file__).resolve().parent / "marking.js"
 
 
+def _within(cells: list, md, budget: int = ANSWERS_PER_STUDENT) -> str:
+    """The cells' HTML, whole cells only, up to ``budget`` bytes; then a note that the rest was cut."""
+    parts = []
+    for cell in cells:
+        part = _answer_html(cell, md)
+        if len(part) > budget:
+            parts.append(f'<p class="cut">(cut: past {ANSWERS_PER_STUDENT // 2**20} MiB of this answer; the notebook '
+                         "in the submission holds it all)</p>")
+            break
+        parts.append(part)
+        budget -= len(part)
+    return "\n".join(parts)
+
+
 def write_marking(named: dict, rows: list, out: Path) -> Path:
     """``marking.html``: each ✏️ written exercise of ``course.toml [written]``, one at a time across students, with a
     points field and a comment per answer (pre-filled from the marks merged), saved as ``marks.csv`` by its own
@@ -383,7 +389,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
             body.append(f'<div class="prompt">{md.render(q["prompt"])}</div>')
         for s in students:
             cells = [a for a in named[s].answers if a["id"] == ex or a["id"].startswith(ex + "-")]
-            shown = "\n".join(_answer_html(a, md) for a in cells)[:ANSWERS_PER_STUDENT] or "<p>(no such cell)</p>"
+            shown = _within(cells, md) or "<p>(no such cell)</p>"
             blank = bool(cells) and all(a.get("blank") for a in cells)
             points, comment = written.get(s, {}).get(ex, ("", ""))
             ident = html.escape(f"{s}--{ex}")
