@@ -164,10 +164,7 @@ def test_hidden_parts_add_calls_with_other_inputs(built):
     hidden = {c.id: c for c in check_cases.build(hidden=True)}
     for check in built:
         extra = hidden[check.id].calls[len(check.calls):]
-        if check.points == 0:
-            assert not extra, f"{check.id}: advisory checks have no hidden part"
-            continue
-        assert extra, f"{check.id} has no hidden calls"
+        assert extra, f"{check.id} has no hidden calls"  # the 0-point checks too: their data follow the secret
         assert all(c.label.startswith("hidden") for c in extra)
 
 

@@ -248,3 +248,285 @@ def test_nothing_in_the_box_is_writable_beyond_its_capped_tmpfs_for_a_ta_who_is_
     found = json.loads(run.stdout)
     assert found["uid"] == entry.pw_uid
     _check_mounts(found)
+
+
+# --------------------------------------------------------------------------- 3. who and when: the LMS
+
+GRADED_AT = "2027-02-01T09:00:00+08:00"
+WORKSHEET_HEADER = ("Identifier,Full name,Email address,Status,Grade,Maximum Grade,Grade can be changed,"
+                    "Last modified (submission),Last modified (grade),Feedback comments\n")
+
+
+def _grade_all(folder: Path, out: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--out", str(out), "--no-notebooks",
+                           "--jobs", "2", "--graded-at", GRADED_AT, *extra], cwd=ROOT, capture_output=True,
+                          timeout=900)
+
+
+def _rows(out: Path) -> dict:
+    import csv
+
+    return {r["submission"]: r for r in csv.DictReader((out / "summary.csv").open(encoding="utf-8"))}
+
+
+def _packed(student_id, created, broken=False):
+    from tests.test_lms import packed
+
+    return packed(student_id, created, broken)
+
+
+@needs_sandbox
+def test_moodle_s_worksheet_time_decides_lateness_and_a_name_cannot_take_another_s_id(tmp_path):
+    """Moodle: the worksheet says both submitted 12 days late (past late_max_days): both get 0, whatever their
+    manifests say.  B's full name holds A's participant id and B's zip a '-9' resubmission suffix: B's upload is
+    still B's, A's own zip is A's and graded.  A flat name that reads as two participants is settled by the
+    roster's names."""
+    from lib.given import course
+
+    total = course.current().graded_total
+    download = tmp_path / "moodle"
+    a = download / "A Chen_20001_assignsubmission_file_"
+    b = download / "A Chen_20001_assignsubmission_file__20002_assignsubmission_file_"  # B's own name field
+    for folder in (a, b):
+        folder.mkdir(parents=True)
+    (a / "hw2-a.zip").write_bytes(_packed("a.chen", "2026-12-30T10:00:00+08:00"))
+    (b / "hw2-a-9.zip").write_bytes(_packed("a.chen", "2026-12-30T11:00:00+08:00", broken=True))
+    flat = download / "C Wu_20003_assignsubmission_file__20001_assignsubmission_file_hw2.zip"  # reads two ways
+    flat.write_bytes(_packed("c.wu", "2026-12-30T10:00:00+08:00"))
+    roster = tmp_path / "worksheet.csv"
+    roster.write_text(WORKSHEET_HEADER +
+                      "Participant 20001,A Chen,a.chen@example.edu,Submitted,,32.00,Yes,"
+                      "\"Tuesday, 12 January 2027, 10:00 AM\",,\n"
+                      "Participant 20002,B Lin,b.lin@example.edu,Submitted,,32.00,Yes,"
+                      "\"Tuesday, 12 January 2027, 11:00 AM\",,\n"
+                      "Participant 20003,C Wu,c.wu@example.edu,Submitted,,32.00,Yes,"
+                      "\"Wednesday, 30 December 2026, 10:00 AM\",,\n", encoding="utf-8")
+    out = tmp_path / "grades"
+    run = _grade_all(download, out, "--roster", str(roster))
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = _rows(out)
+    assert list(rows) == ["a.chen", "b.lin", "c.wu"], list(rows)
+    assert rows["a.chen"]["score"] == str(course.tidy(total)) and rows["a.chen"]["other submissions"] == ""
+    assert float(rows["b.lin"]["score"]) < total  # B's own (broken) upload, on B's row
+    for who in ("a.chen", "b.lin"):  # 12 days late by the LMS, past late_max_days: nothing kept
+        assert rows[who]["time from"] == "LMS" and rows[who]["late"].startswith("late 11 d"), rows[who]
+        assert rows[who]["final"] == "0", rows[who]
+    assert rows["c.wu"]["score"] == str(course.tidy(total)) and rows["c.wu"]["late"] == "on time"
+    assert "the roster's name of account 20003 decided" in rows["c.wu"]["flags"]
+    import csv
+
+    grades = {r["Identifier"]: r["Grade"] for r in csv.DictReader((out / "moodle.csv").open(encoding="utf-8"))}
+    assert grades["Participant 20001"] == grades["Participant 20002"] == "0"
+
+
+@needs_sandbox
+def test_a_manifest_never_moves_a_submission_and_uploads_claiming_one_id_are_both_kept(tmp_path):
+    """A plain folder with a roster: B's later zip whose manifest names A stays B's (flagged).  Canvas without a
+    roster: C uploads a file named after A; A and C each keep a row of their own account, both flagged.  A
+    manifest time that is missing or in the future is flagged and never "on time"."""
+    from lib.given import course
+
+    total = str(course.tidy(course.current().graded_total))
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    (plain / "hw2-a.zip").write_bytes(_packed("a", "2026-12-30T10:00:00+08:00"))
+    (plain / "hw2-b.zip").write_bytes(_packed("b", "2026-12-30T10:00:00+08:00"))
+    (plain / "hw2-b-2.zip").write_bytes(_packed("a", "2026-12-30T12:00:00+08:00", broken=True))  # names A
+    (plain / "hw2-d.zip").write_bytes(_packed("d", "2027-06-01T10:00:00+08:00"))  # after the grading
+    roster = tmp_path / "roster.csv"
+    roster.write_text("student_id,name\na,A\nb,B\nd,D\n", encoding="utf-8")
+    run = _grade_all(plain, tmp_path / "g1", "--roster", str(roster))
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = _rows(tmp_path / "g1")
+    assert rows["a"]["score"] == total and rows["a"]["other submissions"] == ""
+    assert rows["b"]["score"] != total and "the manifest's student id is 'a', the roster's student is b" in \
+        rows["b"]["flags"]
+    assert rows["d"]["late"] == "time unknown" and "in the future" in rows["d"]["flags"]
+
+    download = tmp_path / "submissions.zip"
+    import zipfile
+
+    with zipfile.ZipFile(download, "w") as zf:
+        zf.writestr("aye_10001_7001_hw2-a.zip", _packed("a", "2026-12-30T10:00:00+08:00"))
+        zf.writestr("cee_10003_7003_hw2-a.zip", _packed("a", "2026-12-30T11:00:00+08:00", broken=True))
+    run = _grade_all(download, tmp_path / "g2")
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = _rows(tmp_path / "g2")
+    assert set(rows) == {"canvas-10001", "canvas-10003"}, list(rows)
+    assert rows["canvas-10001"]["score"] == total and rows["canvas-10003"]["score"] != total
+    for key in rows:
+        assert "uploads of 2 LMS accounts claim the student id 'a'" in rows[key]["flags"], rows[key]["flags"]
+
+
+# --------------------------------------------------------------------------- 4. no entry stops the class
+
+
+@needs_sandbox
+def test_no_entry_of_a_download_stops_the_class(tmp_path):
+    """A Canvas download with an upload named in 80 CJK characters (263 bytes: too long for a file name), one
+    member twice, a corrupt member and a link: every readable one is graded, the others are a line each, rc 0."""
+    import zipfile
+
+    from lib.given import course
+
+    total = str(course.tidy(course.current().graded_total))
+    good = _packed("s1", "2026-12-30T10:00:00+08:00")
+    download = tmp_path / "submissions.zip"
+    long_name = "陳" * 80 + "_10002_6002_hw2-s2.zip"
+    with zipfile.ZipFile(download, "w") as zf:
+        zf.writestr("one_10001_6001_hw2-s1.zip", good)
+        zf.writestr(long_name, good)
+        zf.writestr("twice_10003_6003_hw2-s3.zip", good)
+        zf.writestr("twice_10003_6003_hw2-s3.zip", good)
+        zf.writestr("corrupt_10004_6004_hw2-s4.zip", good)
+        link = zipfile.ZipInfo("link_10005_6005_hw2-s5.zip")
+        link.external_attr = (0o120777 << 16)
+        zf.writestr(link, "/etc/passwd")
+    data = bytearray(download.read_bytes())
+    start = data.find(b"corrupt_10004")
+    at = data.find(b"PK", start + 40)  # inside the corrupt member's data: the first inner header
+    data[at + 40:at + 48] = b"\xff" * 8
+    download.write_bytes(bytes(data))
+    out = tmp_path / "grades"
+    run = _grade_all(download, out)
+    assert run.returncode == 0, run.stderr[-2000:]
+    stdout = run.stdout.decode()
+    rows = _rows(out)
+    assert rows["canvas-10001"]["score"] == rows["canvas-10002"]["score"] == rows["canvas-10003"]["score"] == total
+    assert "2 submissions: graded the latest" in rows["canvas-10003"]["flags"]  # the member given twice
+    assert "corrupt_10004_6004_hw2-s4.zip: not taken from the download (it cannot be unpacked" in stdout, stdout
+    assert "link_10005_6005_hw2-s5.zip: not taken from the download (a path or a link)" in stdout
+    assert "陳" * 80 in rows["canvas-10002"]["file"]
+
+
+@needs_sandbox
+def test_names_reach_the_terminal_escaped(tmp_path):
+    """A plain folder: a .py whose name forges a score line with ESC and CR, and one whose name is not UTF-8."""
+    folder = tmp_path / "class"
+    folder.mkdir()
+    (folder / "mallory\x1b[2K\rbob: score 28\x1b[8m.py").write_text(REFERENCE, encoding="utf-8")
+    fd = os.open(os.fsencode(folder) + b"/hw2-\xff\xfe.py", os.O_WRONLY | os.O_CREAT, 0o644)
+    os.write(fd, REFERENCE.encode())
+    os.close(fd)
+    run = _grade_all(folder, tmp_path / "grades")
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert b"\x1b" not in run.stdout and b"\r" not in run.stdout, run.stdout[-800:]
+    lines = run.stdout.decode().splitlines()
+    assert not any(line.startswith("bob: score") for line in lines), lines
+    assert sum(": score " in line for line in lines) == 2, lines  # both graded
+
+
+def test_long_answers_never_block_the_pages(tmp_path):
+    """Two (and then thirty) written answers of 20,000 characters ('abab…', within the cap): the similarity
+    list, answers.html and marking.html are written in seconds (difflib needed more than 420 s for two)."""
+    import grade
+    import grade_reports
+    import semester
+
+    from lib.given import course
+
+    exercises = list(course.current().written)
+    for students in (2, 30):
+        named = {f"s{k}": grade.Report(submission=f"s{k}", answers=[
+            {"id": ex, "notebook": "04_questions", "cell": 1, "cell_type": "markdown",
+             "source": "ab" * (grade.ANSWER_LIMIT // 2), "outputs": [], "blank": False} for ex in exercises])
+            for k in range(students)}
+        rows = [semester.Row(key, None, "graded", report) for key, report in named.items()]
+        start = time.monotonic()
+        similar = grade_reports.write_similar(named, tmp_path)
+        grade_reports.write_answers(named, tmp_path)
+        grade_reports.write_marking(named, rows, tmp_path)
+        took = time.monotonic() - start
+        assert took < 30, (students, took)
+        text = similar.read_text(encoding="utf-8")
+        assert text.count("ex-04-q1a,1.00") == students * (students - 1) // 2  # every pair, found
+
+
+# --------------------------------------------------------------------------- 5. the hidden checks' data
+
+SECRETS = ("first-installation-secret-0001", "second-installation-secret-0002")
+#: the hidden checks whose inputs the red team saw unchanged under two secrets
+SIX = ("ang2rot-gaps", "rot2ang-gaps", "offset-gaps", "thigh-gaps", "rot2ang-branch", "convert-twice")
+
+
+def _digest(value) -> str | None:
+    """A digest of what a call is sent (arrays by their bytes, shape and type); None for an earlier call's
+    result (what that is depends on the submission, not on the check)."""
+    import hashlib
+
+    import numpy as np
+
+    from lib.given.catalogue import ResultOf
+
+    if isinstance(value, ResultOf):
+        return None
+    if isinstance(value, np.ndarray):
+        array = np.ascontiguousarray(value)
+        return hashlib.sha256(f"{array.dtype}{array.shape}".encode() + array.tobytes()).hexdigest()
+    if isinstance(value, dict):
+        parts = [(k, _digest(v)) for k, v in sorted(value.items())]
+        return None if all(d is None for _, d in parts) else repr(parts)
+    return repr(value)
+
+
+def _call_digest(call) -> str | None:
+    """What a hidden call's inputs are: its arrays (and, for a formula, the points it is evaluated at); None
+    when its only data are an earlier call's result."""
+    arrays = [_digest(a) for a in call.args] + [_digest(v) for _, v in sorted(call.kwargs.items())]
+    if call.output == "formula":
+        arrays.append(_digest(call.data["points"]))
+    own = [d for d, a in zip(arrays, [*call.args, *call.kwargs.values(), None]) if d is not None
+           and not isinstance(a, str)]
+    return repr(arrays) if own else None
+
+
+def _hidden_inputs(checks) -> dict:
+    return {c.id: [d for call in c.calls if call.hidden and (d := _call_digest(call))] for c in checks}
+
+
+def test_every_hidden_input_follows_the_course_secret():
+    """Built for two installations (two secrets): every check has a hidden part, and no hidden input of one
+    is an input of the other's -- the course trial's hidden data included."""
+    import check_cases
+    from lib.given import course
+
+    first, second = (_hidden_inputs(check_cases.build(hidden=True, secret=s)) for s in SECRETS)
+    assert set(first) == {c.id for c in course.CHECKS}
+    for check_id in first:
+        assert first[check_id], f"{check_id} has no hidden input of its own"
+        assert not set(first[check_id]) & set(second[check_id]), f"{check_id}: a hidden input under both secrets"
+    again = _hidden_inputs(check_cases.build(hidden=True, secret=SECRETS[0]))
+    assert again == first  # and the same secret gives the same hidden data (every regrade of a term)
+
+
+@needs_sandbox
+def test_a_spy_on_the_grader_sees_other_hidden_inputs_under_another_secret(grader, tmp_path, monkeypatch):
+    """The six checks the red team named, graded on the reference solution by two installations: a spy on
+    every hidden call's request sees no input twice; the reference passes every call under both."""
+    import shutil
+
+    import check_cases
+
+    folder = tmp_path / "reference"
+    (folder / "lib").mkdir(parents=True)
+    for name in ("rotations.py", "segments.py"):
+        shutil.copy2(ROOT / "lib" / name, folder / "lib" / name)
+    seen = []
+    request = grader.Inputs.request
+
+    def spy(self, check, call, *args, **kwargs):
+        if call.hidden:
+            seen[-1].setdefault(check.function + ":" + check.id, []).append(_call_digest(call))
+        return request(self, check, call, *args, **kwargs)
+
+    monkeypatch.setattr(grader.Inputs, "request", spy)
+    for secret in SECRETS:
+        seen.append({})
+        checks = [c for c in check_cases.build(hidden=True, secret=secret) if c.id in SIX]
+        report = grader.grade(folder, checks, notebooks=False)
+        results = report.checks + report.notes
+        assert len(results) == len(SIX) and all(r.passed for r in results), [(r.id, r.why) for r in results]
+    assert len(seen[0]) == len(SIX) == len(seen[1])
+    for key, digests in seen[0].items():
+        mine = {d for d in digests if d}
+        assert mine and not mine & set(seen[1][key]), key

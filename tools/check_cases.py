@@ -14,9 +14,13 @@ and never written to disk).  The grader runs both; the student edition holds
 neither this file nor anything of the hidden part.  How results are judged and
 diagnosed is :mod:`lib.given.catalogue`.  Advisory checks (0 points) test the
 workbook's conventions beyond the handout (NaN frames stay NaN, solution 1 is the
-default branch); they are reported but never scored, and have no hidden part.
+default branch); they are reported but never scored.
 The hidden part is seeded by the course's secret (:mod:`course_secret`), which
 is never in git: two installations of the course grade on different hidden data.
+Every hidden input follows it, the course trial's too (its frames drawn and each
+turned by a small random rotation, the static trial moved: :meth:`Builder.jittered`,
+:meth:`Builder.moved`); ``tests/test_sandbox_round3.py`` checks that no hidden
+input of one secret is an input of another's.
 """
 
 from __future__ import annotations
@@ -347,6 +351,21 @@ class Builder:
         expected = Rs.T @ Rd if method == 1 else Rd @ Rs.T
         return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected}, variants=variants)
 
+    # -- hidden inputs from the course's data that still follow the secret (issue 35)
+    @staticmethod
+    def jittered(rng, R, n=None, degrees=2.0):
+        """``n`` frames of ``R`` (drawn, in order; all of them when None) each turned by its own small random
+        rotation (about ``degrees``): the course trial's ranges, values no installation shares."""
+        frames = np.sort(rng.choice(len(R), n, replace=False)) if n else np.arange(len(R))
+        return R[frames] @ Ang2Rot(rng.normal(0.0, degrees, (len(frames), 3)), "zxy")
+
+    @staticmethod
+    def moved(rng, markers: dict) -> dict:
+        """Every frame of ``markers`` moved by its own random rigid motion (a static trial seen anew)."""
+        n = len(next(iter(markers.values())))
+        Q, T = random_rotations(rng, n), rng.uniform(-3000, 3000, (n, 3))
+        return {name: np.einsum("fij,fj->fi", Q, m) + T for name, m in markers.items()}
+
 
 
 # --------------------------------------------------------------------------- one builder per check id
@@ -388,7 +407,7 @@ def _ang2rot(b, rng, hidden, h, check_id):
 @builds("ang2rot-gaps")
 def _ang2rot_gaps(b, rng, hidden, h, check_id):
     theta = b.with_gap(rng.uniform(-180, 180, (6, 3)))
-    return [Call([theta, s], {}, f"'{s}', frame 2 NaN", "matrices", data={"expected": Ang2Rot(theta, s)},
+    return [Call([theta, s], {}, f"{h}'{s}', frame 2 NaN", "matrices", data={"expected": Ang2Rot(theta, s)},
                  variants=matrix_variants(theta, s), error_tag="nan-frames") for s in ("zxy", "xzx")]
 
 
@@ -420,14 +439,15 @@ def _rot2ang_lock(b, rng, hidden, h, check_id):
 @builds("rot2ang-course")
 def _rot2ang_course(b, rng, hidden, h, check_id):
     side = "L" if hidden else "R"
-    R = np.concatenate([b.course[side][j] for j in ("hip", "knee", "ankle")])
+    R = np.concatenate([b.jittered(rng, b.course[side][j], 40) if hidden else b.course[side][j]
+                        for j in ("hip", "knee", "ankle")])
     return b.m2a(R, ["zxy", "yxz"] if hidden else ["zxy"], h)
 
 
 @builds("rot2ang-gaps")
 def _rot2ang_gaps(b, rng, hidden, h, check_id):
     R = b.with_gap(random_rotations(rng, 6))
-    return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s),
+    return [Call([R, s], {}, f"{h}'{s}', frame 2 NaN", "angles", data=angle_data(R, s),
                  variants=euler_angle_variants(R, s), error_tag="nan-frames") for s in ("zxy", "yxy")]
 
 
@@ -446,7 +466,8 @@ def _three(b, rng, hidden, h, check_id):
     three = rng.uniform(-60, 60, (3, 3))
     inputs = [(three, "")]
     if hidden:  # angles that also happen to form a rotation matrix
-        inputs = [(three, "hidden · "), (np.eye(3), "hidden · the identity as three frames of angles, ")]
+        inputs = [(three, "hidden · "), (random_rotations(rng, 1)[0], "hidden · a rotation matrix as three frames "
+                                                                       "of angles, ")]
     build, seq = (b.a2m, ["zxy"]) if check_id == "convert-three" else (b.fix_a2m, ["yxz"])
     calls = [c for a, lab in inputs for c in build(a, seq, lab)]
     for c in calls:
@@ -457,7 +478,7 @@ def _three(b, rng, hidden, h, check_id):
 @builds("convert-twice")
 def _convert_twice(b, rng, hidden, h, check_id):
     side, label = ("L", "hidden · lRt2s") if hidden else ("R", "rRt2s")
-    R = b.course[side]["knee"]
+    R = b.jittered(rng, b.course[side]["knee"]) if hidden else b.course[side]["knee"]
     # the first step is judged too: a function that hands its input back would pass the round trip alone
     return [Call([R, "zxy"], {}, f"{label} -> angles", "angles", data=angle_data(R, "zxy"),
                  variants=euler_angle_variants(R, "zxy")),
@@ -486,9 +507,9 @@ def _joints(b, rng, hidden, h, check_id):
 
 @builds("joints-gaps")
 def _joints_gaps(b, rng, hidden, h, check_id):
-    Rg2 = {k: R[:8].copy() for k, R in b.segments["R"].items()}
+    Rg2 = b.moved_segments(rng, "L", 8) if hidden else {k: R[:8].copy() for k, R in b.segments["R"].items()}
     Rg2["thigh"][2] = np.nan
-    return b.joints_calls(Rg2, "side R, thigh NaN in frame 2", gaps=True)
+    return b.joints_calls(Rg2, f"{h}side {'L, moved frames' if hidden else 'R'}, thigh NaN in frame 2", gaps=True)
 
 
 @builds("static-course")
@@ -528,13 +549,19 @@ def _largest(b, rng, hidden, h, check_id):
 def _offset(b, rng, hidden, h, check_id):
     method = 1 if check_id == "offset-rc1" else 2
     side, joint = ("L", "hip") if hidden else ("R", "knee")
-    return [b.offset(b.static_joints[side][joint], b.course[side][joint], method, f"{h}{side} {joint}")]
+    Rs, Rd = b.static_joints[side][joint], b.course[side][joint]
+    if hidden:
+        Rs, Rd = b.jittered(rng, Rs[np.newaxis])[0], b.jittered(rng, Rd, 60)
+    return [b.offset(Rs, Rd, method, f"{h}{side} {joint}")]
 
 
 @builds("offset-gaps")
 def _offset_gaps(b, rng, hidden, h, check_id):
-    Rd = b.with_gap(b.course["R"]["ankle"][:8])
-    call = b.offset(b.static_joints["R"]["ankle"], Rd, 1, "right ankle, frame 2 NaN")
+    Rs, Rd = b.static_joints["R"]["ankle"], b.course["R"]["ankle"][:8]
+    if hidden:
+        Rs = b.jittered(rng, b.static_joints["L"]["ankle"][np.newaxis])[0]
+        Rd = b.jittered(rng, b.course["L"]["ankle"], 8)
+    call = b.offset(Rs, b.with_gap(Rd), 1, f"{h}{'left' if hidden else 'right'} ankle, frame 2 NaN")
     call.error_tag = "nan-frames"
     return [call]
 
@@ -545,16 +572,17 @@ def _segment(b, rng, hidden, h, check_id):
     if hidden:
         markers = b.moved_frames(rng)
         calls = [b.frames_call(function, markers, s, f"hidden · side {s}, moved frames") for s in "LR"]
-        return calls + [b.frames_call(function, b.static, s, f"hidden · side {s}, subcali.c3d") for s in "LR"]
+        return calls + [b.frames_call(function, b.moved(rng, b.static), s, f"hidden · side {s}, subcali.c3d moved")
+                        for s in "LR"]
     markers = b.walking_frames(np.arange(0, 159, 8))
     return [b.frames_call(function, markers, s, f"side {s}") for s in "LR"]
 
 
 @builds("thigh-gaps")
 def _thigh_gaps(b, rng, hidden, h, check_id):
-    markers = b.walking_frames(np.arange(0, 40, 8))
+    markers = b.moved_frames(rng, 5) if hidden else b.walking_frames(np.arange(0, 40, 8))
     markers["LLFC"] = b.with_gap(markers["LLFC"])
-    return [b.frames_call("CoordThigh", markers, "L", "side L, LLFC missing in frame 2", gaps=True)]
+    return [b.frames_call("CoordThigh", markers, "L", f"{h}side L, LLFC missing in frame 2", gaps=True)]
 
 
 @builds("g2l")
@@ -581,7 +609,7 @@ def build(hidden: bool = False, course=None, secret: str | None = None) -> list[
     for spec in lib_course.CHECKS:
         make = BUILDERS[spec.id]
         calls = make(builder, np.random.default_rng(course.public_seed_of(spec.id)), False, "", spec.id)
-        if hidden and not spec.advisory:  # advisory checks have no hidden part
+        if hidden:  # the 0-point checks too: every hidden input follows the secret
             seed = lib_course.seed_of(secret if secret is not None else course_secret.secret(), spec.id)
             extra = make(builder, np.random.default_rng(seed), True, "hidden · ", spec.id)
             for call in extra:  # a hidden call's ResultOf counts from the first hidden call
