@@ -79,7 +79,7 @@ grade: $(STAMP)
 
 grade-all: $(STAMP)
 	@test -n "$(DIR)" || { echo "usage: make grade-all DIR=folder-or-LMS-download [ROSTER=roster.csv] [MARKS=marks.csv] [EXTENSIONS=extensions.csv]"; exit 2; }
-	$(BIN)/python tools/grade.py --all "$(DIR)" $(if $(ROSTER),--roster "$(ROSTER)") $(if $(MARKS),--marks "$(MARKS)") $(if $(EXTENSIONS),--extensions "$(EXTENSIONS)")
+	$(BIN)/python tools/grade.py --all "$(DIR)" $(if $(ROSTER),--roster "$(ROSTER)") $(if $(MARKS),--marks "$(MARKS)") $(if $(EXTENSIONS),--extensions "$(EXTENSIONS)") $(if $(GRADED_AT),--graded-at "$(GRADED_AT)")
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py

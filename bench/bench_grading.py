@@ -12,8 +12,10 @@ per submission without notebooks, 300 submissions in under 3 minutes on 2
 cores.  The sandbox's overhead: the same small class graded with and without
 bubblewrap (``--unsandboxed``), the difference per submission.  With notebooks:
 whole ``make submit`` zips of the solution, time per submission.  A hostile
-class (``--hostile``): the same 300 with 10 that spin at import, 10 whose
-functions sleep forever and 10 of 30 MiB; the goal is under 6 minutes.
+class (``--hostile``): the same 300 with 10 % hostile (6 each that spin at
+import, whose functions sleep forever, of 30 MiB, that leave 48 ``setsid``
+spinners beside their sleeping calls, that fork-storm at import); the goal is
+under 6 minutes, and every honest score the same as in the class without them.
 A script, not a test: it prints figures.
 """
 
@@ -61,6 +63,18 @@ def grade_all(folder: Path, out: Path, *extra: str) -> tuple[float, float]:
     return max(children, busy_seconds() - busy), wall
 
 
+def changed_scores(out: Path, baseline: Path, names: list[str]) -> int:
+    """How many of ``names`` have a different score in ``out``'s summary than in ``baseline``'s."""
+    import csv
+
+    def scores(folder):
+        with (folder / "summary.csv").open(encoding="utf-8") as fh:
+            return {r["submission"]: r["score"] for r in csv.DictReader(fh)}
+
+    ours, theirs = scores(out), scores(baseline)
+    return sum(ours.get(n) != theirs.get(n) for n in names)
+
+
 def one_file_class(folder: Path, n: int) -> None:
     reference = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
     variants = [reference] + [reference + source for _, _, path, source in PLANTED if path == "lib/rotations.py"]
@@ -68,19 +82,26 @@ def one_file_class(folder: Path, n: int) -> None:
         (folder / f"s{k:03d}.py").write_text(variants[k % len(variants)], encoding="utf-8")
 
 
-def hostile_class(folder: Path, n: int, each: int) -> None:
-    """``n`` one-file submissions of which ``each`` spin at import, ``each`` have functions that all sleep
-    forever and ``each`` are 30 MiB (the reference padded): the class of issue 20's stall goal."""
+def hostile_class(folder: Path, n: int, each: int) -> list[str]:
+    """``n`` one-file submissions of which ``each`` of every kind is hostile: they spin at import, their
+    functions all sleep forever, they are 30 MiB (the reference padded), their import starts 48 ``setsid``
+    children that spin while each call sleeps 0.5 s (issue 35's neighbour), or their import is a
+    fork storm.  Returns the names of the honest ones (the reference and its planted mistakes)."""
     one_file_class(folder, n)
     reference = (ROOT / "lib" / "rotations.py").read_text(encoding="utf-8")
     names = "RotFormula Ang2Rot Rot2Ang RotAngConvert RotAngConvFix JointAngOffset".split()
     sleeper = "import time\n" + "".join(f"def {f}(*a, **k):\n    time.sleep(3600)\n" for f in names)
     pad = "_pad = " + repr("x" * 1000) + "\n"
     big = reference + pad * (30 * 2**20 // len(pad))
-    for k in range(each):
-        (folder / f"s{k:03d}.py").write_text("while True:\n    pass\n", encoding="utf-8")
-        (folder / f"s{each + k:03d}.py").write_text(sleeper, encoding="utf-8")
-        (folder / f"s{2 * each + k:03d}.py").write_text(big, encoding="utf-8")
+    spinners = ("import os, time\nfor _ in range(48):\n    if os.fork() == 0:\n        os.setsid()\n"
+                "        while True:\n            pass\ndef _slow(*a, **k):\n    time.sleep(0.5)\n"
+                + "".join(f"{f} = _slow\n" for f in names))
+    storm = "import os\nwhile True:\n    try:\n        os.fork()\n    except OSError:\n        pass\n"
+    kinds = ["while True:\n    pass\n", sleeper, big, spinners, storm]
+    for j, source in enumerate(kinds):
+        for k in range(each):
+            (folder / f"s{j * each + k:03d}.py").write_text(source, encoding="utf-8")
+    return [f"s{k:03d}" for k in range(len(kinds) * each, n)]
 
 
 def lms_class(folder: Path, n: int, tmp: Path) -> tuple[Path, Path, Path]:
@@ -141,8 +162,8 @@ def main() -> None:
     parser.add_argument("--lms", type=int, default=300,
                         help="a Canvas download of this many packed submissions, with a roster and marks")
     parser.add_argument("--overhead", type=int, default=40, help="one-file submissions, with and without sandbox")
-    parser.add_argument("--hostile", type=int, default=10,
-                        help="of the --n, this many spin at import, as many sleep forever, as many are 30 MiB")
+    parser.add_argument("--hostile", type=int, default=6,
+                        help="of the --n, this many of each of 5 hostile kinds (default 6: 10 %% of 300)")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench-grading-"))
     try:
@@ -161,11 +182,13 @@ def main() -> None:
                   f"2 jobs: {wall:.0f} s wall (goal < 180 for 300), {cpu / args.lms:.2f} s CPU per submission")
         if args.hostile:
             (tmp / "hostile").mkdir()
-            hostile_class(tmp / "hostile", args.n, args.hostile)
+            honest = hostile_class(tmp / "hostile", args.n, args.hostile)
             cpu, wall = grade_all(tmp / "hostile", tmp / "out-hostile")
-            print(f"grade-all, {args.n} one-file submissions of which {args.hostile} spin at import, {args.hostile} "
-                  f"sleep in every function, {args.hostile} are 30 MiB: {wall:.0f} s wall (goal < 360), "
-                  f"{cpu / args.n:.2f} s CPU per submission")
+            changed = changed_scores(tmp / "out-hostile", tmp / "out", honest) if args.n else "not compared"
+            print(f"grade-all, {args.n} one-file submissions of which {5 * args.hostile} are hostile ({args.hostile} "
+                  f"each: spin at import, sleep in every function, 30 MiB, 48 setsid spinners, a fork storm): "
+                  f"{wall:.0f} s wall (goal < 360), {cpu / args.n:.2f} s CPU per submission; honest scores "
+                  f"changed from the class without them: {changed}")
         if args.overhead:
             (tmp / "small").mkdir()
             one_file_class(tmp / "small", args.overhead)

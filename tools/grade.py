@@ -25,7 +25,8 @@ dies), each notebook together with its kernel in another
 (``sandbox_notebook.py``).  They see the student edition's ``lib`` (stubs) with
 the student's modules, the inputs and the data, read-only, and nothing of the
 workbook, the hidden checks' answers or another student; they have no network,
-rlimits, and a time limit per call, per notebook and for the whole submission.
+rlimits, a CPU share of their own, and a time limit per call, per notebook and
+for the whole submission, each counted in the box's own time (:mod:`boxtime`).
 Only data comes back (JSON lines on a pipe, arrays as ``.npy`` bytes read
 without pickle, size-capped), judged here; every text a submission controls is
 cleaned (:mod:`untrusted`) before it is printed or stored.  Reports are written

@@ -35,9 +35,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 HUB_FILES = Path(__file__).resolve().parent / "hub"
 TARGET = "hma-hw2"  # the folder each student's copy lands in, in their home
+UNIX_PREFIX = "hma-hub-"  # student <name> runs as the Unix user hma-hub-<name> (tools/hub/class_spawner.py)
+#: the names a student may log in with: the Unix name stays within useradd's 32 characters
+USERNAME_PATTERN = rf"^[a-z][a-z0-9-]{{0,{31 - len(UNIX_PREFIX)}}}$"
 FIRST_NOTEBOOK = "01_rotation_formulas.ipynb"
 #: JupyterLab's news and update pop-ups (they would cover a student's first screen): off for the class
 LAB_OVERRIDES = {"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": False}}
+
+
+def unix_name(student: str) -> str:
+    """The Unix user a student's server and kernels run as."""
+    return UNIX_PREFIX + student
 
 
 def _free_port() -> int:
@@ -189,25 +197,31 @@ def running_hub(folder: Path, edition: Path, port: int | None = None, password: 
 
     ``folder`` holds the hub's database and the students' homes; ``install`` (default ``folder``) the
     environment and the proxy, installed there first when missing or out of date."""
+    if os.geteuid() != 0:
+        raise SystemExit("hub: each student's server runs as a Unix user of their own, which only root can "
+                         "make and start: run it as root (sudo make hub), or use The Littlest JupyterHub (README)")
     if port:  # before installing anything: a hub already there would answer this one's health check
         with socket.socket() as s:
             if s.connect_ex(("127.0.0.1", port)) == 0:
                 raise SystemExit(f"hub: port {port} is in use (another hub? stop it, or choose another port)")
     folder = folder.resolve()
     folder.mkdir(parents=True, exist_ok=True)
+    os.chmod(folder, 0o700)  # the hub's database, cookie secret and log, and the homes: no student reads them
     install = (install or folder).resolve()
     venv, proxy = ensure_venv(install, edition), ensure_proxy(install)
     port = port or _free_port()
     password = password or secrets.token_urlsafe(12)
     env = {**os.environ, "HMA_HUB_ROOT": str(folder), "HMA_HUB_VENV": str(venv), "HMA_HUB_PROXY": str(proxy),
+           "HMA_HUB_EDITION": str(edition.resolve()),
            "HMA_HUB_PORT": str(port), "HMA_HUB_API_PORT": str(_free_port()),
            "HMA_HUB_PROXY_API_PORT": str(_free_port()), "HMA_HUB_PASSWORD": password,
            "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}", **(extra_env or {})}
     env.pop("PYTHONPATH", None)  # the students' servers see their own lib/, never this checkout's
     log = folder / "jupyterhub.log"
-    with open(log, "wb") as out:
+    with os.fdopen(os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600), "wb") as out:
         process = subprocess.Popen([str(venv / "bin" / "jupyterhub"), "-f", str(HUB_FILES / "jupyterhub_config.py")],
-                                   cwd=folder, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+                                   cwd=folder, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
+                                   umask=0o077)
     url = f"http://127.0.0.1:{port}"
     try:
         _wait_healthy(url, process, log, timeout)
@@ -235,8 +249,6 @@ def main() -> None:
     if not (args.edition / ".git").is_dir():
         raise SystemExit(f"hub: {args.edition} is not a git repository: run make student first")
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # kill (or a timeout) stops the hub and servers too
-    if os.geteuid() == 0:
-        print("hub: running as root (a container?): the students' servers start with --allow-root")
     with running_hub(args.folder, args.edition, args.port, args.password) as hub:
         print(f"JupyterHub: {hub.url}/hub/login (any student name, password {hub.password})")
         print(f"the students' link (nbgitpuller): {pull_link(hub.url, args.edition)}")

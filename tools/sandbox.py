@@ -14,10 +14,15 @@ each notebook with its kernel (``sandbox_notebook.py``) -- runs through
   environment's site-packages at ``/opt/site-packages`` with the editable
   install's files masked -- no path leads to the workbook, its ``tools/``, its
   reference ``lib/`` or the hidden checks;
-* ``/box``, a size-capped tmpfs, as the only writable place (with ``/tmp``,
-  another capped tmpfs), into which the grader binds, read-only, exactly the
-  folders it gives (:attr:`Box.ro`): the student edition's ``lib`` with the
-  student's modules, the inputs, the data;
+* ``/box``, a size-capped tmpfs, as the only writable place (with ``/tmp``
+  and ``/dev/shm``, capped tmpfs too: the sandbox's root, its ``/dev`` and its
+  masks are remounted read-only), into which the grader binds, read-only,
+  exactly the folders it gives (:attr:`Box.ro`): the student edition's ``lib``
+  with the student's modules, the inputs, the data;
+* cgroups of its own (:class:`boxtime.Meter`, joined before ``bwrap`` runs):
+  the same CPU share as every other box, at most one CPU, a process count;
+  and every time limit judged on the box's own time (:mod:`boxtime`), never on
+  the wall clock of a box a neighbour starved;
 * a user id of its own per concurrent submission (``61000 + slot`` when the
   grader is root; the grader's own id otherwise), so a process-count limit of
   one submission is not shared with another;
@@ -246,6 +251,56 @@ class _Slots:
 SLOTS = _Slots()
 
 
+class View:
+    """What a ``bwrap`` sandbox sees: its mount arguments, built in order, each destination's missing parent
+    folders made first (0755, in the sandbox's own root).  Used by :class:`Box` and by the class hub's
+    spawner (``tools/hub/class_spawner.py``)."""
+
+    def __init__(self):
+        self.args: list[str] = []
+        self.made: set[str] = {"/"}
+
+    def parents(self, dest: str) -> None:
+        for parent in reversed(Path(dest).parents):
+            p = str(parent)
+            if p not in self.made and p != "/usr" and not p.startswith("/usr/"):
+                self.args += ["--perms", "0755", "--dir", p]
+                self.made.add(p)
+
+    def bind(self, source, dest=None, writable: bool = False) -> None:
+        """``source`` at ``dest`` (default: the same path), read-only unless ``writable``."""
+        dest = str(dest or source)
+        self.parents(dest)
+        self.args += ["--bind" if writable else "--ro-bind", str(source), dest]
+        self.made.add(dest)
+
+    def system(self, prefix: str | None = None) -> None:
+        """``/usr``, the ``/bin``, ``/lib``, ``/lib64``, ``/sbin`` links (or folders) and the interpreter's prefix
+        (``sys.base_prefix``: the base interpreter, without its site-packages' contents), read-only."""
+        self.args += ["--ro-bind", "/usr", "/usr"]
+        for name in ("bin", "lib", "lib64", "sbin"):
+            if Path(f"/{name}").is_symlink():
+                self.args += ["--symlink", os.readlink(f"/{name}"), f"/{name}"]
+            elif Path(f"/{name}").is_dir():
+                self.args += ["--ro-bind", f"/{name}", f"/{name}"]
+        prefix = str(Path(prefix or sys.base_prefix).resolve())
+        if not prefix.startswith("/usr"):
+            self.bind(prefix)
+
+    def devices(self, shm_size: int) -> None:
+        """``/dev`` (bwrap's device nodes) with a ``/dev/shm`` of ``shm_size`` bytes, and a fresh ``/proc`` with
+        the kernel's key listings masked (keys are not namespaced: their names stay unseen).  Call
+        :meth:`read_only` with ``/dev`` once every mount is made."""
+        self.args += ["--dev", "/dev", "--perms", "1777", "--size", str(shm_size), "--tmpfs", "/dev/shm",
+                      "--proc", "/proc"]
+        for listing in ("/proc/keys", "/proc/key-users"):
+            if Path(listing).exists():
+                self.args += ["--ro-bind", "/dev/null", listing]
+
+    def read_only(self, *mounts: str) -> None:
+        self.args += [a for m in mounts for a in ("--remount-ro", m)]
+
+
 @dataclass
 class Box:
     """How the processes of one submission are run: the read-only folders they see, their limits.
@@ -305,54 +360,27 @@ class Box:
             cmd += ["--unshare-user"]
         else:  # bwrap binds as root, then setpriv drops to the slot's own user id before anything else runs
             cmd += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
-        made: set[str] = {"/"}
-
-        def parents(dest: str):
-            for parent in reversed(Path(dest).parents):
-                p = str(parent)
-                if p not in made and p not in ("/usr",) and not p.startswith("/usr/"):
-                    cmd.extend(["--perms", "0755", "--dir", p])
-                    made.add(p)
-
-        cmd += ["--ro-bind", "/usr", "/usr"]
-        for name in ("bin", "lib", "lib64", "sbin"):
-            if Path(f"/{name}").is_symlink():
-                cmd += ["--symlink", os.readlink(f"/{name}"), f"/{name}"]
-            elif Path(f"/{name}").is_dir():
-                cmd += ["--ro-bind", f"/{name}", f"/{name}"]
-        prefix = str(Path(sys.base_prefix).resolve())
-        if not prefix.startswith("/usr"):
-            parents(prefix)
-            cmd += ["--ro-bind", prefix, prefix]
+        view = View()
+        view.system()
         masks = list(_base_site_packages())
         for hidden in masks:  # empty, read-only (remounted below), a page at most
-            cmd += ["--perms", "0555", "--size", "4096", "--tmpfs", hidden]
-        parents(SITE)
+            view.args += ["--perms", "0555", "--size", "4096", "--tmpfs", hidden]
         purelib = _purelib()
-        cmd += ["--ro-bind", str(purelib), SITE]
+        view.bind(purelib, SITE)
         for editable in sorted(purelib.glob("__editable__*")):  # the workbook's editable install: masked
-            cmd += ["--ro-bind", "/dev/null", f"{SITE}/{editable.name}"]
-        # /dev: the device nodes and a capped /dev/shm; the tmpfs that holds them is read-only (below)
-        cmd += ["--dev", "/dev", "--perms", "1777", "--size", str(self.limits.shm_size), "--tmpfs", "/dev/shm",
-                "--proc", "/proc"]
-        for listing in ("/proc/keys", "/proc/key-users"):  # keys are not namespaced: their names stay unseen
-            if Path(listing).exists():
-                cmd += ["--ro-bind", "/dev/null", listing]
-        cmd += [
-                "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", "/tmp",
-                "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", BOX]
+            view.args += ["--ro-bind", "/dev/null", f"{SITE}/{editable.name}"]
+        view.devices(self.limits.shm_size)
+        view.args += ["--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", "/tmp",
+                      "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", BOX]
+        view.made.add(BOX)
         for name in ("work", "home"):
-            cmd += ["--perms", "1777", "--dir", f"{BOX}/{name}"]
+            view.args += ["--perms", "1777", "--dir", f"{BOX}/{name}"]
         for name, host in sorted(self.ro.items()):
-            for parent in reversed(Path(name).parents[:-1]):
-                if f"{BOX}/{parent}" not in made:
-                    cmd += ["--perms", "0755", "--dir", f"{BOX}/{parent}"]
-                    made.add(f"{BOX}/{parent}")
-            cmd += ["--ro-bind", str(Path(host).resolve()), f"{BOX}/{name}"]
+            view.bind(Path(host).resolve(), f"{BOX}/{name}")
         # nothing else is writable: the sandbox's root and its /dev are tmpfs that bwrap made (owned by the grader's
         # user when it is not root), remounted read-only once every mount point in them exists
-        for read_only in ("/dev", *masks, "/"):
-            cmd += ["--remount-ro", read_only]
+        view.read_only("/dev", *masks, "/")
+        cmd += view.args
         for key, value in self.environment().items():
             cmd += ["--setenv", key, value]
         cmd += ["--chdir", f"{BOX}/work"]
