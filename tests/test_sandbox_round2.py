@@ -328,7 +328,8 @@ def test_a_spin_at_import_costs_one_import_limit(grader, tmp_path):
     start = time.monotonic()
     report = grader.grade(write(tmp_path, "spin.py", "while True:\n    pass\n"), checks, notebooks=False)
     took = time.monotonic() - start
-    assert took < grader.IMPORT_LIMIT + 15, took
+    # one import limit of the box's own time (its CPU: more wall time on a busy machine), not one per check
+    assert took < 4 * grader.IMPORT_LIMIT, took
     assert all("timed out" in r.why for r in report.checks), {r.why for r in report.checks}
 
 

@@ -482,12 +482,15 @@ def stop(proc: subprocess.Popen, grace: float = 0.0) -> None:
             else:
                 os.killpg(proc.pid, 9)
     meter = getattr(proc, "meter", None)
-    if meter is not None and proc.poll() is None:
-        meter.kill()  # whatever is left in the box's groups (unsandboxed: what left the process group too)
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        proc.wait(timeout=30)
+    try:
+        proc.wait(timeout=30)  # bwrap reaps the namespace's init, then returns
+    except subprocess.TimeoutExpired:
+        if meter is not None:
+            meter.kill()  # bwrap too: only when it did not return
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=30)
     if meter is not None:
-        meter.close()
+        meter.close()  # what is left in the box's groups (unsandboxed: what left the process group), then them
     with contextlib.suppress(OSError):
         if proc.stdout is not None:
             proc.stdout.close()
