@@ -362,6 +362,7 @@ def test_a_manifest_never_moves_a_submission_and_uploads_claiming_one_id_are_bot
 
 
 @needs_sandbox
+@pytest.mark.filterwarnings("ignore:Duplicate name")  # the download holding one member twice is the point
 def test_no_entry_of_a_download_stops_the_class(tmp_path):
     """A Canvas download with an upload named in 80 CJK characters (263 bytes: too long for a file name), one
     member twice, a corrupt member and a link: every readable one is graded, the others are a line each, rc 0."""
