@@ -91,6 +91,20 @@ def canvas(tmp_path_factory):
             "run": grade_all(download, out, "--roster", str(roster))}
 
 
+WORKSHEET_HEADER = ("Identifier,Full name,Email address,Status,Grade,Maximum Grade,Grade can be changed,"
+                    "Last modified (submission),Last modified (grade),Feedback comments\n")  # Moodle's worksheet
+
+
+def graded_with_roster(download: Path, roster_text: str, tmp_path: Path) -> tuple:
+    """grade-all of ``download`` with the roster ``roster_text``: the run (it succeeded) and its output folder."""
+    roster = tmp_path / "roster.csv"
+    roster.write_text(roster_text, encoding="utf-8")
+    out = tmp_path / "grades"
+    run = grade_all(download, out, "--roster", str(roster))
+    assert run.returncode == 0, run.stderr[-2000:]
+    return run, out
+
+
 def rows_of(path: Path) -> dict:
     return {r["submission"]: r for r in csv.DictReader(path.open(encoding="utf-8"))}
 
@@ -187,16 +201,10 @@ def test_a_moodle_download_and_worksheet(tmp_path):
     (one / "notes.pdf").write_bytes(b"%PDF")
     flat = download / "Lin Wei_502_assignsubmission_file_hw2-s002.zip"
     flat.write_bytes(packed("lin.wei", "2026-12-30T10:00:00+08:00"))
-    roster = tmp_path / "worksheet.csv"
-    roster.write_text(
-        "Identifier,Full name,Email address,Status,Grade,Maximum Grade,Grade can be changed,"
-        "Last modified (submission),Last modified (grade),Feedback comments\n"
-        "Participant 501,Chen Mei,chen.mei@example.edu,Submitted for grading,,32.00,Yes,,,\n"
-        "Participant 502,Lin Wei,lin.wei@example.edu,Submitted for grading,,32.00,Yes,,,\n"
-        "Participant 503,Wu Jie,wu.jie@example.edu,No submission,,32.00,Yes,,,\n", encoding="utf-8")
-    out = tmp_path / "grades"
-    run = grade_all(download, out, "--roster", str(roster))
-    assert run.returncode == 0, run.stderr[-2000:]
+    run, out = graded_with_roster(download, WORKSHEET_HEADER +
+                                  "Participant 501,Chen Mei,chen.mei@example.edu,Submitted for grading,,32.00,Yes,,,\n"
+                                  "Participant 502,Lin Wei,lin.wei@example.edu,Submitted for grading,,32.00,Yes,,,\n"
+                                  "Participant 503,Wu Jie,wu.jie@example.edu,No submission,,32.00,Yes,,,\n", tmp_path)
     rows = rows_of(out / "summary.csv")
     assert list(rows) == ["chen.mei", "lin.wei", "wu.jie"]  # the worksheet's rows, keyed by the email's name
     assert rows["chen.mei"]["score"] == str(POINTS["total"])  # the later of the folder's two zips

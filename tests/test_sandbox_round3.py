@@ -252,21 +252,16 @@ def test_nothing_in_the_box_is_writable_beyond_its_capped_tmpfs_for_a_ta_who_is_
 
 # --------------------------------------------------------------------------- 3. who and when: the LMS
 
-GRADED_AT = "2027-02-01T09:00:00+08:00"
-WORKSHEET_HEADER = ("Identifier,Full name,Email address,Status,Grade,Maximum Grade,Grade can be changed,"
-                    "Last modified (submission),Last modified (grade),Feedback comments\n")
+def _grade_all(folder: Path, out: Path, *extra: str):
+    from tests.test_lms import grade_all
 
-
-def _grade_all(folder: Path, out: Path, *extra: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--out", str(out), "--no-notebooks",
-                           "--jobs", "2", "--graded-at", GRADED_AT, *extra], cwd=ROOT, capture_output=True,
-                          timeout=900)
+    return grade_all(folder, out, *extra)
 
 
 def _rows(out: Path) -> dict:
-    import csv
+    from tests.test_lms import rows_of
 
-    return {r["submission"]: r for r in csv.DictReader((out / "summary.csv").open(encoding="utf-8"))}
+    return rows_of(out / "summary.csv")
 
 
 def _packed(student_id, created, broken=False):
@@ -293,17 +288,15 @@ def test_moodle_s_worksheet_time_decides_lateness_and_a_name_cannot_take_another
     (b / "hw2-a-9.zip").write_bytes(_packed("a.chen", "2026-12-30T11:00:00+08:00", broken=True))
     flat = download / "C Wu_20003_assignsubmission_file__20001_assignsubmission_file_hw2.zip"  # reads two ways
     flat.write_bytes(_packed("c.wu", "2026-12-30T10:00:00+08:00"))
-    roster = tmp_path / "worksheet.csv"
-    roster.write_text(WORKSHEET_HEADER +
-                      "Participant 20001,A Chen,a.chen@example.edu,Submitted,,32.00,Yes,"
-                      "\"Tuesday, 12 January 2027, 10:00 AM\",,\n"
-                      "Participant 20002,B Lin,b.lin@example.edu,Submitted,,32.00,Yes,"
-                      "\"Tuesday, 12 January 2027, 11:00 AM\",,\n"
-                      "Participant 20003,C Wu,c.wu@example.edu,Submitted,,32.00,Yes,"
-                      "\"Wednesday, 30 December 2026, 10:00 AM\",,\n", encoding="utf-8")
-    out = tmp_path / "grades"
-    run = _grade_all(download, out, "--roster", str(roster))
-    assert run.returncode == 0, run.stderr[-2000:]
+    from tests.test_lms import WORKSHEET_HEADER, graded_with_roster
+
+    _, out = graded_with_roster(download, WORKSHEET_HEADER +
+                                "Participant 20001,A Chen,a.chen@example.edu,Submitted,,32.00,Yes,"
+                                "\"Tuesday, 12 January 2027, 10:00 AM\",,\n"
+                                "Participant 20002,B Lin,b.lin@example.edu,Submitted,,32.00,Yes,"
+                                "\"Tuesday, 12 January 2027, 11:00 AM\",,\n"
+                                "Participant 20003,C Wu,c.wu@example.edu,Submitted,,32.00,Yes,"
+                                "\"Wednesday, 30 December 2026, 10:00 AM\",,\n", tmp_path)
     rows = _rows(out)
     assert list(rows) == ["a.chen", "b.lin", "c.wu"], list(rows)
     assert rows["a.chen"]["score"] == str(course.tidy(total)) and rows["a.chen"]["other submissions"] == ""
@@ -391,7 +384,7 @@ def test_no_entry_of_a_download_stops_the_class(tmp_path):
     out = tmp_path / "grades"
     run = _grade_all(download, out)
     assert run.returncode == 0, run.stderr[-2000:]
-    stdout = run.stdout.decode()
+    stdout = run.stdout
     rows = _rows(out)
     assert rows["canvas-10001"]["score"] == rows["canvas-10002"]["score"] == rows["canvas-10003"]["score"] == total
     assert "2 submissions: graded the latest" in rows["canvas-10003"]["flags"]  # the member given twice
@@ -411,8 +404,8 @@ def test_names_reach_the_terminal_escaped(tmp_path):
     os.close(fd)
     run = _grade_all(folder, tmp_path / "grades")
     assert run.returncode == 0, run.stderr[-2000:]
-    assert b"\x1b" not in run.stdout and b"\r" not in run.stdout, run.stdout[-800:]
-    lines = run.stdout.decode().splitlines()
+    assert "\x1b" not in run.stdout and "\r" not in run.stdout, run.stdout[-800:]
+    lines = run.stdout.splitlines()
     assert not any(line.startswith("bob: score") for line in lines), lines
     assert sum(": score " in line for line in lines) == 2, lines  # both graded
 
