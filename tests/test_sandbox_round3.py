@@ -26,7 +26,8 @@ NAMES = ("RotFormula", "Ang2Rot", "Rot2Ang", "RotAngConvert", "RotAngConvFix", "
 CALL_LIMIT = 2.0  # seconds of box time per call, for everyone (the honest calls need a fraction of it)
 SPINNERS = 100
 #: the red team's neighbour: at import, children that leave the session (their own scheduling group without
-#: cgroups) and spin; every call sleeps just under the limit, so the box stays up as long as it can
+#: cgroups) and spin; the import and every call sleep just under their limits, so the box stays up as long as
+#: it can (about 20 s: the honest one's import and calls are all graded beside it)
 SETSID_SPINNERS = f'''
 import os, time
 for _ in range({SPINNERS}):
@@ -34,9 +35,10 @@ for _ in range({SPINNERS}):
         os.setsid()
         while True:
             pass
+time.sleep(8)  # the import limit is 10 s
 
 def _under_the_limit(*args, **kwargs):
-    time.sleep({0.3 * CALL_LIMIT})
+    time.sleep({0.9 * CALL_LIMIT})
     raise ValueError("slow on purpose")
 ''' + "".join(f"{name} = _under_the_limit\n" for name in NAMES)
 #: every process forks until it cannot, and keeps trying
@@ -100,13 +102,29 @@ def test_an_honest_score_is_the_same_alone_and_beside_hostile_neighbours(grader,
         assert took < 240, (jobs, took)
 
 
+#: a neighbour box that only spins: 40 setsid children (without a share each one weighs as much as the honest
+#: box: it gets 1/20 of a CPU, its import alone then takes longer than its limit), for as long as the test keeps it
+SPIN_BOX = ("import os, time\nfor _ in range(40):\n    if os.fork() == 0:\n        os.setsid()\n"
+            "        while True:\n            pass\ntime.sleep(600)\n")
+
+
 @needs_sandbox
-def test_without_the_box_meters_the_neighbours_changed_the_score(grader, neighbourhood, monkeypatch):
-    """The control: judged by the wall clock and without a CPU share per box (as before), the same honest
-    submission loses points beside the spinners (the test above can fail)."""
-    monkeypatch.setenv("HMA_BOX_METER", "wall")
-    reports = _together(grader, {k: neighbourhood[k] for k in ("spinners", "honest")}, _one_check_each(grader), 2)
-    assert reports["honest"].score < reports["honest"].total, [(r.case, r.why) for r in reports["honest"].checks]
+@pytest.mark.parametrize("meter", ["wall", ""])
+def test_beside_a_spinning_box_the_score_changes_only_without_the_box_meters(grader, neighbourhood, monkeypatch,
+                                                                                  meter):
+    """The control: a box of 40 setsid spinners kept up for the whole grading of the honest submission.  Judged
+    by the wall clock and without a CPU share per box (``HMA_BOX_METER=wall``, as before) the honest submission
+    loses points (so the test above can fail); with the meters, none."""
+    monkeypatch.setenv("HMA_BOX_METER", meter)
+    spin = sandbox.Box().popen([sandbox.python(), "-c", SPIN_BOX])
+    try:
+        time.sleep(2)  # the spinners are up
+        report = grader.grade(neighbourhood["honest"], _one_check_each(grader), notebooks=False,
+                              call_limit=CALL_LIMIT)
+    finally:
+        sandbox.stop(spin)
+    lost = [(r.case, r.why) for r in report.checks if not r.passed]
+    assert bool(lost) == (meter == "wall"), lost
 
 
 @needs_sandbox
