@@ -247,6 +247,7 @@ def test_students_are_kept_apart_from_each_other_the_instructor_and_the_hub(clas
         bob.close()
 
 
+@needs_root
 def test_hub_says_what_is_wrong_before_installing(tmp_path):
     """A port in use, or an edition that is not a git repository: one clear line, nothing installed."""
     import socket
