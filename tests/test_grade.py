@@ -107,13 +107,14 @@ def test_a_wrong_branch_convention_is_caught(grader, checks, tmp_path):
     """Angles of the right size but wrong (t1 and t3 swapped) fail the matrix comparison."""
     wrong = OTHER_BRANCH + textwrap.dedent('''
         _right = Rot2Ang
-        def Rot2Ang(Rot, sequence):
-            return _right(Rot, sequence)[:, ::-1]
+        def Rot2Ang(Rot, sequence, **options):
+            return _right(Rot, sequence, **options)[..., ::-1]
     ''')
     report = grader.grade(submission(tmp_path, "wrong.py", wrong), checks)
     failed = {(r.function, r.case) for r in report.checks if not r.passed}
     uses_rot2ang = {(r.function, r.case) for r in report.checks if r.function == "Rot2Ang"} | {
         ("RotAngConvert", "matrices [30, 3, 3] -> angles (rebuilt)"),
+        ("RotAngConvert", "one frame: [1, 3, 3] gives [1, 3]; [1, 3] gives [1, 3, 3]"),
         ("RotAngConvert", "handout (i): convert twice gives rRt2s back (synthetic subject)"),
     }
     assert failed == uses_rot2ang
@@ -137,8 +138,8 @@ def test_a_hang_is_cut_off_and_the_rest_still_graded(grader, checks, tmp_path):
 
 def test_noise_does_not_matter(grader, checks, tmp_path):
     noisy = "import os, sys\nprint('hello ' * 1000)\nos.write(1, b'raw bytes on fd 1\\n')\n" + OTHER_BRANCH + \
-        "\n_a2r = Ang2Rot\ndef Ang2Rot(theta, sequence):\n    print('computing', theta)\n" \
-        "    sys.stderr.write('noise\\n')\n    return _a2r(theta, sequence)\n"
+        "\n_a2r = Ang2Rot\ndef Ang2Rot(theta, sequence, **options):\n    print('computing', theta)\n" \
+        "    sys.stderr.write('noise\\n')\n    return _a2r(theta, sequence, **options)\n"
     report = grader.grade(submission(tmp_path, "noisy.py", noisy), checks)
     assert report.score == report.total
 
