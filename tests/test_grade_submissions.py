@@ -125,7 +125,7 @@ def test_a_left_side_sign_error_loses_points_and_says_left_right(solution_zip, t
     assert not (tmp_path / "out" / "b12345678.json").exists()
     feedback = (tmp_path / "out" / "feedback" / "b99999999.md").read_text(encoding="utf-8")
     assert "❌ FAIL · CoordThigh" in feedback and "[side-sign]" in feedback
-    assert "左右側的正負號用錯了" in feedback
+    assert "右側對、左側錯" in feedback  # the side-sign diagnosis (catalogue.TAGS)
     # flagged, score unchanged: the import, the files changed after make submit, the manifest's other id
     assert "scipy.spatial.transform" in feedback and "changed after make submit" in feedback
     assert "the manifest's student id is 'b12345678', the file is named b99999999" in feedback
