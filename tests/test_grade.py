@@ -108,8 +108,8 @@ def test_a_wrong_branch_convention_is_caught(grader, checks, tmp_path):
     """Angles of the right size but wrong (t1 and t3 swapped) fail the matrix comparison."""
     wrong = OTHER_BRANCH + textwrap.dedent('''
         _right = Rot2Ang
-        def Rot2Ang(Rot, sequence):
-            return _right(Rot, sequence)[:, ::-1]
+        def Rot2Ang(Rot, sequence, **options):
+            return _right(Rot, sequence, **options)[..., ::-1]
     ''')
     report = grader.grade(submission(tmp_path, "wrong.py", wrong), checks)
     failed = {(r.function, r.case) for r in report.checks if not r.passed}

@@ -25,7 +25,8 @@ dies), each notebook together with its kernel in another
 (``sandbox_notebook.py``).  They see the student edition's ``lib`` (stubs) with
 the student's modules, the inputs and the data, read-only, and nothing of the
 workbook, the hidden checks' answers or another student; they have no network,
-rlimits, and a time limit per call, per notebook and for the whole submission.
+rlimits, a CPU share of their own, and a time limit per call, per notebook and
+for the whole submission, each counted in the box's own time (:mod:`boxtime`).
 Only data comes back (JSON lines on a pipe, arrays as ``.npy`` bytes read
 without pickle, size-capped), judged here; every text a submission controls is
 cleaned (:mod:`untrusted`) before it is printed or stored.  Reports are written
@@ -64,6 +65,7 @@ from pathlib import Path
 import nbformat
 import numpy as np
 
+import boxtime
 import check_cases
 import sandbox
 from lib.given import catalogue
@@ -78,6 +80,7 @@ from untrusted import clean
 ROOT = Path(__file__).resolve().parents[1]
 WORKER = Path(__file__).resolve().parent / "grade_worker.py"
 NOTEBOOK_RUNNER = Path(__file__).resolve().parent / "sandbox_notebook.py"
+BOXTIME = Path(boxtime.__file__).resolve()  # the notebook's runner measures its box's time with it
 OUT = ROOT / "build" / "grades"
 LIMITS = lib_course.current().limits  # course.toml's [limits]: the same for make submit and the grader
 CALL_LIMIT = LIMITS.call_seconds  # seconds per call; RotFormula calls get twice that
@@ -97,14 +100,39 @@ ROTATION_FUNCTIONS = tuple(f for f, m in FUNCTIONS.items() if m == "lib.rotation
 # --------------------------------------------------------------------------- the worker
 
 
+class Budget:
+    """A submission's whole time (``submission_seconds``): the box time its sandboxes used (:mod:`boxtime`: never
+    the time they waited for a CPU that a neighbour held) and the wall time the grader spent on it outside them;
+    whatever the meters say, it ends after :data:`boxtime.WALL_FACTOR` times the limit of wall time."""
+
+    def __init__(self, limit: float):
+        self.limit, self.start = limit, time.monotonic()
+        self.boxed = self.boxed_wall = 0.0  # box time used, and the wall time it took
+        self.lock = threading.Lock()
+
+    def spend(self, watch) -> None:
+        """Add what a box used while ``watch`` (a :class:`boxtime.Stopwatch`) ran."""
+        used, wall = watch.elapsed(), watch.wall()
+        with self.lock:
+            self.boxed += used
+            self.boxed_wall += wall
+
+    def left(self) -> float:
+        wall = time.monotonic() - self.start
+        if wall >= boxtime.WALL_FACTOR * self.limit:
+            return 0.0
+        return self.limit - self.boxed - max(0.0, wall - self.boxed_wall)
+
+
 class Worker:
     """The submission's functions in a sandbox of their own (``grade_worker.py``): one request at a time,
     each within a time limit; a reply is data only (JSON, arrays as ``.npy`` bytes read without pickle)."""
 
-    def __init__(self, box: sandbox.Box, mode: str, limit: float = IMPORT_LIMIT):
+    def __init__(self, box: sandbox.Box, mode: str, limit: float = IMPORT_LIMIT, budget: Budget | None = None):
         argv = [sandbox.python(), box.path("grader/grade_worker.py"), mode, box.path()]
         if mode == "file":
             argv.append(box.path("submission.py"))
+        self.budget = budget or Budget(SUBMISSION_LIMIT)
         self.proc = box.popen(argv)
         self.reader = sandbox.Reader(self.proc)
         self.sent = 0  # requests answered (or lost) by this process: the index a later {"result": k} names
@@ -131,8 +159,12 @@ class Worker:
         reply = self.call({"loaded": True}, 5.0)
         return sorted(set(self.loaded) | set(self._names(reply.get("loaded"))))
 
-    def _reply(self, limit: float, nominal: float | None = None) -> dict:
-        line, why = self.reader.line(limit)
+    def _reply(self, limit: float, nominal: float | None = None, watch=None) -> dict:
+        watch = watch or sandbox.stopwatch(self.proc)
+        try:
+            line, why = self.reader.line(limit, watch)
+        finally:
+            self.budget.spend(watch)
         if why is not None:
             self.lost = True
             self.stop()
@@ -156,19 +188,20 @@ class Worker:
         data = (json.dumps(request) + "\n").encode()
         fd = self.proc.stdin.fileno()
         os.set_blocking(fd, False)
-        deadline = time.monotonic() + limit
+        watch = sandbox.stopwatch(self.proc)  # the call's limit is the box's own time: writing it, and its reply
         try:
             while data:  # never blocks: a process that stops reading its input only runs out of time
-                if time.monotonic() > deadline:
+                if watch.over(limit):
                     raise TimeoutError
                 if select.select([], [fd], [], 0.1)[1]:
                     data = data[os.write(fd, data):]
         except (BrokenPipeError, TimeoutError, OSError):
+            self.budget.spend(watch)
             self.lost = True
             self.stop()
             return {"ok": False, "grader": True, "error": "the submission's process stopped reading its requests"}
         self.sent += 1
-        return self._reply(max(0.1, deadline - time.monotonic()), limit)
+        return self._reply(limit, limit, watch)
 
     def stop(self):
         # its replies are all read: ending it now saves the interpreter's own teardown (~0.2 s a submission)
@@ -371,14 +404,15 @@ class _State(catalogue.CheckRun):
 
 
 def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs, call_limit: float | None,
-               missing: tuple = (), deadline: float | None = None, timeouts: int = TIMEOUTS) -> Checked:
+               missing: tuple = (), budget: Budget | None = None, timeouts: int = TIMEOUTS) -> Checked:
     """The results of ``checks`` on the submission in ``box``, each call in the sandboxed worker.
 
     Every public call of every check is made first, then every hidden call: the
     submission meets a hidden input only after the last call whose message it
     may show (:func:`_error_verdict`).  ``missing``: modules not submitted, whose
-    functions' checks fail saying so; ``deadline`` (``time.monotonic()``): the
-    submission's whole time, after which the remaining checks fail.  A module
+    functions' checks fail saying so; ``budget`` (:class:`Budget`): the
+    submission's whole time, after which the remaining checks fail.  Every time
+    limit is the box's own time (:mod:`boxtime`), not the wall clock.  A module
     that fails to import (or whose import runs out of time) fails all of its
     checks at once: it is imported once per submission, not once per check.
     A function whose call ran out of time is not called again (its other checks
@@ -405,7 +439,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
             start = time.perf_counter()
             module = FUNCTIONS[check.function]
             key = "submission" if mode == "file" else module
-            left = None if deadline is None else deadline - time.monotonic()
+            left = None if budget is None else budget.left()
             if mode == "lib" and module in missing:
                 skip(state, f"not submitted: the submission holds no {module.replace('.', '/')}.py")
                 continue
@@ -423,7 +457,7 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                 if worker is not None:
                     loaded |= set(worker.loaded)
                     worker.stop()
-                worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left))
+                worker = Worker(box, mode, IMPORT_LIMIT if left is None else min(IMPORT_LIMIT, left), budget)
                 generation += 1
                 ready = worker.ready
                 if worker.lost:  # the import itself ran out of time or died: every check fails at once
@@ -440,8 +474,8 @@ def run_checks(checks: list[Check], box: sandbox.Box, mode: str, inputs: Inputs,
                 continue
             for k, call in calls:
                 limit = _limit(check, call_limit)
-                if deadline is not None:
-                    limit = min(limit, max(0.1, deadline - time.monotonic()))
+                if budget is not None:
+                    limit = min(limit, max(0.1, budget.left()))
                 here = {j: index for j, (gen, index) in state.sent.items() if gen == generation}
                 try:
                     request = inputs.request(check, call, here, worker.arrays)
@@ -521,13 +555,19 @@ def _answers(nb, stem: str) -> list[dict]:
     return found
 
 
-def run_notebook_boxed(box: sandbox.Box, name: str, limit: float) -> tuple:
-    """Run one notebook and its kernel in ``box`` (``sandbox_notebook.py``); ``(notebook or None, status)``."""
+def run_notebook_boxed(box: sandbox.Box, name: str, limit: float, budget: Budget | None = None) -> tuple:
+    """Run one notebook and its kernel in ``box`` (``sandbox_notebook.py``); ``(notebook or None, status)``.
+
+    ``limit`` is seconds of the box's own time: the runner stops the kernel there itself (keeping the cells run
+    so far), and this process ends the box after ``NOTEBOOK_STARTUP`` more."""
     proc = box.popen([sandbox.python(), box.path("grader/sandbox_notebook.py"), box.path(f"in/{name}"),
                       box.path(), str(limit)])
+    watch = sandbox.stopwatch(proc)
     try:
-        line, why = sandbox.Reader(proc, NOTEBOOK_REPLY).line(limit + NOTEBOOK_STARTUP)
+        line, why = sandbox.Reader(proc, NOTEBOOK_REPLY).line(limit + NOTEBOOK_STARTUP, watch)
     finally:
+        if budget is not None:
+            budget.spend(watch)
         sandbox.stop(proc, grace=10.0)  # the runner, its kernel, anything they started: gone before it is read
     if why is not None:
         failure = {"timeout": None, "closed": "the notebook's sandbox ended without a result",
@@ -547,21 +587,21 @@ def run_notebook_boxed(box: sandbox.Box, name: str, limit: float) -> tuple:
 
 
 def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandboxed: bool = True,
-                  deadline: float | None = None) -> tuple[dict, list]:
+                  budget: Budget | None = None) -> tuple[dict, list]:
     """Execute each submitted notebook in a sandbox of its own (the student's lib and the data, read-only):
     statuses, and the ✏️ answers."""
     statuses, answers = {}, []
     for stem, path in sub.notebooks.items():
-        left = limit if deadline is None else min(limit, deadline - time.monotonic())
+        left = limit if budget is None else min(limit, budget.left())
         if left <= 1:
             statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
                               "failure": "not run: the submission's time limit ran out"}
             continue
         box = sandbox.Box(ro={"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
-                              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER,
+                              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME,
                               f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot, sandboxed=sandboxed)
         try:
-            nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left)
+            nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left, budget)
         finally:
             box.close()
         if nb is not None:
@@ -621,7 +661,7 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
     """
     if sandboxed and (why := sandbox.unavailable()):
         raise sandbox.SandboxUnavailable(why)
-    deadline = time.monotonic() + submission_limit
+    budget = Budget(submission_limit)
     checks = list(checks) if checks is not None else build_checks(FUNCTIONS, advisory=True)
     sub = open_submission(submission)
     sub.sandboxed = sandboxed
@@ -639,13 +679,13 @@ def grade(submission: Path, checks: list[Check] | None = None, call_limit: float
             box = sandbox.Box(ro=ro, slot=slot, sandboxed=sandboxed)
             missing = tuple(m for m in set(FUNCTIONS.values()) if f"{m.replace('.', '/')}.py" not in sub.modules)
             try:
-                checked = run_checks(checks, box, mode, own, call_limit, missing, deadline)
+                checked = run_checks(checks, box, mode, own, call_limit, missing, budget)
             finally:
                 box.close()
             results = checked.results
             if notebooks and sub.notebooks:
                 report.notebooks, report.answers = run_notebooks(sub, Path(tmp) / "lib", notebook_limit, slot,
-                                                                 sandboxed, deadline)
+                                                                 sandboxed, budget)
         report.checks = [r for r in results if r.points > 0]
         report.notes = [r for r in results if r.points == 0]
         _totals(report)
@@ -719,6 +759,9 @@ def main() -> None:
     parser.add_argument("--marks", type=Path, help="the TA's marks of the written exercises "
                         "(student_id,exercise,points,comment; from marking.html)")
     parser.add_argument("--extensions", type=Path, help="student_id,hours: extensions of the deadline")
+    parser.add_argument("--graded-at", type=_aware_time, metavar="TIME",
+                        help="the time of grading, ISO 8601 with its zone (default: now): a submission time after "
+                             "it is not believed (flagged, lateness unknown); to regrade a past term")
     parser.add_argument("--unsandboxed", action="store_true",
                         help="run the students' code WITHOUT bubblewrap (unsafe; every report says so)")
     args = parser.parse_args()
@@ -753,8 +796,26 @@ def main() -> None:
         grade_class(args, checks, options, inputs, Path(tmp), parser)
 
 
+def _aware_time(text: str):
+    from datetime import datetime
+
+    when = datetime.fromisoformat(text)
+    if when.tzinfo is None:
+        raise ValueError(f"{text!r} needs its time zone (e.g. +08:00)")
+    return when
+
+
+def say(text: str) -> None:
+    """A line of grade-all's output: every name in it came from a download, so nothing in it reaches the terminal
+    unescaped (:func:`untrusted.clean`; a TA's own path is shown the same way)."""
+    print(clean(text, 2000))
+
+
 def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
-    """``--all``: every submission of an LMS download or a folder, one gradebook row per student."""
+    """``--all``: every submission of an LMS download or a folder, one gradebook row per student.
+
+    No entry stops the class: a download's member that cannot be unpacked is a line, a submission that cannot
+    be graded is a report saying why, and every row is written."""
     import grade_reports
     import lms
     import semester
@@ -763,26 +824,17 @@ def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
         roster = lms.read_roster(args.roster) if args.roster else None
         if roster and args.extensions:
             lms.read_extensions(args.extensions, roster)
-        folder = args.all
-        if folder.is_file() and folder.suffix.lower() == ".zip":  # Canvas's "Download Submissions" zip
-            folder = lms.unpack_download(folder, tmp / "download")
-    except ValueError as exc:
-        parser.error(str(exc))
-    entries, skipped = lms.collect(folder)
-    if not any(e.lms != "plain" for e in entries):  # a plain folder: its submissions as before
-        entries = [lms.Entry(path, name, "plain", person=name, file=path.name)
-                   for name, path in grade_reports.submissions_in(folder).items()]
-        for sub_folder in sorted(p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()
-                                 and not (p / "lib").is_dir() and not (p / "manifest.json").is_file()):
-            zips = sorted(p for p in sub_folder.iterdir() if p.suffix.lower() == ".zip")
-            if len(zips) > 1:  # one student's folder of several zips: every one graded, the latest kept
-                entries += [lms.Entry(z, f"{sub_folder.name}/{z.name}", "plain", person=sub_folder.name,
-                                      file=z.name) for z in zips]
+        entries, skipped = lms.gather(args.all, tmp)
+    except (OSError, ValueError) as exc:
+        parser.error(clean(str(exc), 500))
+    if roster:
+        entries = [lms.resolve(e, roster) for e in entries]
     if not entries:
-        parser.error(f"{args.all}: no submissions found (zips, folders or .py files)")
+        parser.error(f"{clean(str(args.all), 300)}: no submissions found (zips, folders or .py files)")
 
     def one(entry):
-        identity = None if entry.lms == "plain" else ("" if roster else name_of(Path(entry.file)))
+        # the id its manifest should carry: a plain folder's name of it; an LMS's file name (the roster checks it)
+        identity = entry.person if entry.lms == "plain" else ("" if roster else name_of(Path(entry.file)))
         try:
             return grade(entry.path, checks, inputs=inputs, identity=identity, **options)
         except SubmissionError as exc:
@@ -792,37 +844,40 @@ def grade_class(args, checks, options, inputs, tmp: Path, parser) -> None:
 
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         reports = list(pool.map(one, entries))
+    for entry, report in zip(entries, reports):
+        report.submission = entry.label  # the LMS's name of it, not the grader's copy
     # every submission's processes have ended: only now is anything written
-    rows = semester.assemble(list(zip(entries, reports)), roster)
+    rows = semester.assemble(list(zip(entries, reports)), roster, now=args.graded_at)
     if args.marks:
         try:
             counts = semester.read_marks(args.marks, rows)
         except (OSError, ValueError) as exc:
             parser.error(str(exc))
-        print(f"marks: {counts['marked']} written answers marked ({args.marks})")
+        say(f"marks: {counts['marked']} written answers marked ({args.marks})")
     named = {}
     for row in rows:
         if row.report is None:
-            print(f"{row.key}: no submission")
+            say(f"{row.key}: no submission")
             continue
-        named[row.key] = row.report
-        write_report(row.report, row.key, args.out)
-        grade_reports.write_feedback(row.report, row.key, args.out, semester.feedback_lines(row))
-        late = "" if row.late is None else f", {semester.late_text(row.late)} (x{row.factor:g})"
+        named[row.key] = row.report  # the pages and marks.csv name the row; its files are named row.file
+        write_report(row.report, row.file, args.out)
+        grade_reports.write_feedback(row.report, row.file, args.out, semester.feedback_lines(row))
+        late = "" if row.late is None and not row.late_unknown else \
+            f", {semester.late_text(row.late, row.late_unknown)} (x{row.factor:g})"
         note = f"  ({len(row.report.flags)} flag(s))" if row.report.flags else ""
         status = "" if row.status == "graded" else f" [{row.status}]"
-        print(f"{row.key}: score {row.report.score}/{row.report.total}, final {row.final}{late}{status}{note}")
+        say(f"{row.key}: score {row.report.score}/{row.report.total}, final {row.final}{late}{status}{note}")
     for line in skipped:
-        print(f"skipped: {clean(line)}")
-    print(f"summary: {semester.write_summary(rows, args.out)}")
+        say(f"skipped: {line}")
+    say(f"summary: {semester.write_summary(rows, args.out)}")
     for written in (semester.write_canvas(rows, args.out, roster), semester.write_moodle(rows, args.out, roster)):
         if written:
-            print(f"gradebook: {written}")
+            say(f"gradebook: {written}")
+    if any(r.answers for r in named.values()):  # the pages first: nothing after grading waits on the similarity
+        say(f"answers: {grade_reports.write_answers(named, args.out)}")
+        say(f"marking page: {grade_reports.write_marking(named, rows, args.out)}")
     similar = grade_reports.write_similar(named, args.out)
-    print(f"similar code and answers (to look at, not a verdict): {similar}")
-    if any(r.answers for r in named.values()):
-        print(f"answers: {grade_reports.write_answers(named, args.out)}")
-        print(f"marking page: {grade_reports.write_marking(named, rows, args.out)}")
+    say(f"similar code and answers (to look at, not a verdict): {similar}")
 
 
 if __name__ == "__main__":

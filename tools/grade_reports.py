@@ -30,64 +30,9 @@ import similarity
 from lib.given import course as lib_course
 from lib.given.course import FILES
 from make_student import ROOT, stub_module, student_notebook
-from submissions import name_of, special
 from untrusted import SafeWriter
 
 PASS, FAIL = "✅ PASS", "❌ FAIL"
-
-
-# --------------------------------------------------------------------------- which submissions
-
-
-def submissions_in(folder: Path) -> dict[str, Path]:
-    """name -> path of every submission in ``folder``.
-
-    Each ``*.zip`` (``hw2-<id>.zip`` is named ``<id>``) and ``*.py``; a symbolic link or special file is
-    listed too, never followed (grading refuses it, naming it); each subfolder
-    that is an unpacked submission (it has ``lib/`` or ``manifest.json``), or that
-    holds one zip, or one ``.py`` (else its ``rotations.py`` or ``Function.py``).
-    """
-    found = {}
-    for path in sorted(folder.iterdir()):
-        if path.name.startswith("."):
-            continue
-        if special(path) is not None:  # a link or a FIFO is listed, to be refused with its name: never followed
-            found[name_of(path)] = path
-            continue
-        if path.is_file() and path.suffix.lower() == ".zip":
-            found[name_of(path)] = path
-        elif path.is_file() and path.suffix == ".py":
-            found[path.stem] = path
-        elif path.is_dir():
-            inside = [p for p in sorted(path.iterdir()) if p.suffix.lower() in (".zip", ".py")]
-            odd = [p for p in inside if special(p) is not None]
-            if odd:
-                found[name_of(path)] = odd[0]
-                continue
-            zips = [p for p in inside if p.suffix.lower() == ".zip"]
-            files = [p for p in inside if p.suffix == ".py"]
-            if (path / "lib").is_dir() or (path / "manifest.json").is_file():
-                found[name_of(path)] = path
-            elif len(zips) == 1:
-                found[name_of(path)] = zips[0]
-            elif len(files) == 1:
-                found[name_of(path)] = files[0]
-            elif files:
-                preferred = [f for f in files if f.name in ("rotations.py", "Function.py")]
-                if preferred:
-                    found[name_of(path)] = preferred[0]
-    return found
-
-
-def unique_names(pairs) -> dict:
-    """``(name, report)`` pairs as a dict, a repeated name made unique with ``-2``, ``-3``, ..."""
-    named = {}
-    for name, report in pairs:
-        key, k = name, 2
-        while key in named:
-            key, k = f"{name}-{k}", k + 1
-        named[key] = report
-    return named
 
 
 # --------------------------------------------------------------------------- feedback
@@ -158,29 +103,21 @@ def written_text(report, exercise: str) -> str:
     parts = [a["source"] for a in report.answers if a.get("cell_type") == "markdown" and not a.get("blank")
              and (a["id"] == exercise or a["id"].startswith(exercise + "-"))]
     text = unicodedata.normalize("NFKC", "\n".join(parts)).lower()
-    return "".join(ch for ch in text if ch.isalnum() or ch in "+-*/=^_()[]{}<>|")
+    return re.sub(r"[^\w+\-*/=^()\[\]{}<>|]", "", text)  # letters, digits and math symbols (\w: and "_")
 
 
-#: written answers this alike (difflib's ratio of the normalised texts) are listed; shorter ones never
-WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.9, 30
+#: written answers this alike (the Jaccard index of their normalised texts' 5-grams) are listed; shorter never
+WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.8, 30
 
 
 def similar_written(named: dict) -> list[tuple]:
-    """``(exercise, ratio, a, b)`` of written answers that are (nearly) the same text."""
-    import difflib
-
+    """``(exercise, similarity, a, b)`` of written answers that are (nearly) the same text (linear in each
+    answer's length, bounded per pair: :mod:`similarity`)."""
     pairs = []
     for exercise in lib_course.current().written:
         texts = {n: t for n, r in named.items() if len(t := written_text(r, exercise)) >= WRITTEN_MIN_CHARS}
-        names = sorted(texts)
-        for i, a in enumerate(names):
-            for b in names[i + 1:]:
-                matcher = difflib.SequenceMatcher(None, texts[a], texts[b], autojunk=False)
-                if matcher.real_quick_ratio() < WRITTEN_SIMILAR or matcher.quick_ratio() < WRITTEN_SIMILAR:
-                    continue
-                ratio = matcher.ratio()
-                if ratio >= WRITTEN_SIMILAR:
-                    pairs.append((exercise, ratio, a, b))
+        pairs += [(exercise, score, a, b) for score, a, b in
+                  similarity.similar_pairs(texts, threshold=WRITTEN_SIMILAR, fingerprint=similarity.text_fingerprints)]
     return sorted(pairs, key=lambda p: -p[1])
 
 
@@ -409,6 +346,20 @@ def write_answers(named: dict, out: Path) -> Path:
 MARKING_JS = Path(__file__).resolve().parent / "marking.js"
 
 
+def _within(cells: list, md, budget: int = ANSWERS_PER_STUDENT) -> str:
+    """The cells' HTML, whole cells only, up to ``budget`` bytes; then a note that the rest was cut."""
+    parts = []
+    for cell in cells:
+        part = _answer_html(cell, md)
+        if len(part) > budget:
+            parts.append(f'<p class="cut">(cut: past {ANSWERS_PER_STUDENT // 2**20} MiB of this answer; the notebook '
+                         "in the submission holds it all)</p>")
+            break
+        parts.append(part)
+        budget -= len(part)
+    return "\n".join(parts)
+
+
 def write_marking(named: dict, rows: list, out: Path) -> Path:
     """``marking.html``: each ✏️ written exercise of ``course.toml [written]``, one at a time across students, with a
     points field and a comment per answer (pre-filled from the marks merged), saved as ``marks.csv`` by its own
@@ -438,7 +389,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
             body.append(f'<div class="prompt">{md.render(q["prompt"])}</div>')
         for s in students:
             cells = [a for a in named[s].answers if a["id"] == ex or a["id"].startswith(ex + "-")]
-            shown = "\n".join(_answer_html(a, md) for a in cells)[:ANSWERS_PER_STUDENT] or "<p>(no such cell)</p>"
+            shown = _within(cells, md) or "<p>(no such cell)</p>"
             blank = bool(cells) and all(a.get("blank") for a in cells)
             points, comment = written.get(s, {}).get(ex, ("", ""))
             ident = html.escape(f"{s}--{ex}")
