@@ -6,8 +6,6 @@
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
 include env.mk
-# JupyterLab at this folder (lib/, data/ in the file browser) with notebook 01 open
-LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
 .PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student hub grade grade-all lock clean
@@ -43,12 +41,14 @@ nbval: $(STAMP)
 book: $(STAMP)
 	$(BIN)/python tools/build_book.py --out build/html notebooks/*.ipynb
 
+# JupyterLab at this folder (lib/, data/, notebooks/ in the file browser), notebook 01 open, and one link that
+# works on this machine, in a container or over SSH (lib/given/lab.py); after the notebooks and their .py agree.
 # as root (a container, a VM's only user) JupyterLab refuses to start without --allow-root: said, then allowed
 ROOT_FLAG = $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
 lab: $(STAMP)
 	@$(if $(ROOT_FLAG),echo "make lab: running as root (a container?): JupyterLab starts with --allow-root")
-	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)" $(ROOT_FLAG)
+	@$(BIN)/python -m lib.given.lab $(ROOT_FLAG)
 
 check: $(STAMP)
 	@$(BIN)/python -m lib.given.selfcheck

@@ -69,7 +69,9 @@ def jupyter_lab(command: list[str], cwd: Path, tmp: Path, env: dict | None = Non
         "c.ServerApp.open_browser = False\nc.ServerApp.allow_root = True\nc.ServerApp.ip = '127.0.0.1'\n"
         f"c.LabApp.news_url = None\nc.LabApp.user_settings_dir = {str(settings)!r}\n"
         f"c.LabApp.workspaces_dir = {str(tmp / 'workspaces')!r}\n")
-    run_env = {**os.environ, **(env or {}), "JUPYTER_CONFIG_DIR": str(config), "JUPYTER_RUNTIME_DIR": str(runtime)}
+    # HMA_LAB_IP: make lab's launcher listens on loopback only, in a container too (lib/given/lab.py)
+    run_env = {**os.environ, **(env or {}), "JUPYTER_CONFIG_DIR": str(config), "JUPYTER_RUNTIME_DIR": str(runtime),
+               "HMA_LAB_IP": "127.0.0.1"}
     log = open(tmp / "lab.log", "wb")
     proc = subprocess.Popen(command, cwd=cwd, env=run_env, stdout=log, stderr=subprocess.STDOUT,
                             start_new_session=True)

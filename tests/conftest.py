@@ -13,6 +13,11 @@ SEED = 20261214
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "checks(*ids): tests what these checks of lib/given/course.py judge, with "
+                            "their tolerance; only such tests are in the student edition (tools/contract.py)")
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(SEED)

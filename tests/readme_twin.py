@@ -8,8 +8,8 @@ For each edition -- the workbook (a fresh ``git clone`` of this checkout's HEAD)
 and its student edition (built in the clone, with the solution's two modules
 copied in, as a finished homework) -- the first ``powershell`` block of its
 README is read and each line run with ``.venv\\Scripts\\`` -> ``.venv/bin/``,
-``py -3.11`` -> ``python3.11`` and ``\\`` -> ``/``.  The ``jupyter lab`` line
-is started with a throwaway config and checked through the server's API (the
+``py -3.11`` -> ``python3.11`` and ``\\`` -> ``/``.  The ``lib.given.lab`` line
+(``make lab``) is started with a throwaway config and checked through the server's API (the
 workbook's root is served, notebook 01 is what it opens), then shut down; the
 self-check must end with ``public checks: Y/Y``; ``lib.given.submission`` must
 write the zip.  Prints what ran and how long it took; exits 1 on a failure.
@@ -67,7 +67,7 @@ def run_readme(folder: Path, tmp: Path) -> None:
     for line in powershell_lines(folder / "README.md"):
         command = posix(line)
         start = time.perf_counter()
-        if command[0].endswith("jupyter") and command[1] == "lab":
+        if "lib.given.lab" in command:  # make lab's launcher
             note = check_lab(command, folder, tmp / f"lab-{len(list(tmp.iterdir()))}")
         else:
             run = subprocess.run(command, cwd=folder, capture_output=True, text=True, timeout=1800)

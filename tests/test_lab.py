@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 import time
@@ -80,16 +81,37 @@ def test_make_lab_runs_notebook_01_and_its_sliders(tmp_path):
         assert not [e for e in errors if "widget" in e.lower() or "model" in e.lower()], errors
 
 
-def test_student_edition_lab_opens_lib_rotations(student_edition, tmp_path):
-    makefile = (student_edition / "Makefile").read_text()
-    recipe = re.search(r"^lab: .*\n(?:\t@.*\n)*\t(.+jupyter lab.+)$", makefile, flags=re.M).group(1)
-    lab_url = re.search(r"^LAB_URL := (.+)$", makefile, flags=re.M).group(1)
-    command = shlex.split(recipe.replace("$(BIN)", str(Path(sys.executable).parent))
-                          .replace("$(LAB_URL)", lab_url).replace("$(ROOT_FLAG)", ""))  # the config allows root
-    env = {"PYTHONPATH": str(student_edition)}
-    with jupyter_lab(command, student_edition, tmp_path, env) as url, browser() as b:
-        page = b.new_page(viewport={"width": 1300, "height": 900})
-        _open(page, url)
+def test_student_edition_lab_prints_a_link_that_works_and_opens_lib_rotations(student_edition, tmp_path):
+    """make lab's recipe in a copy of the edition (with build litter: an .egg-info folder): the link it prints
+    opens Lab in a browser that has never seen the server (no cookie: the token must be in the link, after
+    ``&``, not a second ``?``), at the root, notebook 01 open, no .egg-info listed; lib/rotations.py opens."""
+    from lib.given.lab import SECOND_QUERY
+
+    work = tmp_path / "edition"
+    shutil.copytree(student_edition, work)
+    (work / "hma_hw2_workbook.egg-info").mkdir()
+    recipe = re.search(r"^lab: .*\n(?:\t@\$\(if.*\n)?\t@?(.+)$", (work / "Makefile").read_text(), flags=re.M).group(1)
+    command = shlex.split(recipe.replace("$(BIN)/python", sys.executable).replace("$(ROOT_FLAG)", ""))
+    assert command[1:3] == ["-m", "lib.given.lab"], command
+    env = {"PYTHONPATH": str(work)}
+    with jupyter_lab(command, work, tmp_path / "lab", env) as _, browser() as b:
+        log = tmp_path / "lab" / "lab.log"
+        deadline = time.monotonic() + 30
+        while "JupyterLab 已啟動" not in log.read_text(encoding="utf-8") and time.monotonic() < deadline:
+            time.sleep(0.2)
+        text = log.read_text(encoding="utf-8")
+        printed = re.search(r"JupyterLab 已啟動.*\n\s+(http\S+)", text)
+        assert printed, text[-3000:]
+        link = printed.group(1)
+        assert "/lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/&token=" in link, link
+        assert not SECOND_QUERY.search(text), [ln for ln in text.splitlines() if SECOND_QUERY.search(ln)]
+        page = b.new_context(viewport={"width": 1300, "height": 900}).new_page()  # no cookie of the server's
+        visited = []
+        page.on("framenavigated", lambda frame: visited.append(frame.url) if frame == page.main_frame else None)
+        _open(page, link)
+        assert not [u for u in visited if "/login" in u], visited
+        listing = set(page.locator(".jp-DirListing-itemName").all_inner_texts())
+        assert {"lib", "data", "notebooks", "README.md"} <= listing and not [n for n in listing if "egg-info" in n]
         assert page.locator(".lm-TabBar-tabLabel", has_text="01_rotation_formulas.ipynb").count() == 1
         page.locator(".jp-DirListing-itemName", has_text=re.compile(r"^lib$")).dblclick()
         page.locator(".jp-DirListing-itemName", has_text=re.compile(r"^rotations\.py$")).dblclick()
@@ -97,7 +119,7 @@ def test_student_edition_lab_opens_lib_rotations(student_edition, tmp_path):
         editor.wait_for(timeout=30000)
         assert page.locator(".lm-TabBar-tabLabel", has_text="rotations.py").count() == 1
         assert "lib" in page.locator(".jp-BreadCrumbs").first.inner_text()  # opened from lib/
-        first_line = (student_edition / "lib" / "rotations.py").read_text(encoding="utf-8").splitlines()[0]
+        first_line = (work / "lib" / "rotations.py").read_text(encoding="utf-8").splitlines()[0]
         page.wait_for_function("line => document.querySelector('.jp-FileEditor .cm-content').innerText.includes(line)",
                                arg=first_line.strip('"'), timeout=20000)
 

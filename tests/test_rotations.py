@@ -1,4 +1,10 @@
-"""Tests of lib.rotations: the handout's functions against their contract and scipy."""
+"""Tests of lib.rotations: the handout's functions against their contract and scipy.
+
+A test marked ``@pytest.mark.checks(<id>, ...)`` tests what those checks of the grader judge, with the
+checks' tolerance (:data:`lib.given.catalogue.ATOL`), on inputs of its own; only these are in the
+student edition (``tools/contract.py``).  The others test the reference solution's own promises
+(its messages, warnings, precision and conventions beyond the checks) and stay in the workbook.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,7 @@ import pytest
 import sympy as sp
 from scipy.spatial.transform import Rotation
 
+from lib.given.catalogue import ATOL, NEAR_LOCK
 from lib.given.rotation_tools import (
     CARDAN_SEQUENCES,
     LOCK_TOL,
@@ -26,7 +33,7 @@ from lib.rotations import (
 )
 from tests.helpers import near_lock_frames, random_rotations
 
-TOL = 1e-12  # rebuild tolerance promised by the issue
+TOL = 1e-12  # the reference's rebuild tolerance (the checks accept ATOL)
 
 
 def elemental(axis: str, deg: float) -> np.ndarray:
@@ -37,6 +44,17 @@ def elemental(axis: str, deg: float) -> np.ndarray:
         "y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
         "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
     }[axis]
+
+
+def rebuild(theta, seq):
+    """Matrices of Euler angles, by scipy (a test of Rot2Ang does not depend on the Ang2Rot beside it)."""
+    return Rotation.from_euler(seq.upper(), np.asarray(theta, float), degrees=True).as_matrix()
+
+
+def lock_key(theta, seq):
+    """|cos t2| (Cardan) or |sin t2| (proper Euler) of angles, signed: the handout's branch has it > 0."""
+    t2 = np.deg2rad(theta[:, 1])
+    return np.cos(t2) if seq in CARDAN_SEQUENCES else np.sin(t2)
 
 
 def quiet_rot2ang(R, seq, **kw):
@@ -54,6 +72,7 @@ def test_sequence_lists():
     assert all(s[0] == s[2] for s in PROPER_EULER_SEQUENCES)
 
 
+@pytest.mark.checks("formula-zxy")
 def test_rotformula_zxy_matches_handout():
     t1, t2, t3 = sp.symbols("t1 t2 t3")
     c, s = sp.cos, sp.sin
@@ -65,6 +84,7 @@ def test_rotformula_zxy_matches_handout():
     assert sp.simplify(RotFormula("zxy") - handout) == sp.zeros(3, 3)
 
 
+@pytest.mark.checks("formula-yxy")
 def test_rotformula_yxy_matches_handout():
     t1, t2, t3 = sp.symbols("t1 t2 t3")
     c, s = sp.cos, sp.sin
@@ -76,6 +96,7 @@ def test_rotformula_yxy_matches_handout():
     assert sp.simplify(RotFormula("yxy") - handout) == sp.zeros(3, 3)
 
 
+@pytest.mark.checks("formula-12", "formula-any")
 @pytest.mark.parametrize("seq", SEQUENCES + ("x", "xyzx", "zzy", "yxzyx"))
 def test_rotformula_equals_numeric_product(seq, rng):
     R = RotFormula(seq)
@@ -87,7 +108,7 @@ def test_rotformula_equals_numeric_product(seq, rng):
         expected = np.eye(3)
         for axis, a in zip(seq, deg):
             expected = expected @ elemental(axis, a)
-        np.testing.assert_allclose(f(*np.deg2rad(deg)), expected, atol=1e-14)
+        np.testing.assert_allclose(f(*np.deg2rad(deg)), expected, atol=ATOL)
 
 
 @pytest.mark.parametrize("bad", ["", "xya", "x y", 3, None, ["z", "x", "y"]])
@@ -99,15 +120,24 @@ def test_rotformula_rejects_bad_sequence(bad):
 # ----------------------------------------------------------------- Ang2Rot
 
 
+@pytest.mark.checks("ang2rot-12")
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_ang2rot_definition_and_scipy(seq, rng):
     theta = rng.uniform(-180, 180, (50, 3))
     R = Ang2Rot(theta, seq)
     assert R.shape == (50, 3, 3)
     by_hand = np.stack([elemental(seq[0], a) @ elemental(seq[1], b) @ elemental(seq[2], c) for a, b, c in theta])
-    np.testing.assert_allclose(R, by_hand, atol=1e-14)
+    np.testing.assert_allclose(R, by_hand, atol=ATOL)
     # scipy: upper-case letters = intrinsic (rotating) axes, active rotations
-    np.testing.assert_allclose(R, Rotation.from_euler(seq.upper(), theta, degrees=True).as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(R, rebuild(theta, seq), atol=ATOL)
+    wide = rng.uniform(-720, 720, (20, 3))  # angles beyond one turn are angles too
+    np.testing.assert_allclose(Ang2Rot(wide, seq), rebuild(wide, seq), atol=ATOL)
+
+
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_ang2rot_is_exact(seq, rng):
+    theta = rng.uniform(-180, 180, (50, 3))
+    np.testing.assert_allclose(Ang2Rot(theta, seq), rebuild(theta, seq), atol=1e-14)
 
 
 def test_ang2rot_single_radians_uppercase():
@@ -118,6 +148,7 @@ def test_ang2rot_single_radians_uppercase():
     np.testing.assert_allclose(R, elemental("z", 30) @ elemental("x", -45) @ elemental("y", 60), atol=1e-15)
 
 
+@pytest.mark.checks("ang2rot-gaps")
 def test_ang2rot_nan_frames_stay_nan():
     theta = np.array([[10.0, 20.0, 30.0], [np.nan, 0.0, 0.0], [1.0, 2.0, 3.0]])
     R = Ang2Rot(theta, "zxy")
@@ -151,6 +182,17 @@ def test_three_angle_functions_reject_bad_sequences(seq):
 # ----------------------------------------------------------------- Rot2Ang
 
 
+@pytest.mark.checks("rot2ang-12", "rot2ang-branch")
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_rot2ang_rebuilds_random_rotations_on_the_handouts_branch(seq, rng):
+    R = random_rotations(rng, 2000)
+    theta = Rot2Ang(R, seq)
+    assert theta.shape == (2000, 3)
+    assert np.abs(rebuild(theta, seq) - R).max() <= ATOL
+    key = lock_key(theta, seq)
+    assert (key[np.abs(key) > NEAR_LOCK] > 0).all()  # solution 1 (off gimbal lock, where both are one)
+
+
 @pytest.mark.parametrize("seq", SEQUENCES)
 @pytest.mark.parametrize("solution", [1, 2])
 def test_rot2ang_round_trip_random(seq, solution, rng):
@@ -180,6 +222,16 @@ def test_rot2ang_solutions_are_related(seq, rng):
     np.testing.assert_allclose(wrap(b[:, [0, 2]] - a[:, [0, 2]] - 180), 0, atol=1e-9)
     expected_t2 = 180 - a[:, 1] if seq in CARDAN_SEQUENCES else -a[:, 1]
     np.testing.assert_allclose(wrap(b[:, 1] - expected_t2), 0, atol=1e-9)
+
+
+@pytest.mark.checks("rot2ang-near", "rot2ang-lock")
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_rot2ang_rebuilds_at_and_near_gimbal_lock(seq, rng):
+    angles = near_lock_frames(rng, seq)
+    R = rebuild(angles, seq)
+    theta = quiet_rot2ang(R, seq)
+    err = np.abs(rebuild(theta, seq) - R).max(axis=(1, 2))
+    assert err.max() <= ATOL, f"worst rebuild error {err.max():.2e}"
 
 
 @pytest.mark.parametrize("seq", SEQUENCES)
@@ -226,6 +278,7 @@ def test_no_warning_away_from_lock(rng):
         Rot2Ang(Ang2Rot(np.array([[10.0, 45.0, 10.0]]), "zxy"), "zxy")
 
 
+@pytest.mark.checks("rot2ang-gaps")
 def test_rot2ang_nan_frames_give_nan_angles(rng):
     R = random_rotations(rng, 6)
     R[2] = np.nan
@@ -233,7 +286,7 @@ def test_rot2ang_nan_frames_give_nan_angles(rng):
     theta = Rot2Ang(R, "zxy")
     assert np.isnan(theta[[2, 4]]).all()
     good = [0, 1, 3, 5]
-    np.testing.assert_allclose(theta[good], Rot2Ang(R[good], "zxy"), atol=0)
+    np.testing.assert_allclose(rebuild(theta[good], "zxy"), R[good], atol=ATOL)
 
 
 def test_rot2ang_single_and_radians(rng):
@@ -282,6 +335,25 @@ def test_rot2ang_bad_solution():
 # ----------------------------------------------------------------- RotAngConvert / RotAngConvFix
 
 
+@pytest.mark.checks("convert-m2a", "convert-a2m", "convert-twice")
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_convert_matrices_to_angles_and_back(seq, rng):
+    R = random_rotations(rng, 300)
+    theta = RotAngConvert(R, seq)
+    np.testing.assert_allclose(rebuild(theta, seq), R, atol=ATOL)
+    np.testing.assert_allclose(RotAngConvert(theta, seq), rebuild(theta, seq), atol=ATOL)
+    np.testing.assert_allclose(RotAngConvert(RotAngConvert(R, seq), seq), R, atol=ATOL)
+
+
+@pytest.mark.checks("fix-m2a", "fix-a2m")
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_fixed_matrices_to_angles_and_back(seq, rng):
+    R = random_rotations(rng, 300)
+    fixed = RotAngConvFix(R, seq)
+    np.testing.assert_allclose(Rotation.from_euler(seq, fixed, degrees=True).as_matrix(), R, atol=ATOL)
+    np.testing.assert_allclose(RotAngConvFix(RotAngConvFix(R, seq), seq), R, atol=ATOL)
+
+
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_convert_round_trips(seq, rng):
     R = random_rotations(rng, 300)
@@ -289,21 +361,23 @@ def test_convert_round_trips(seq, rng):
     np.testing.assert_allclose(RotAngConvFix(RotAngConvFix(R, seq), seq), R, atol=TOL)
 
 
+@pytest.mark.checks("fix-a2m")
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_fixed_angles_definition_and_scipy(seq, rng):
     theta = rng.uniform(-180, 180, (40, 3))
     R = RotAngConvFix(theta, seq)
     a, b, c = seq
     by_hand = np.stack([elemental(c, t3) @ elemental(b, t2) @ elemental(a, t1) for t1, t2, t3 in theta])
-    np.testing.assert_allclose(R, by_hand, atol=1e-14)
+    np.testing.assert_allclose(R, by_hand, atol=ATOL)
     # scipy: lower-case letters = extrinsic (fixed) axes
-    np.testing.assert_allclose(R, Rotation.from_euler(seq, theta, degrees=True).as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(R, Rotation.from_euler(seq, theta, degrees=True).as_matrix(), atol=ATOL)
 
 
+@pytest.mark.checks("convert-twice")
 def test_handout_identity_1_convert_twice(rng):
     rRp2t = random_rotations(rng, 100)
     back = RotAngConvert(RotAngConvert(rRp2t, "zxy"), "zxy")
-    assert np.abs(back - rRp2t).max() <= TOL
+    assert np.abs(back - rRp2t).max() <= ATOL
 
 
 def test_handout_identity_2_transpose_reverses_and_negates(rng):
@@ -321,12 +395,14 @@ def test_handout_identity_3_euler_equals_fixed_reversed(rng):
     np.testing.assert_allclose(fixed[:, ::-1], euler, atol=1e-9)
 
 
+@pytest.mark.checks("convert-three", "fix-three")
 def test_convert_three_frames_of_angles_are_angles(rng):
-    theta = rng.uniform(-90, 90, (3, 3))  # three frames, not a matrix
-    out = RotAngConvert(theta, "zxy")
-    assert out.shape == (3, 3, 3)
-    np.testing.assert_allclose(out, Ang2Rot(theta, "zxy"))
-    assert RotAngConvFix(theta, "zxy").shape == (3, 3, 3)
+    for theta in (rng.uniform(-90, 90, (3, 3)), np.eye(3)):  # three frames, not a matrix (the identity too)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a [3, 3] that is also a rotation may be warned about: not graded
+            out, fixed = RotAngConvert(theta, "zxy"), RotAngConvFix(theta, "yxz")
+        np.testing.assert_allclose(out, rebuild(theta, "zxy"), atol=ATOL)
+        np.testing.assert_allclose(fixed, Rotation.from_euler("yxz", theta, degrees=True).as_matrix(), atol=ATOL)
 
 
 def test_convert_warns_when_3x3_is_also_a_rotation(rng):
@@ -361,23 +437,32 @@ def test_convert_bad_kind():
 # ----------------------------------------------------------------- JointAngOffset
 
 
+@pytest.mark.checks("offset-rc1", "offset-rc2")
 def test_joint_ang_offset_both_methods(rng):
     Rs = random_rotations(rng, 1)[0]
     Rd = random_rotations(rng, 20)
     Rc1 = JointAngOffset(Rs, Rd)
     Rc2 = JointAngOffset(Rs, Rd, method=2)
     assert Rc1.shape == Rc2.shape == (20, 3, 3)
-    np.testing.assert_allclose(Rc1, np.stack([Rs.T @ r for r in Rd]), atol=1e-14)
-    np.testing.assert_allclose(Rc2, np.stack([r @ Rs.T for r in Rd]), atol=1e-14)
-    np.testing.assert_allclose(JointAngOffset(Rs, Rs[None]), np.eye(3)[None], atol=1e-14)
+    np.testing.assert_allclose(Rc1, np.stack([Rs.T @ r for r in Rd]), atol=ATOL)
+    np.testing.assert_allclose(Rc2, np.stack([r @ Rs.T for r in Rd]), atol=ATOL)
+    np.testing.assert_allclose(JointAngOffset(Rs, Rs[None]), np.eye(3)[None], atol=ATOL)
     assert np.abs(Rc1 - Rc2).max() > 1e-3  # they differ in general
 
 
-def test_joint_ang_offset_nan_and_errors(rng):
+@pytest.mark.checks("offset-gaps")
+def test_joint_ang_offset_keeps_nan_frames(rng):
     Rs = random_rotations(rng, 1)[0]
     Rd = random_rotations(rng, 3)
     Rd[1] = np.nan
-    assert np.isnan(JointAngOffset(Rs, Rd)[1]).all()
+    out = JointAngOffset(Rs, Rd)
+    assert np.isnan(out[1]).all()
+    np.testing.assert_allclose(out[[0, 2]], Rs.T @ Rd[[0, 2]], atol=ATOL)
+
+
+def test_joint_ang_offset_errors(rng):
+    Rs = random_rotations(rng, 1)[0]
+    Rd = random_rotations(rng, 3)
     with pytest.raises(ValueError, match="method"):
         JointAngOffset(Rs, Rd, method=3)
     with pytest.raises(ValueError, match=r"Rs: expected one static matrix of shape \[3, 3\]"):

@@ -1,10 +1,15 @@
-"""Tests of lib.segments: the HW1 frames on the course data and on synthetic markers."""
+"""Tests of lib.segments: the HW1 frames on the course data and on synthetic markers.
+
+``@pytest.mark.checks(<id>, ...)`` marks a test of what those checks judge, with their tolerance: only those
+are in the student edition (see tests/test_rotations.py).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from lib.given.catalogue import ATOL, ATOL_MM
 from lib.given.mocap import course_file, load_trial
 from lib.given.anatomy import SEGMENTS
 from lib.given.limbs import segment_frames
@@ -26,15 +31,17 @@ def trials():
     return {name: load_trial(course_file(name)).markers for name in TRIALS}
 
 
+@pytest.mark.checks("pelvis", "thigh", "shank", "foot")
 @pytest.mark.parametrize("name", TRIALS)
 @pytest.mark.parametrize("side", "RL")
 def test_frames_are_right_handed_rotations(trials, name, side):
     for segment, (R, V) in segment_frames(trials[name], side).items():
         assert R.shape == (V.shape[0], 3, 3), segment
-        np.testing.assert_allclose(R @ np.transpose(R, (0, 2, 1)), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
-        np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+        np.testing.assert_allclose(R @ np.transpose(R, (0, 2, 1)), np.broadcast_to(np.eye(3), R.shape), atol=ATOL)
+        np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=ATOL)
 
 
+@pytest.mark.checks("pelvis", "thigh", "shank", "foot")
 @pytest.mark.parametrize("name", TRIALS)
 @pytest.mark.parametrize("side", "RL")
 def test_axes_point_as_defined(trials, name, side):
@@ -59,6 +66,14 @@ def test_axes_point_as_defined(trials, name, side):
         assert (axis(seg, 1)[:, 2] > 0.5).all(), seg
 
 
+@pytest.mark.checks("pelvis", "thigh", "shank", "foot")
+def test_origins(trials):
+    m = trials["walking.c3d"]
+    for build, origin in ((CoordPelvis, "LASI"), (CoordThigh, "LTRO"), (CoordShank, "LTT"), (CoordFoot, "LHEE")):
+        V = build(m, "L")[1]
+        np.testing.assert_allclose(V, m[origin], atol=ATOL_MM)
+
+
 def test_origins_and_local_coordinates(trials):
     m = trials["walking.c3d"]
     for build, origin in ((CoordPelvis, "LASI"), (CoordThigh, "LTRO"), (CoordShank, "LTT"), (CoordFoot, "LHEE")):
@@ -71,6 +86,7 @@ def test_origins_and_local_coordinates(trials):
     assert set(local) == {"RASI", "LASI", "RPSI"}
 
 
+@pytest.mark.checks("pelvis", "thigh", "shank", "foot")
 def test_rigid_motion_of_all_markers_moves_every_frame(trials, rng):
     m = trials["walking.c3d"]
     Q = random_rotations(rng, 1)[0]
@@ -79,8 +95,18 @@ def test_rigid_motion_of_all_markers_moves_every_frame(trials, rng):
     for side in "RL":
         before, after = segment_frames(m, side), segment_frames(moved, side)
         for seg in SEGMENTS:
-            np.testing.assert_allclose(after[seg][0], Q @ before[seg][0], atol=1e-12)
-            np.testing.assert_allclose(after[seg][1], before[seg][1] @ Q.T + t, atol=1e-9)
+            np.testing.assert_allclose(after[seg][0], Q @ before[seg][0], atol=ATOL)
+            np.testing.assert_allclose(after[seg][1], before[seg][1] @ Q.T + t, atol=ATOL_MM)
+
+
+@pytest.mark.checks("g2l", "l2g")
+def test_g2l_l2g_stack(rng):
+    R = random_rotations(rng, 25)
+    V = rng.uniform(-2000, 2000, (25, 3))
+    P = rng.uniform(-2000, 2000, (25, 3))
+    local = CoordG2L(R, V, P)
+    np.testing.assert_allclose(local, np.stack([r.T @ (p - v) for r, v, p in zip(R, V, P)]), atol=ATOL_MM)
+    np.testing.assert_allclose(CoordL2G(R, V, local), P, atol=ATOL_MM)
 
 
 def test_g2l_l2g_single_and_stack(rng):
@@ -93,6 +119,7 @@ def test_g2l_l2g_single_and_stack(rng):
     assert CoordG2L(R[0], V[0], P[0]).shape == (3,)
 
 
+@pytest.mark.checks("thigh-gaps")
 def test_gaps_give_nan_frames(trials):
     m = {k: v.copy() for k, v in trials["walking.c3d"].items()}
     m["RLFC"][10] = np.nan

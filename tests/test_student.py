@@ -443,6 +443,13 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     next(c for c in nb.cells if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code").source = \
         "raise RuntimeError('unfinished answer')"
     nbformat.write(nb, broken)
+    typed = work / "notebooks" / "01_rotation_formulas.py"  # answers typed in the .py only, as in an editor
+    text = typed.read_text(encoding="utf-8")
+    box = "# **✏️ 你的答案**:(在這裡寫下你的推導、說明與結論,可以用 $\\LaTeX$)"
+    assert text.count(box) >= 2, "the answer boxes of 01 as the .py writes them"
+    typed.write_text(text.replace(box, "# 在 .py 裡寫的答案 (typed in the .py)"), encoding="utf-8")
+    later = (work / "notebooks" / "01_rotation_formulas.ipynb").stat().st_mtime + 5
+    os.utime(typed, (later, later))
     run = subprocess.run([sys.executable, "-m", "lib.given.submission"], cwd=work, capture_output=True, text=True,
                          timeout=900, env={**os.environ, "PYTHONPATH": str(work), "STUDENT_ID": "b12345678"})
     assert run.returncode == 0, run.stderr
@@ -451,6 +458,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
         names = set(zf.namelist())
         manifest = json.loads(zf.read("manifest.json"))
         executed = nbformat.reads(zf.read("notebooks/03_static_offset.ipynb").decode(), as_version=4)
+        packed_01 = nbformat.reads(zf.read("notebooks/01_rotation_formulas.ipynb").decode(), as_version=4)
     expected = {*FILES, "manifest.json"} | {
         f"notebooks/{n}.ipynb" for n in ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")}
     assert names == expected
@@ -460,7 +468,17 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     assert manifest["public_checks"]["passed"] == manifest["public_checks"]["total"] > 20
     assert manifest["notebooks"]["01_rotation_formulas"]["ran"]  # its ✏️ cells as given run: nothing depends on them
     assert not manifest["notebooks"]["04_questions"]["ran"] and manifest["notebooks"]["04_questions"]["errors"]
-    assert "warning: 04_questions: raised in 1 cell(s)" in run.stdout and "left as given" in run.stdout
+    assert "warning: 04_questions: raised in 1 cell(s)(" in run.stdout and "作答格還是原樣" in run.stdout
+    # cells as JupyterLab numbers them (from 1), under the title of their exercise
+    nb04 = nbformat.read(broken, as_version=4)
+    first = next(k for k, c in enumerate(nb04.cells) if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code")
+    assert re.search(rf"warning: 04_questions: raised in 1 cell\(s\)\(✏️ [^:]+:第 {first + 1} 格\)", run.stdout), run.stdout
+    # the answers typed in 01's .py are in the zip, the .ipynb was brought in line first and kept as it was
+    assert sum("在 .py 裡寫的答案" in c.source for c in packed_01.cells) == text.count(box)
+    assert "同步筆記本:notebooks/01_rotation_formulas.py 比 notebooks/01_rotation_formulas.ipynb 新" in run.stdout
+    assert list((work / "build" / "sync-backup").glob("*/01_rotation_formulas.ipynb"))
+    assert len(manifest["notebooks"]["01_rotation_formulas"]["untouched_answers"]) < len(
+        [c for c in packed_01.cells if "exercise" in c.metadata.get("tags", [])])
     assert manifest["notebooks"]["03_static_offset"]["untouched_answers"] == []
     assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")  # the executed copy
     assert all(not c.get("outputs") for c in nbformat.read(answered, as_version=4).cells

@@ -40,12 +40,14 @@ import nbformat
 
 from lib.given.catalogue import DATA_DIR
 from lib.given.nbrun import execute
+import contract
 import course_docs
 from exercises import ExerciseError, student_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "course.toml", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
-STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_checks.py", "test_rotations.py", "test_segments.py"]
+#: the edition's tests: of each test_*.py only the tests of what the checks judge (tools/contract.py)
+STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_rotations.py", "test_segments.py"]
 TEMPLATES = Path(__file__).resolve().parent / "student_template"
 #: what only the instructor runs (the sites, the browser tests, tests on two cores, nbval): not in the edition's
 #: environment, which holds what students run (JupyterLab, the notebooks' packages, pytest and scipy for lib's tests)
@@ -132,9 +134,42 @@ def stub_module(source: str) -> str:
             edits.append((node.lineno, node.end_lineno, ""))
     for first, last, text in sorted(edits, reverse=True):
         lines[first - 1:last] = [text]
-    stubbed = "".join(lines)
+    stubbed = drop_unused("".join(lines))
     ast.parse(stubbed)  # still valid Python
     return stubbed
+
+
+def drop_unused(source: str) -> str:
+    """``source`` without what only the removed code used: a private module-level name (``_ONE = ...``) that
+    nothing uses, and a name imported from ``lib.given`` that the module neither uses nor mentions, unless its
+    docstrings name the module it comes from (a given helper only the solution used, such as a fast ``atan2``
+    that is NaN at (0, 0), is no trap left to the student)."""
+    while True:
+        tree = ast.parse(source)
+        used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+        used |= {n.value.id for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)}
+        text = " ".join(ast.get_docstring(n) or "" for n in ast.walk(tree)
+                        if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)))
+        mentioned = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))
+        lines = source.splitlines(keepends=True)
+        edits = []
+        for node in tree.body:
+            if isinstance(node, ast.Assign) and all(isinstance(t, ast.Name) and t.id.startswith("_")
+                                                    and not t.id.startswith("__") and t.id not in used
+                                                    for t in node.targets):
+                edits.append((node.lineno, node.end_lineno, ""))
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("lib.given"):
+                if node.module in text:  # a given module the text points the student to: all of it stays
+                    continue
+                kept = [a for a in node.names if (a.asname or a.name) in used | mentioned]
+                if len(kept) < len(node.names):
+                    names = ", ".join(a.name + (f" as {a.asname}" if a.asname else "") for a in kept)
+                    edits.append((node.lineno, node.end_lineno, f"from {node.module} import {names}\n" if kept else ""))
+        if not edits:
+            return source
+        for first, last, text in sorted(edits, reverse=True):
+            lines[first - 1:last] = [text]
+        source = "".join(lines)
 
 
 def student_notebook(source: Path) -> nbformat.NotebookNode:
@@ -191,7 +226,7 @@ def student_sources() -> tuple:
     """(path in ``lib/``, source) of every module of the student edition's ``lib``, ``given/`` included
     (made once per process)."""
     lib = ROOT / "lib"
-    return tuple((m.relative_to(lib).as_posix(), stub_module(m.read_text(encoding="utf-8")))
+    return tuple((m.relative_to(lib).as_posix(), stub_module(contract.with_graded_sections(m.read_text(encoding="utf-8"))))
                  for m in sorted(lib.rglob("*.py")) if "__pycache__" not in m.parts)
 
 
@@ -257,7 +292,10 @@ def build(out: Path) -> None:
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, out / name)
     (out / "tests").mkdir()
     for name in STUDENT_TESTS:
-        shutil.copy2(ROOT / "tests" / name, out / "tests" / name)
+        source = (ROOT / "tests" / name).read_text(encoding="utf-8")
+        if name.startswith("test_"):
+            source = contract.graded_tests(source, name)
+        (out / "tests" / name).write_text(source, encoding="utf-8")
     for name in ("requirements.txt", "environment.yml"):  # what students run, no more
         (out / name).write_text(student_requirements((ROOT / name).read_text(encoding="utf-8")), encoding="utf-8")
     (out / "requirements-check.txt").write_text(

@@ -62,6 +62,11 @@ def format_outcomes(outcomes: list[Outcome]) -> list[str]:
     return lines
 
 
+def header(name: str, outcomes: list[Outcome]) -> str:
+    """The first line of a function's checks, the same in ``check(name)`` and ``make check``."""
+    return f"{name}: {sum(o.passed for o in outcomes)}/{len(outcomes)} public checks pass"
+
+
 def run(name: str) -> list[Outcome]:
     """The outcomes of the public checks of one function (nothing printed)."""
     if name not in FUNCTIONS:
@@ -81,7 +86,7 @@ def check(name: str) -> None:
     """
     outcomes = run(name)
     passed = sum(o.passed for o in outcomes)
-    print(f"{name}: {passed}/{len(outcomes)} public checks pass")
+    print(header(name, outcomes))
     print("\n".join(format_outcomes(outcomes)))
     if passed == len(outcomes):
         print(FUNCTION_PASSED)
@@ -105,7 +110,7 @@ def main(argv=None) -> int:
             total += len(public_checks().get(name, []))
             continue
         ok = sum(o.passed for o in outcomes)
-        print(f"{name}: {ok}/{len(outcomes)}")
+        print(header(name, outcomes))
         print("\n".join(format_outcomes(outcomes)))
         print()
         total, passed = total + len(outcomes), passed + ok

@@ -3,6 +3,8 @@
 ``make submit`` (``python -m lib.given.submission [--id ID]``, run in the student
 edition's folder) does, in order:
 
+0. brings each notebook and its ``.py`` twin in line (:mod:`lib.given.pairs`: the newer file's cells win,
+   the other file is kept in ``build/sync-backup/``), so an answer typed in either file is packed;
 1. runs the public checks (``python -m lib.given.selfcheck``, in its own process);
 2. executes the notebooks of :data:`NOTEBOOKS` top to bottom, each in a fresh kernel that
    imports this folder's ``lib``, each within :data:`NOTEBOOK_LIMIT` seconds;
@@ -11,7 +13,8 @@ edition's folder) does, in order:
    the ✏️ answer cells left as given, a SHA-256 per file).
 
 It lists what went in and warns, without refusing, about a notebook that raised
-or ran out of time and about ✏️ cells left as given.  The student's own
+or ran out of time and about ✏️ cells left as given; a cell is named as JupyterLab
+numbers it (the first cell is 1) with the title of its ✏️ exercise (:func:`where`).  The student's own
 notebooks are not changed: the zip holds the executed copies.  The grader
 (``tools/grade.py``) reads the same layout, from the zip or an unpacked folder.
 """
@@ -57,6 +60,35 @@ def given_tag(source: str) -> str:
 def untouched(nb: nbformat.NotebookNode) -> list[int]:
     """The ✏️ cells whose text is still the one given (its ``given-<hash>`` tag)."""
     return [k for k in answer_cells(nb) if given_tag(nb.cells[k].source) in nb.cells[k].metadata.get("tags", [])]
+
+
+def exercise_titles(nb: nbformat.NotebookNode) -> dict[str, str]:
+    """Exercise id (``ex-04-q1a``) -> the title its prompt starts with in bold (``✏️ 問題一 (a)``)."""
+    titles = {}
+    for cell in nb.cells:
+        tags = cell.metadata.get("tags", [])
+        if "prompt" in tags:
+            title = re.match(r"\s*\*\*(.+?)\*\*", cell.source)
+            for tag in tags:
+                if tag.startswith("ex-"):
+                    titles[tag] = (title.group(1) if title else cell.source.strip().splitlines()[0][:60]).strip()
+    return titles
+
+
+def where(nb: nbformat.NotebookNode, indices: list[int]) -> str:
+    """Cells (0-based indices) as a student finds them in JupyterLab: numbered from 1, grouped under the title of
+    their ✏️ exercise, e.g. ``✏️ 問題一 (a):第 8 格;✏️ 問題一 (b):第 10、11 格``."""
+    titles = exercise_titles(nb)
+    groups: dict[str, list[int]] = {}
+    for k in indices:
+        tags = nb.cells[k].metadata.get("tags", []) if 0 <= k < len(nb.cells) else []
+        ids = [t for t in tags if t.startswith("ex-")]
+        exercise = next((titles[i] for i in ids if i in titles), None)
+        if exercise is None:  # a further cell of an exercise: ex-04-q1b-2
+            exercise = next((titles[b] for i in ids if (b := re.sub(r"-\d+$", "", i)) in titles), "")
+        groups.setdefault(exercise, []).append(k + 1)
+    return ";".join((f"{title}:" if title else "") + "第 " + "、".join(map(str, numbers)) + " 格"
+                    for title, numbers in groups.items())
 
 
 def error_cells(nb: nbformat.NotebookNode) -> list[int]:
@@ -130,6 +162,12 @@ def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) 
     if missing:
         raise ValueError(f"{root}: missing {', '.join(missing)} (run make submit in the workbook's folder)")
 
+    from lib.given.pairs import PairError, sync
+
+    try:
+        sync(root, log=log)  # an answer typed in a notebook's .py reaches the zip too
+    except PairError as exc:
+        raise ValueError(str(exc)) from None
     log("1/3 public checks ...")
     score = public_score(root)
     log(f"    public checks: {score['passed']}/{score['total']}" + (f" ({score['error']})" if "error" in score else ""))
@@ -146,11 +184,10 @@ def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) 
             status.get("failure") or f"raised in {len(status['errors'])} cell(s)")
         log(f"    {name}: {state} ({status['seconds']:g} s)")
         if not status["ran"]:
-            cells = ", ".join(str(k) for k in status["errors"])
-            warnings.append(f"{name}: {state}" + (f" (cells {cells})" if cells else ""))
+            warnings.append(f"{name}: {state}" + (f"({where(nb, status['errors'])})" if status["errors"] else ""))
         if status["untouched_answers"]:
-            warnings.append(f"{name}: {len(status['untouched_answers'])} ✏️ answer cell(s) left as given "
-                            f"(cells {', '.join(map(str, status['untouched_answers']))})")
+            warnings.append(f"{name}: {len(status['untouched_answers'])} 個 ✏️ 作答格還是原樣"
+                            f"({where(nb, status['untouched_answers'])})")
     manifest = {
         "student_id": student_id,
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),

@@ -1,11 +1,9 @@
 # Student edition of the HMA HW2 workbook (the README says the same without make, for Windows).
 #   make lab      JupyterLab at the workbook's folder, notebook 01 open (creates .venv on first use)
 #   make check    the public checks of every function, with a diagnosis per failure
-#   make submit   check, run the four notebooks, pack build/hw2-<STUDENT_ID>.zip
+#   make submit   sync each notebook with its .py, check, run the four notebooks, pack build/hw2-<STUDENT_ID>.zip
 #   make test     the unit tests of lib/ (pytest)
 include env.mk
-# JupyterLab at this folder (lib/, data/ in the file browser) with notebook 01 open
-LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
 .PHONY: help lab check submit test
@@ -16,14 +14,17 @@ help:
 	@echo "STUDENT_ID=b12345678 make submit  pack build/hw2-b12345678.zip to hand in"
 	@echo "make test                        run the unit tests of lib/"
 
+# JupyterLab at this folder (lib/, data/, notebooks/ in the file browser), notebook 01 open, and one link that
+# works on this machine, in a container or over SSH (lib/given/lab.py); after the notebooks and their .py agree.
 # as root (a container, a VM's only user) JupyterLab refuses to start without --allow-root: said, then allowed
 ROOT_FLAG = $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
 lab: $(STAMP)
 	@$(if $(ROOT_FLAG),echo "make lab: running as root (a container?): JupyterLab starts with --allow-root")
-	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)" $(ROOT_FLAG)
+	@$(BIN)/python -m lib.given.lab $(ROOT_FLAG)
 
 check: $(CHECK_STAMP)
+	@$(BIN)/python -m lib.given.pairs
 	@$(BIN)/python -m lib.given.selfcheck
 
 submit: $(STAMP)

@@ -1,5 +1,7 @@
 # The student's environment (.venv): what make check needs first (numpy, sympy: seconds to install), then the
-# rest for make lab, make submit and make test (JupyterLab, the notebooks' packages, pytest).
+# rest for make lab, make submit and make test (JupyterLab, the notebooks' packages, pytest).  The workbook itself
+# is not installed: Python finds lib/ from this folder, and notebooks/lib/ points there from the notebooks (no
+# *.egg-info in the file browser, no build of a package on the first run).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -13,7 +15,6 @@ env: $(STAMP)
 $(CHECK_STAMP): requirements-check.txt constraints.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet -r requirements-check.txt -c constraints.txt
-	$(PIP) install --quiet --no-deps -e .
 	@touch $@
 
 $(STAMP): requirements.txt constraints.txt pyproject.toml $(CHECK_STAMP)
