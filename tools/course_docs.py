@@ -6,7 +6,9 @@ A README holds generated blocks between ``<!-- course:NAME -->`` and
 * ``points``: a table of the graded functions with their exercise and points,
   the written answers' points, and the totals (English, for the instructor);
 * ``points-zh``: the same in one zh-TW paragraph (the student edition's README);
-* ``limits-zh``: the notebooks handed in and the time each may take (zh-TW).
+* ``limits-zh``: the notebooks handed in and the time each may take (zh-TW);
+* ``graded-zh``: every check the grader runs, by function, with its points (what ``make check`` prints of it);
+* ``tags-zh``: every diagnosis tag of the catalogue (:data:`lib.given.catalogue.TAGS`) and what it means.
 
 ``make student`` writes the student README filled in, and refreshes the
 workbook's own ``README.md`` (``python tools/course_docs.py --write README.md``),
@@ -64,7 +66,24 @@ def limits_zh(spec) -> str:
             f"(共 {len(lib_course.NOTEBOOKS)} 本,`make submit` 與評分時每本最多 {number(minutes)} 分鐘)。\n")
 
 
-RENDERERS = {"points": points_table, "points-zh": points_zh, "limits-zh": limits_zh}
+def graded_zh(spec) -> str:
+    rows = ["| 函式 | 檢查(`make check` 印出的說明) | 分數 |", "|---|---|---:|"]
+    for check in spec.checks:
+        points = "0(工作簿的慣例,不計分)" if check.advisory else number(spec.points_of(check.id))
+        rows.append(f"| `{check.function}` | {check.what} | {points} |")
+    return "\n".join(rows) + "\n"
+
+
+def tags_zh(spec) -> str:
+    from lib.given.catalogue import TAGS
+
+    rows = ["| 標籤 | 意思 |", "|---|---|"]
+    rows += [f"| `[{tag}]` | {re.split(r'[:。]', text, maxsplit=1)[0]} |" for tag, text in TAGS.items()]
+    return "\n".join(rows) + "\n"
+
+
+RENDERERS = {"points": points_table, "points-zh": points_zh, "limits-zh": limits_zh, "graded-zh": graded_zh,
+             "tags-zh": tags_zh}
 
 
 def render(text: str, spec=None) -> str:

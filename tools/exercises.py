@@ -33,6 +33,11 @@ exercise) and ``given-<hash>`` (its text as given, so that an answer left
 unchanged is known).  :func:`student_cells` refuses (``ExerciseError``) an
 answer outside an exercise, an exercise without an answer, an empty prompt, a
 prompt given twice, and an unbalanced region.
+
+Given the course (``course=``, ``make student`` does), every prompt ends with its points and how it is
+graded (:func:`points_line`): a written exercise's points and one-line rubric from ``course.toml
+[written]`` (an exercise without an entry there is refused), an ``in-lib`` exercise's functions and
+their points from ``[points]``.
 """
 
 from __future__ import annotations
@@ -101,10 +106,28 @@ def hint_cell(cell) -> nbformat.NotebookNode:
     return nbformat.v4.new_markdown_cell(f"<details>\n<summary>💡 提示(按一下展開)</summary>\n\n{text}\n\n</details>")
 
 
-def student_cells(cells: list, stem: str) -> list:
-    """The student edition's cells of a notebook's ``cells`` (see the module docstring)."""
+def points_line(ident: str, course, functions: list[str] | None = None) -> str:
+    """The line that closes the prompt of exercise ``ident`` (``ex-04-q1a``): its points and how it is graded.
+
+    ``functions``: the functions an ``in-lib`` exercise checks (None: a written exercise)."""
+    from lib.given.course import number
+
+    if functions is not None:
+        parts = "、".join(f"`{f}` {number(course.points.get(f, 0))} 分" for f in functions)
+        return (f"**配分**:{parts},由檢查自動評分:`check(...)` 是其中公開的部分,評分時還有不公開的檢查;"
+                "每個檢查查什麼、怎麼比較,寫在函式 docstring 的 Graded 一節。")
+    if ident not in course.written:
+        raise ExerciseError(f"{ident}: a written exercise without points: give it an entry in course.toml [written] "
+                            f'({ident} = {{ points = 1, rubric = "..." }})')
+    rubric = course.rubric.get(ident)
+    return f"**配分**:{number(course.written[ident])} 分(助教批改)" + (f"。**評分重點**:{rubric}" if rubric else "。")
+
+
+def student_cells(cells: list, stem: str, course=None) -> list:
+    """The student edition's cells of a notebook's ``cells`` (see the module docstring); with ``course``
+    (:func:`lib.given.course.current`), each prompt ends with its :func:`points_line`."""
     prefix = stem[:2]
-    out, current, answers, prompts, in_lib = [], None, {}, {}, set()
+    out, current, answers, prompts, in_lib, checked = [], None, {}, {}, set(), {}
 
     def where(k):
         return f"{stem} cell {k}"
@@ -150,6 +173,7 @@ def student_cells(cells: list, stem: str) -> list:
             current = None
         if cell.cell_type == "code" and current in in_lib and re.search(r"\bcheck\(", cell.source):
             answers[current] = answers.get(current, 0) + 1  # a lib exercise is answered in lib, checked here
+            checked.setdefault(current, []).extend(re.findall(r"""\bcheck\(\s*["'](\w+)["']""", cell.source))
         if "instructor-only" in t:
             continue
         if "hint" in t:
@@ -174,4 +198,11 @@ def student_cells(cells: list, stem: str) -> list:
             keep = [x for x in t if x not in ("solution",)]
             out.append(nbformat.v4.new_code_cell(cell.source, metadata={"tags": keep} if keep else {}))
     close(len(cells))
+    if course is not None:
+        for cell in out:
+            if "prompt" in cell.metadata.get("tags", []):
+                ident = next(t for t in cell.metadata["tags"] if t.startswith("ex-"))
+                name = ident[len(f"ex-{prefix}-"):]
+                functions = list(dict.fromkeys(checked.get(name, []))) if name in in_lib else None
+                cell.source = cell.source.rstrip() + "\n\n" + points_line(ident, course, functions)
     return out

@@ -38,6 +38,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 
+from lib.given import course
 from lib.given.catalogue import DATA_DIR
 from lib.given.nbrun import execute
 import contract
@@ -177,7 +178,7 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
     nb = jupytext.read(source)
     nb.metadata.pop("jupytext", None)
     try:
-        nb.cells = student_cells(nb.cells, source.stem)
+        nb.cells = student_cells(nb.cells, source.stem, course.current())
     except ExerciseError as exc:
         raise SystemExit(f"{source.name}: {exc}") from None
     return nb
@@ -309,11 +310,13 @@ def build(out: Path) -> None:
             shutil.copy2(template, out / template.name)
     (out / "notebooks").mkdir()
     shutil.copytree(ROOT / "notebooks" / "lib", out / "notebooks" / "lib")  # ``import lib`` there, nothing installed
-    prompts = {}
+    prompts, written = {}, set()
     for source in sorted((ROOT / "notebooks").glob("*.py")):
         nb = student_notebook(source)
         for cell in nb.cells:  # each exercise's prompt is its own, across the whole workbook
             if "prompt" in cell.metadata.get("tags", []):
+                if "in-lib" not in cell.metadata["tags"]:
+                    written |= {t for t in cell.metadata["tags"] if t.startswith("ex-")}
                 if cell.source.strip() in prompts:
                     raise SystemExit(f"{source.name}: the same prompt as {prompts[cell.source.strip()]}")
                 prompts[cell.source.strip()] = source.name
@@ -330,6 +333,9 @@ def build(out: Path) -> None:
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
         print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
               f"(first error: {first_error})")
+    stale = sorted(set(course.current().written) - written)
+    if stale:
+        raise SystemExit(f"course.toml [written] names no ✏️ exercise of the notebooks: {', '.join(stale)}")
     archive = shutil.make_archive(str(out.parent / out.name), "zip", root_dir=out.parent, base_dir=out.name)
     print(f"student edition: {out}; for an LMS: {archive} ({Path(archive).stat().st_size / 2**20:.1f} MiB)")
     commit_edition(out, history)  # a repository ready to push (GitHub Classroom, a hub's nbgitpuller)

@@ -3,7 +3,7 @@
 Everything that says *what* the homework is lives here as data (dataclasses);
 everything an instructor changes without editing Python lives in
 ``course.toml`` at the workbook's root (course name, deadline and late policy,
-points per graded function, the written answers' points, limits).  The
+points per graded function, the written answers' points and rubrics, limits).  The
 self-check (``check()``, ``make check``), ``make submit``, ``make student``, the
 grader, its reports and the READMEs' tables are all derived from :func:`load`.
 
@@ -161,6 +161,7 @@ class Course:
     late: LatePolicy
     public_seed: int
     trial: dict = field(default_factory=dict)  # [trial]: dynamic, static, markerset (lib.given.trials)
+    rubric: dict = field(default_factory=dict)  # written exercise id -> its one-line rubric (shown at its prompt)
     checks: tuple = CHECKS
     source: Path = COURSE_FILE
     _split: dict = field(default_factory=dict, repr=False)
@@ -222,6 +223,20 @@ def _positive(table: dict, section: str, path: Path) -> dict:
     return out
 
 
+def _written(table: dict, path: Path) -> tuple[dict, dict]:
+    """``[written]``: each exercise's points, as a number or as ``{ points = 2, rubric = "..." }``; and the rubrics."""
+    points, rubric = {}, {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            if "points" not in value or set(value) - {"points", "rubric"} or not isinstance(value.get("rubric", ""), str):
+                raise ValueError(f"{path}: [written] {key}: expected a number of points or "
+                                 f'{{ points = 2, rubric = "one line" }}, got {value!r}')
+            rubric[key] = " ".join(value.get("rubric", "").split())
+            value = value["points"]
+        points[key] = value
+    return _positive(points, "written", path), rubric
+
+
 def load(path: Path | str = COURSE_FILE) -> Course:
     """Read and check ``course.toml``; raises ValueError naming the file, the key, what was expected and got."""
     path = Path(path)
@@ -238,7 +253,7 @@ def load(path: Path | str = COURSE_FILE) -> Course:
         raise ValueError(f"{path}: [points] names no handout function: {', '.join(unknown)} "
                          f"(expected some of {', '.join(FUNCTIONS)})")
     points = {f: points.get(f, 0.0) for f in FUNCTIONS}
-    written = _positive(data.get("written", {}), "written", path)
+    written, rubric = _written(data.get("written", {}), path)
     limits_table = data.get("limits", {})
     known = Limits.__dataclass_fields__
     bad = sorted(set(limits_table) - set(known))
@@ -265,7 +280,8 @@ def load(path: Path | str = COURSE_FILE) -> Course:
                   assignment=str(course.get("assignment", "")), assignment_en=str(course.get("assignment_en", "")),
                   term=str(course.get("term", "")), language=str(course.get("language", "zh-TW")),
                   points=points, written=written, limits=limits, late=late,
-                  public_seed=int(data.get("checks", {}).get("public_seed", 0)), trial=trial, source=path)
+                  public_seed=int(data.get("checks", {}).get("public_seed", 0)), trial=trial, source=path,
+                  rubric=rubric)
 
 
 _loaded: dict = {}

@@ -20,6 +20,7 @@
       document.querySelectorAll(kind[0]).forEach(function (el) {
         if (el.getAttribute("data-scroll-kind") && el.getAttribute("data-scroll-kind") !== kind[1]) { return; }
         var scrolls = el.scrollWidth > el.clientWidth + (kind[1] === "公式" ? 0 : 1);
+        el.classList.toggle("scrolls-x", scrolls);  // book.css shades the edge that hides more
         if (scrolls && !el.hasAttribute("tabindex")) {
           count[kind[1]] = (count[kind[1]] || 0) + 1;
           el.setAttribute("tabindex", "0");
@@ -91,3 +92,53 @@ window.addEventListener("load", function () {
     b.setAttribute("data-tooltip", "複製程式碼");
   });
 });
+/* A phone (the theme's sidebars): pydata-sphinx-theme opens its sidebar dialogs from the first .primary-toggle
+   and .secondary-toggle of the page, in its navbar, which sphinx-book-theme hides; the toggles one sees (the
+   book's header: 切換主要側欄, 切換本頁目錄) did nothing.  They pass their click (a tap, Enter, Space) on to
+   the theme's, with the focus on themselves, so that closing the dialog gives it back to them. */
+document.addEventListener("DOMContentLoaded", function () {
+  ["primary", "secondary"].forEach(function (side) {
+    var toggles = document.querySelectorAll("." + side + "-toggle"), theme = toggles[0];
+    Array.prototype.slice.call(toggles, 1).forEach(function (toggle) {
+      toggle.addEventListener("click", function (event) {
+        event.preventDefault();
+        event.stopPropagation();
+        toggle.focus();
+        theme.click();
+      });
+    });
+  });
+});
+/* Figures and players keep their text at 9 CSS px or more in the page (a 390 px phone shrank it to 5-7 px):
+   a figure narrower than its column is left alone; a wider one shrinks only as far as its smallest text
+   allows (data-min-text-px: the smallest text at the figure's own size, lib/given/plots.py) and the rest
+   scrolls sideways in its output box (book.js above makes that box reachable; book.css shades the edge
+   that hides more).  A tap still opens the figure at its own size. */
+(function () {
+  var READABLE = 9;
+  function own(img, ownWidth, smallest) {
+    if (!ownWidth || !smallest) { return; }
+    img.style.minWidth = Math.min(ownWidth, Math.ceil(ownWidth * READABLE / smallest)) + "px";
+  }
+  function readable() {
+    document.querySelectorAll("img[data-min-text-px]").forEach(function (img) {
+      // shown at its own size: the width myst-nb writes (the output's metadata), else half its 2x pixels
+      own(img, parseFloat(img.style.width) || img.naturalWidth / 2, parseFloat(img.getAttribute("data-min-text-px")));
+    });
+    document.querySelectorAll(".animation[data-text-layout]").forEach(function (player) {
+      var img = player.querySelector("img"), layout;
+      try { layout = JSON.parse(player.getAttribute("data-text-layout")); } catch (e) { return; }
+      if (img) { own(img, img.naturalWidth, layout.min_text_px); }  // a player's frames: 1x, at its dpi
+    });
+  }
+  function update() {
+    readable();
+    window.dispatchEvent(new Event("resize"));  // the scroll boxes again (mark, above), now that figures are wider
+  }
+  window.addEventListener("load", update);
+  document.addEventListener("DOMContentLoaded", function () {
+    document.querySelectorAll(".animation img, img[data-min-text-px]").forEach(function (img) {
+      img.addEventListener("load", update);
+    });
+  });
+})();
