@@ -148,8 +148,9 @@ def test_a_player_says_each_frame_once(site):
 
 @needs_chromium
 def test_a_figure_opens_at_its_own_size_on_a_phone(site):
-    """At 390 px a figure is shrunk to the column (its smallest text 5-7 px); a tap opens it at its own size
-    in a dialog, where the smallest text is 9 CSS px or more; Escape closes it, the focus back on the figure."""
+    """At 390 px a figure keeps its smallest text at 9 px in the page (tests/test_phone.py); a tap opens it at its
+    own size in a dialog, where the smallest text is 9 CSS px or more too; Escape closes it, the focus back on the
+    figure."""
     with browser() as b:
         page = b.new_page(viewport={"width": 390, "height": 844})
         for name in ("02_joint_angles", "03_static_offset", "06_your_lab_data"):

@@ -108,6 +108,12 @@ document.addEventListener("DOMContentLoaded", function () {
       });
     });
   });
+  // a link chosen in a sidebar dialog (a heading of this page, another page) closes it: the page is what was asked for
+  document.addEventListener("click", function (event) {
+    var link = event.target.closest && event.target.closest("dialog[id$='-sidebar-modal'] a[href]");
+    var dialog = link && link.closest("dialog");
+    if (dialog && dialog.open) { setTimeout(function () { dialog.close(); }, 0); }  // after the link has done its work
+  });
 });
 /* Figures and players keep their text at 9 CSS px or more in the page (a 390 px phone shrank it to 5-7 px):
    a figure narrower than its column is left alone; a wider one shrinks only as far as its smallest text
