@@ -90,20 +90,18 @@ def test_a_page_that_fetches_is_caught(tmp_path):
 
 @needs_chromium
 def test_every_page_offline_and_phone_wide(site):
+    """At 1280 px here; at 390 px (both sites, the same checks and the phone's) in tests/test_phone.py."""
     with browser() as b:
         for name in PAGES:
-            for width in (1280, 390):
-                page = b.new_page(viewport={"width": width, "height": 900})
-                seen, errors = requests_of(page), []
-                page.on("pageerror", lambda e: errors.append(str(e)))
-                page.goto((site / f"{name}.html").as_uri())
-                page.wait_for_load_state("load")
-                page.wait_for_timeout(1000)
-                if width == 390:  # wide math and code scroll in their own boxes, never the page
-                    assert page.evaluate("document.documentElement.scrollWidth") <= 390, name
-                assert [u for u in seen if not u.startswith("file:")] == [], name
-                assert errors == [], (name, errors)
-                page.close()
+            page = b.new_page(viewport={"width": 1280, "height": 900})
+            seen, errors = requests_of(page), []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto((site / f"{name}.html").as_uri())
+            page.wait_for_load_state("load")
+            page.wait_for_timeout(1000)
+            assert [u for u in seen if not u.startswith("file:")] == [], name
+            assert errors == [], (name, errors)
+            page.close()
 
 
 @needs_chromium

@@ -1,7 +1,8 @@
 """Both sites on a phone (390 px wide, touch): the sidebars open and close from their toggles (a tap, Enter,
 Space), a heading chosen in the page's outline is shown below the header, display math wider than the phone says
 that it scrolls, nothing fixed sits on the text, and every figure's and player's text is 9 CSS px or more in the
-page itself (not only in the dialog a tap opens).  Each page is opened once, at 390 px, in light mode."""
+page itself (not only in the dialog a tap opens); and, as at 1280 px (tests/test_book.py), no page asks the network
+for anything or raises, and none scrolls sideways.  Each page is opened once, at 390 px, in light mode."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import numpy as np
 import pytest
 
 from tests.browser import browser, needs_chromium
+from tests.test_book import PAGES, requests_of
 
 PHONE = {"viewport": {"width": 390, "height": 844}, "has_touch": True, "is_mobile": True}
 READABLE = 9.0
@@ -102,11 +104,13 @@ def _nothing_on_top(page, name) -> list:
     page.evaluate("window.scrollBy(0, -400)")  # scrolling up is what calls the theme's "back to top" button
     page.wait_for_timeout(700)
     found = [e for e in page.evaluate(ON_TOP) if "bd-header-article" not in e["cls"]]
-    header = [e for e in page.evaluate(ON_TOP) if "bd-header-article" in e["cls"]]
-    padding = page.evaluate("parseFloat(getComputedStyle(document.documentElement).scrollPaddingTop)")
     problems = [f"{name}: {e} sits on the text" for e in found]
-    problems += [f"{name}: the header ends at {e['bottom']} px, below where a heading jumped to lands ({padding} px)"
-                 for e in header if e["bottom"] > padding + 1]
+    # the sticky header (the toggles) ends above where a heading jumped to lands
+    stuck, padding = page.evaluate("""() => { const h = document.querySelector('.bd-header-article');
+        return [h ? parseFloat(getComputedStyle(h).top || 0) + h.offsetHeight : 0,
+                parseFloat(getComputedStyle(document.documentElement).scrollPaddingTop)]; }""")
+    if stuck > padding + 1:
+        problems.append(f"{name}: the header ends {stuck} px down, below where a heading jumped to lands ({padding} px)")
     return problems
 
 
@@ -153,11 +157,13 @@ def _sidebars(page, name) -> None:
 @pytest.mark.parametrize("edition", ["site", "student_site"])
 def test_a_phone_navigates_and_reads_every_page(edition, request):
     site = request.getfixturevalue(edition)
-    names = sorted(p.stem for p in site.glob("0*.html"))
-    assert len(names) >= 6, names
+    names = [n for n in PAGES if (site / f"{n}.html").is_file()]
+    assert len(names) >= 7, names
     problems, shaded = [], False
     with browser() as b:
         page = b.new_context(**PHONE).new_page()
+        seen, errors = requests_of(page), []
+        page.on("pageerror", lambda e: errors.append(str(e)))
         for k, name in enumerate(names):
             page.goto((site / f"{name}.html").as_uri())
             page.wait_for_load_state("load")
@@ -167,7 +173,8 @@ def test_a_phone_navigates_and_reads_every_page(edition, request):
                 _shade_shows_what_is_hidden(page)
                 shaded = True
             problems += _nothing_on_top(page, name)
-            if k == 0:
+            if name == names[1]:  # a notebook's page (the first is the landing page)
                 _sidebars(page, name)
+    assert [u for u in seen if not u.startswith("file:")] == [] and errors == [], (seen, errors)
     assert shaded, "no formula wider than a phone was found: the shade went untested"
     assert problems == [], "\n".join(problems)

@@ -429,6 +429,9 @@ def test_the_stub_edition_checks_say_not_implemented(edition):
     out = _selfcheck(edition)
     assert re.search(r"^public checks: 0/\d+$", out, flags=re.M)
     assert out.count("[not-implemented]") >= 20
+    # the README's example starts with the line make check prints (and check(...) too: one header)
+    example = re.search(r"```text\n\s*(.+)\n", (edition / "README.md").read_text(encoding="utf-8")).group(1)
+    assert example in out.splitlines(), example
 
 
 def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):

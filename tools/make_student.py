@@ -20,8 +20,9 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
 * ``lib/given/checkdata/``: the public checks (inputs, expected results, the results
   of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
   checks (``tools/check_cases.py``) stay here.
-* ``data/``, the environment files, the tests of the exercise functions, a
-  student Makefile and README (zh-TW) are copied or written beside them.
+* ``data/``, the environment files, the tests of what the checks judge (``tools/contract.py``: the handout
+  functions' docstrings also get a ``Graded`` section there), a student Makefile and README (zh-TW) are
+  copied or written beside them.  Every prompt ends with its points (``course.toml``).
 """
 
 from __future__ import annotations
