@@ -268,7 +268,7 @@ def test_make_check_summary_line(capsys):
     lines = capsys.readouterr().out.splitlines()
     total = sum(len(v) for v in selfcheck.public_checks().values())
     assert f"public checks: {total}/{total}" in lines
-    assert lines[0] == "RotFormula: 4/4"
+    assert lines[0] == "RotFormula: 4/4 public checks pass"  # the header check("RotFormula") prints too
 
 
 def test_angle_metric_is_the_rebuild_error_to_a_factor_of_two():
