@@ -141,15 +141,14 @@ def sync(root: Path | str = ".", log=print) -> list[Change]:
 
 
 def main(argv=None) -> int:
+    """``python -m lib.given.pairs``: sync the pairs of this folder; a file that cannot be read stops it (exit 1)."""
     import argparse
 
-    parser = argparse.ArgumentParser(description="Sync each notebook with its py:percent twin (the newer wins).")
-    parser.parse_args(argv)
+    argparse.ArgumentParser(description="Sync each notebook with its py:percent twin (the newer wins).").parse_args(argv)
     try:
         sync(Path.cwd())
     except PairError as exc:
-        print(f"同步筆記本失敗:{exc}", file=sys.stderr)
-        return 2
+        raise SystemExit(f"同步筆記本失敗:{exc}") from None
     return 0
 
 
