@@ -8,7 +8,8 @@ A README holds generated blocks between ``<!-- course:NAME -->`` and
 * ``points-zh``: the same in one zh-TW paragraph (the student edition's README);
 * ``limits-zh``: the notebooks handed in and the time each may take (zh-TW);
 * ``graded-zh``: every check the grader runs, by function, with its points (what ``make check`` prints of it);
-* ``tags-zh``: every diagnosis tag of the catalogue (:data:`lib.given.catalogue.TAGS`) and what it means.
+* ``tags-zh``: every diagnosis tag of the catalogue (:data:`lib.given.catalogue.TAGS`, a function's own sentence
+  too) and what it means, and how tags combine (``a+b``, a callee's ``Ang2Rot:radians``, a joint's ``pair:...``).
 
 ``make student`` writes the student README filled in, and refreshes the
 workbook's own ``README.md`` (``python tools/course_docs.py --write README.md``),
@@ -66,19 +67,37 @@ def limits_zh(spec) -> str:
             f"(共 {len(lib_course.NOTEBOOKS)} 本,`make submit` 與評分時每本最多 {number(minutes)} 分鐘)。\n")
 
 
+def _cell(text: str) -> str:
+    """``text`` fit for a cell of a Markdown table (a ``|`` of the text, as in ``|after - before|``, escaped)."""
+    return text.replace("|", "\\|")
+
+
 def graded_zh(spec) -> str:
     rows = ["| 函式 | 檢查(`make check` 印出的說明) | 分數 |", "|---|---|---:|"]
     for check in spec.checks:
         points = "0(工作簿的慣例,不計分)" if check.advisory else number(spec.points_of(check.id))
-        rows.append(f"| `{check.function}` | {check.what} | {points} |")
+        rows.append(f"| `{check.function}` | {_cell(check.what)} | {points} |")
     return "\n".join(rows) + "\n"
 
 
 def tags_zh(spec) -> str:
-    from lib.given.catalogue import TAGS
+    """Every tag :func:`lib.given.catalogue.sentence` can say, with its sentence: each tag of the catalogue (and
+    where a function says it in its own words, that sentence too), then the three ways tags combine."""
+    from lib.given.catalogue import JOINT_NAMES, SEGMENT_NAMES, SENTENCES, TAGS
 
     rows = ["| 標籤 | 意思 |", "|---|---|"]
-    rows += [f"| `[{tag}]` | {re.split(r'[:。]', text, maxsplit=1)[0]} |" for tag, text in TAGS.items()]
+    for tag, text in TAGS.items():
+        rows.append(f"| `[{tag}]` | {_cell(text)} |")
+        rows += [f"| `[{tag}]`,在 `{function}` | {_cell(own)} |" for (function, t), own in SENTENCES.items() if t == tag]
+    rows.append("| `[甲+乙]`,例如 `[radians+transposed]` | 兩個錯同時發生:兩句依序印出,以「同時,」連接。 |")
+    for caller, callees in lib_course.CALLS.items():
+        for callee in callees:
+            rows.append(f"| `[{callee}:…]`,在 `{caller}`,例如 `[{callee}:transposed]` | "
+                        f"`{caller}` 的結果就是 `{callee}` 有冒號後那個錯時的結果(`{caller}` 可能呼叫 `{callee}`)。 |")
+    joints = "、".join(f"`{k}` {v}" for k, v in JOINT_NAMES.items())
+    segments = "、".join(f"`{k}` {v}" for k, v in SEGMENT_NAMES.items())
+    rows.append(f"| `[pair:關節:肢段-肢段]`,例如 `[pair:knee:pelvis-shank]` | 那個關節的矩陣是另外兩個肢段之間的相對旋轉:"
+                f"它的近端或遠端肢段不對(關節:{joints};肢段:{segments})。 |")
     return "\n".join(rows) + "\n"
 
 
