@@ -390,7 +390,7 @@ def test_no_hidden_check_is_in_the_edition(edition):
         stored = [npz[k] for k in npz.files]
     # random values of the hidden inputs and results (round ones such as 90.0 or 1.0 are everywhere)
     samples = {float(v) for a in hidden_arrays for v in np.ravel(a)[:2] if np.isfinite(v) and v != round(v, 4)}
-    stored_values = {float(v) for a in stored for v in np.ravel(a)}
+    stored_values = {float(v) for a in stored if a.dtype.kind in "biuf" for v in np.ravel(a)}  # not a label ('rad')
     assert not samples & stored_values
 
 
