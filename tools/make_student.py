@@ -21,8 +21,9 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
 * ``lib/given/checkdata/``: the public checks (inputs, expected results, the results
   of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
   checks (``tools/check_cases.py``) stay here.
-* ``data/``, the environment files, the tests of the exercise functions, a
-  student Makefile and README (zh-TW) are copied or written beside them.
+* ``data/``, the environment files, the tests of what the checks judge (``tools/contract.py``: the handout
+  functions' docstrings also get a ``Graded`` section there), a student Makefile and README (zh-TW) are
+  copied or written beside them.  Every prompt ends with its points (``course.toml``).
 * The answer scan (``tools/answer_scan.py``) then reads every file of the edition for
   the homework's answers, computed with the reference solution on the notebooks'
   trial; one found stops the build before anything is zipped or committed.
@@ -42,15 +43,18 @@ from pathlib import Path
 import jupytext
 import nbformat
 
+from lib.given import course
 from lib.given.catalogue import DATA_DIR
 from lib.given.nbrun import execute
 import answer_scan
+import contract
 import course_docs
 from exercises import FIGURE_WORDS, UNSHOWN, ExerciseError, student_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "course.toml", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
-STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_checks.py", "test_rotations.py", "test_segments.py"]
+#: the edition's tests: of each test_*.py only the tests of what the checks judge (tools/contract.py)
+STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_rotations.py", "test_segments.py"]
 TEMPLATES = Path(__file__).resolve().parent / "student_template"
 #: what only the instructor runs (the sites, the browser tests, tests on two cores, nbval): not in the edition's
 #: environment, which holds what students run (JupyterLab, the notebooks' packages, pytest and scipy for lib's tests)
@@ -137,9 +141,42 @@ def stub_module(source: str) -> str:
             edits.append((node.lineno, node.end_lineno, ""))
     for first, last, text in sorted(edits, reverse=True):
         lines[first - 1:last] = [text]
-    stubbed = "".join(lines)
+    stubbed = drop_unused("".join(lines))
     ast.parse(stubbed)  # still valid Python
     return stubbed
+
+
+def drop_unused(source: str) -> str:
+    """``source`` without what only the removed code used: a private module-level name (``_ONE = ...``) that
+    nothing uses, and a name imported from ``lib.given`` that the module neither uses nor mentions, unless its
+    docstrings name the module it comes from (a given helper only the solution used, such as a fast ``atan2``
+    that is NaN at (0, 0), is no trap left to the student)."""
+    while True:
+        tree = ast.parse(source)
+        used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+        used |= {n.value.id for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)}
+        text = " ".join(ast.get_docstring(n) or "" for n in ast.walk(tree)
+                        if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)))
+        mentioned = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))
+        lines = source.splitlines(keepends=True)
+        edits = []
+        for node in tree.body:
+            if isinstance(node, ast.Assign) and all(isinstance(t, ast.Name) and t.id.startswith("_")
+                                                    and not t.id.startswith("__") and t.id not in used
+                                                    for t in node.targets):
+                edits.append((node.lineno, node.end_lineno, ""))
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("lib.given"):
+                if node.module in text:  # a given module the text points the student to: all of it stays
+                    continue
+                kept = [a for a in node.names if (a.asname or a.name) in used | mentioned]
+                if len(kept) < len(node.names):
+                    names = ", ".join(a.name + (f" as {a.asname}" if a.asname else "") for a in kept)
+                    edits.append((node.lineno, node.end_lineno, f"from {node.module} import {names}\n" if kept else ""))
+        if not edits:
+            return source
+        for first, last, text in sorted(edits, reverse=True):
+            lines[first - 1:last] = [text]
+        source = "".join(lines)
 
 
 def student_notebook(source: Path) -> nbformat.NotebookNode:
@@ -147,7 +184,7 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
     nb = jupytext.read(source)
     nb.metadata.pop("jupytext", None)
     try:
-        nb.cells = student_cells(nb.cells, source.stem)
+        nb.cells = student_cells(nb.cells, source.stem, course.current())
     except ExerciseError as exc:
         raise SystemExit(f"{source.name}: {exc}") from None
     return nb
@@ -214,8 +251,8 @@ def student_sources() -> tuple:
     (made once per process); a module marked ``__instructor_only__ = True`` is left out."""
     lib = ROOT / "lib"
     sources = ((m, m.read_text(encoding="utf-8")) for m in sorted(lib.rglob("*.py")) if "__pycache__" not in m.parts)
-    return tuple((m.relative_to(lib).as_posix(), stub_module(text)) for m, text in sources
-                 if not instructor_only(ast.parse(text)))
+    return tuple((m.relative_to(lib).as_posix(), stub_module(contract.with_graded_sections(text)))
+                 for m, text in sources if not instructor_only(ast.parse(text)))
 
 
 def instructor_only(tree: ast.Module) -> bool:
@@ -287,7 +324,10 @@ def build(out: Path) -> None:
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, out / name)
     (out / "tests").mkdir()
     for name in STUDENT_TESTS:
-        shutil.copy2(ROOT / "tests" / name, out / "tests" / name)
+        source = (ROOT / "tests" / name).read_text(encoding="utf-8")
+        if name.startswith("test_"):
+            source = contract.graded_tests(source, name)
+        (out / "tests" / name).write_text(source, encoding="utf-8")
     for name in ("requirements.txt", "environment.yml"):  # what students run, no more
         (out / name).write_text(student_requirements((ROOT / name).read_text(encoding="utf-8")), encoding="utf-8")
     (out / "requirements-check.txt").write_text(
@@ -301,11 +341,13 @@ def build(out: Path) -> None:
             shutil.copy2(template, out / template.name)
     (out / "notebooks").mkdir()
     shutil.copytree(ROOT / "notebooks" / "lib", out / "notebooks" / "lib")  # ``import lib`` there, nothing installed
-    prompts = {}
+    prompts, written = {}, set()
     for source in sorted((ROOT / "notebooks").glob("*.py")):
         nb = student_notebook(source)
         for cell in nb.cells:  # each exercise's prompt is its own, across the whole workbook
             if "prompt" in cell.metadata.get("tags", []):
+                if "in-lib" not in cell.metadata["tags"]:
+                    written |= {t for t in cell.metadata["tags"] if t.startswith("ex-")}
                 if cell.source.strip() in prompts:
                     raise SystemExit(f"{source.name}: the same prompt as {prompts[cell.source.strip()]}")
                 prompts[cell.source.strip()] = source.name
@@ -323,6 +365,9 @@ def build(out: Path) -> None:
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
         print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
               f"(first error: {first_error})")
+    stale = sorted(set(course.current().written) - written)
+    if stale:
+        raise SystemExit(f"course.toml [written] names no ✏️ exercise of the notebooks: {', '.join(stale)}")
     answers = answer_scan.handout_answers()
     files = answer_scan.refuse_answers(out, answers)  # SystemExit naming each answer found: nothing is zipped
     print(f"answer scan: {files} files of the edition, none holds an answer of the homework ({answers.trial})")
