@@ -12,10 +12,12 @@ course data it comes 3-4 frames (about 30 ms) before the force plate.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
-from lib.given.anatomy import get_markers, side_prefix
+from lib.given.anatomy import SIDES, get_markers, side_prefix
+from lib.given.plates import loaded_frames, unloaded_limit
 from lib.segments import CoordPelvis  # the student's
 
 
@@ -106,3 +108,75 @@ def cycle_percent(n_frames: int, start_frame: int, end_frame: int) -> np.ndarray
     if not 0 <= start_frame < end_frame:
         raise ValueError(f"expected 0 <= start_frame < end_frame, got {start_frame} and {end_frame}")
     return (np.arange(n_frames) - start_frame) * (100.0 / (end_frame - start_frame))
+
+
+#: A foot counts as on a plate when its heel or toe is over the plate and that marker is this close to it (mm).
+ON_PLATE_HEIGHT = 100.0
+
+
+@dataclass(frozen=True)
+class PlateContact:
+    """One loaded force plate: when, and by which foot.
+
+    Attributes
+    ----------
+    plate : int
+    first, last : int
+        The first and last marker frame (0-based) with the load above the limit.
+    side : {'L', 'R'} or None
+        The foot on the plate: the one whose heel or toe is over the plate and near it in more than
+        half of the loaded frames while the other's is not; None when the file gives no plate
+        corners or no foot is clearly the one (both feet, or a foot off the plate's edge).
+    share : dict of str to float
+        Side -> the fraction of the loaded frames with that foot on the plate (empty without corners).
+    """
+
+    plate: int
+    first: int
+    last: int
+    side: str | None
+    share: dict
+
+
+def plate_contacts(trial, share_of_weight: float = 0.05) -> tuple[list[PlateContact], str]:
+    """The trial's loaded force plates, in the order they were struck, and the loading rule in words.
+
+    A plate is loaded where its vertical load exceeds ``share_of_weight`` of body weight
+    (:func:`lib.given.plates.unloaded_limit`: 20 N when the file records no body mass).
+
+    Parameters
+    ----------
+    trial : Trial
+        With the workbook's landmarks (``HEE``, ``TOE`` of each side) in ``trial.markers``.
+    share_of_weight : float, default 0.05
+
+    Returns
+    -------
+    contacts : list of PlateContact
+        Empty when the trial has no plates or none is loaded.
+    rule : str
+    """
+    limit, rule = unloaded_limit(trial.body_mass, share_of_weight)
+    found = []
+    for plate in trial.plates.values():
+        frames = loaded_frames(plate.load, limit, trial.point_rate, trial.analog_rate)
+        if frames is None:
+            continue
+        first, last = frames
+        share, side = {}, None
+        if plate.corners is not None:
+            from lib.given.mocap import over_plate
+
+            floor = float(np.mean(plate.corners[:, 2]))
+            for s in SIDES:
+                on = np.zeros(last - first + 1, dtype=bool)
+                for name in (f"{s}HEE", f"{s}TOE"):
+                    if name in trial.markers:
+                        p = trial.markers[name][first:last + 1]
+                        on |= over_plate(p, plate.corners) & (p[:, 2] - floor < ON_PLATE_HEIGHT)
+                share[s] = float(on.mean())
+            best = max(share, key=share.get)
+            if share[best] > 0.5 and min(share.values()) < 0.5:
+                side = best
+        found.append(PlateContact(plate.number, first, last, side, share))
+    return sorted(found, key=lambda c: (c.first, c.plate)), rule

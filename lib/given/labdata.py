@@ -54,30 +54,44 @@ def joint_key(side: str, joint: str) -> str:
     return f"{side}{joint.capitalize()}"
 
 
-def model_angle_names(points, mset) -> dict[str, str]:
-    """The file's model angle output of each joint: ``{'LHip': 'LHipAngles', …}``.
+def model_name(suffix: str) -> str:
+    """How a model is called in reports: its suffix (``'_CGM_2.4'``), or ``'no suffix'``."""
+    return suffix or "no suffix"
 
-    The set's ``[model] angles`` name (``{S}HipAngles``) is matched exactly, or with
-    a suffix (``LHipAngles_PyCGM1``); outputs never recorded are left out.
+
+def model_outputs(points, mset) -> dict[str, dict[str, str]]:
+    """Every model's angle outputs in a file: ``{suffix: {'LHip': 'LHipAngles' + suffix, …}}``.
+
+    The set's ``[model] angles`` names (``{S}HipAngles``) are matched exactly (suffix ``''``) and
+    with any suffix of letters, digits, ``_``, ``.`` and ``-`` (``_PyCGM1``, ``_CGM_2.4``): a file
+    processed by several models (PiG and pyCGM2's CGM 2.4, say) holds each beside the others.
+    Outputs never recorded are left out.  Models are ordered: no suffix first, then by suffix.
     """
     pattern = mset.model.get("angles", {})
-    found = {}
+    found: dict[str, dict[str, str]] = {}
     for side in SIDES:
         for joint in JOINTS:
             stem = pattern.get(joint)
             if not stem:
                 continue
             stem = stem.format(S=side)
-            names = [stem] + sorted(n for n in points if re.fullmatch(re.escape(stem) + r"_\w+", n))
-            for name in names:
-                if name in points and not np.isnan(points[name]).all():
-                    found[joint_key(side, joint)] = name
-                    break
-    return found
+            for name in points:
+                m = re.fullmatch(re.escape(stem) + r"(?P<suffix>[\w.\-]*)", name)
+                if m and not np.isnan(points[name]).all():
+                    found.setdefault(m["suffix"], {})[joint_key(side, joint)] = name
+    order = [f"{side}{joint.capitalize()}" for side in SIDES for joint in JOINTS]
+    return {suffix: dict(sorted(names.items(), key=lambda kv: order.index(kv[0])))
+            for suffix, names in sorted(found.items(), key=lambda kv: (kv[0] != "", kv[0]))}
 
 
-def model_frames(points, mset, side: str) -> dict[str, np.ndarray]:
-    """The four segment matrices ``Rg2x`` of one side from the file's model axes.
+def axis_points(mset, side: str, suffix: str = "") -> list[str]:
+    """The names of one side's model axis points (``PELO``, ``PELA`` …, with the model's suffix)."""
+    axes = mset.model.get("axes", {})
+    return [axes[s].format(S=side) + c + suffix for s in SEGMENTS for c in "OAPL" if s in axes]
+
+
+def model_frames(points, mset, side: str, suffix: str = "") -> dict[str, np.ndarray]:
+    """The four segment matrices ``Rg2x`` of one side from the file's model axes (``suffix``: whose).
 
     Raises
     ------
@@ -88,17 +102,16 @@ def model_frames(points, mset, side: str) -> dict[str, np.ndarray]:
     axes, labels = mset.model.get("axes", {}), mset.model.get("frames", {})
     if not axes or sorted(labels) != sorted(SEGMENTS):
         raise ValueError(f"marker set {mset.name!r} describes no model segment axes ([model] axes and frames)")
-    wanted = [axes[s].format(S=side) + c for s in SEGMENTS for c in "OAPL"]
-    missing = [n for n in wanted if n not in points or np.isnan(points[n]).all()]
+    missing = [n for n in axis_points(mset, side, suffix) if n not in points or np.isnan(points[n]).all()]
     if missing:
         raise ValueError(f"the file has no model segment axes {', '.join(missing)}")
     frames = {}
     for segment in SEGMENTS:
         stem = axes[segment].format(S=side)
-        origin = points[stem + "O"]
+        origin = points[stem + "O" + suffix]
         columns = []
         for spec in labels[segment]:
-            v = points[stem + spec[-1]] - origin
+            v = points[stem + spec[-1] + suffix] - origin
             columns.append(-v if spec.startswith("-") else v)
         R = np.stack([c / np.linalg.norm(c, axis=1, keepdims=True) for c in columns], axis=-1)
         frames[segment] = nearest_rotation(R)  # the file's points are rounded: orthonormal to about 1e-3
@@ -136,12 +149,12 @@ def difference(ours: np.ndarray, model: np.ndarray) -> dict:
 
 
 def compare(path, markerset=None) -> dict:
-    """Compare a processed file's model angles with the workbook's, from its axes and from its markers.
+    """Compare every model's angles in a processed file with the workbook's, from its axes and from its markers.
 
     Parameters
     ----------
     path : str or Path
-        A C3D file with model outputs (Plug-in Gait or CGM).
+        A C3D file with model outputs (Plug-in Gait, CGM, or several models side by side).
     markerset : str, Path or MarkerSet, optional
         Default: the first built-in set the file's markers fit (for ``from_markers``)
         and ``'plugin-gait'``'s model names (for ``from_axes``).
@@ -151,18 +164,18 @@ def compare(path, markerset=None) -> dict:
     report : dict
         ``file``, ``subject``, ``markerset``, ``frames``, ``rate_hz``,
         ``resolution`` (the file's POINT:SCALE when stored as integers, else None),
-        ``components``, ``model_angles`` (joint -> output name), ``from_axes`` and
-        ``from_markers`` (joint -> :func:`difference`), ``notes``, and
-        ``cannot_compare`` (what could not be compared, and why).
+        ``components``; ``models``: one entry per model the file holds (``suffix``,
+        ``name``, ``outputs``: joint -> output name, ``axes``: the suffix of the axes it
+        was compared on, None when none); ``from_axes`` and ``from_markers``: output name
+        (``'LHipAngles_CGM_2.4'``) -> :func:`difference`, so each model's rows keep their
+        own names; ``notes``, and ``cannot_compare`` (what could not be compared, and why).
 
     Raises
     ------
     ValueError
         The file cannot be read, or names a marker set that does not exist.
     """
-    c3d = _read_c3d(path)
-    trial = _trial_from(c3d, path)
-    scale = float(c3d["parameters"]["POINT"]["SCALE"]["value"][0])
+    trial = _trial_from(_read_c3d(path), path)
     points = trial.points
     cannot = []
     if markerset is None:
@@ -174,16 +187,17 @@ def compare(path, markerset=None) -> dict:
     else:
         marker_set = markersets.load(markerset)
     model_set = marker_set if marker_set is not None and marker_set.model else markersets.load("plugin-gait")
-    names = model_angle_names(points, model_set)
+    found = model_outputs(points, model_set)
     report = {"file": trial.name, "subject": trial.subject, "markerset": marker_set.name if marker_set else None,
-              "frames": trial.n_frames, "rate_hz": trial.point_rate, "resolution": scale if scale > 0 else None,
-              "components": list(COMPONENTS), "model_angles": names, "from_axes": {}, "from_markers": {},
+              "frames": trial.n_frames, "rate_hz": trial.point_rate, "resolution": trial.point_scale,
+              "components": list(COMPONENTS), "models": [], "from_axes": {}, "from_markers": {},
               "notes": [], "cannot_compare": cannot}
-    if not names:
+    if not found:
         stems = ", ".join(model_set.model.get("angles", {}).values())
-        cannot.append(f"the file has no model joint angles ({stems}, for S = L and R): nothing to compare with")
+        cannot.append(f"the file has no model joint angles ({stems}, for S = L and R, with or without a "
+                      "suffix): nothing to compare with")
         return report
-    if any(k.endswith("Ankle") for k in names):
+    if any(k.endswith("Ankle") for names in found.values() for k in names):
         report["notes"].append(f"ankle: {ANKLE_NOTE}")
     landmarks = None
     if marker_set is not None:
@@ -193,37 +207,56 @@ def compare(path, markerset=None) -> dict:
             cannot.append(f"from_markers: {exc}")
     from lib.given.limbs import segment_rotations
 
-    for side in SIDES:
-        sources = []
-        try:
-            sources.append(("from_axes", model_frames(points, model_set, side)))
-        except ValueError as exc:
-            cannot.append(f"from_axes ({side}): {exc}")
-        if landmarks is not None:
-            sources.append(("from_markers", segment_rotations(landmarks, side)))
-        for kind, Rg2 in sources:
-            angles = workbook_angles(Rg2, side)
-            for joint in JOINTS:
-                key = joint_key(side, joint)
-                if key in names:
-                    report[kind][key] = difference(angles[joint], points[names[key]])
+    markers_angles = {side: workbook_angles(segment_rotations(landmarks, side), side)
+                      for side in SIDES} if landmarks is not None else {}
+    for suffix, names in found.items():
+        entry = {"suffix": suffix, "name": model_name(suffix), "outputs": names, "axes": None}
+        report["models"].append(entry)
+        for side in SIDES:
+            frames, used = None, None
+            for axes_suffix in dict.fromkeys([suffix, ""]):
+                try:
+                    frames, used = model_frames(points, model_set, side, axes_suffix), axes_suffix
+                    break
+                except ValueError as exc:
+                    error = exc
+            if frames is None:
+                cannot.append(f"from_axes, model {model_name(suffix)} ({side}): {error}")
+            elif used != suffix:
+                report["notes"].append(f"model {model_name(suffix)} ({side}): the file has no segment axes of "
+                                       f"its own ({', '.join(axis_points(model_set, side, suffix)[:2])} …): "
+                                       "compared on the unsuffixed axes, another model's")
+            if frames is not None:
+                entry["axes"] = used
+            sources = [("from_axes", workbook_angles(frames, side))] if frames is not None else []
+            if side in markers_angles:
+                sources.append(("from_markers", markers_angles[side]))
+            for kind, angles in sources:
+                for joint in JOINTS:
+                    key = joint_key(side, joint)
+                    if key in names:
+                        report[kind][names[key]] = difference(angles[joint], points[names[key]])
     return report
 
 
 def table(report: dict) -> str:
-    """The report as text: one row per joint, RMS (deg) of the three angles, both ways."""
+    """The report as text: one row per model output, RMS (deg) of the three angles, both ways."""
     lines = [f"{report['file']}: subject {report['subject'] or '(none)'}, marker set {report['markerset']}, "
              f"{report['frames']} frames at {report['rate_hz']:g} Hz"
-             + (f", stored as integers (resolution {report['resolution']:.3g})" if report["resolution"] else "")]
-    if report["model_angles"]:
+             + (f", stored as integers (resolution {report['resolution']:.3g})" if report["resolution"]
+                else ", stored as floats")]
+    if report["models"]:
+        lines.append(f"{len(report['models'])} model(s): " + ", ".join(m["name"] for m in report["models"]))
         lines.append("RMS difference (deg) from the model's angles, " + " / ".join(COMPONENTS) + ":")
-        lines.append(f"{'joint':<7} {'output':<18} {'from_axes':<22} {'from_markers':<22}")
-        for key, name in report["model_angles"].items():
-            cells = []
-            for kind in ("from_axes", "from_markers"):
-                row = report[kind].get(key)
-                cells.append(" ".join(f"{v:6.2f}" for v in row["rms_deg"]) if row and row["frames"] else "-")
-            lines.append(f"{key:<7} {name:<18} {cells[0]:<22} {cells[1]:<22}")
+        width = max(18, *(len(n) for m in report["models"] for n in m["outputs"].values()))
+        lines.append(f"{'joint':<7} {'output':<{width}} {'from_axes':<22} {'from_markers':<22}")
+        for model in report["models"]:
+            for key, name in model["outputs"].items():
+                cells = []
+                for kind in ("from_axes", "from_markers"):
+                    row = report[kind].get(name)
+                    cells.append(" ".join(f"{v:6.2f}" for v in row["rms_deg"]) if row and row["frames"] else "-")
+                lines.append(f"{key:<7} {name:<{width}} {cells[0]:<22} {cells[1]:<22}")
     lines += [f"note: {n}" for n in report["notes"]]
     lines += [f"cannot compare: {c}" for c in report["cannot_compare"]]
     return "\n".join(lines)

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from lib.given.plates import GRAVITY, channel_name, find_channel, read_plates, upward
+
 #: The course data shipped with the workbook.
 DATA_DIR = Path(__file__).resolve().parents[2] / "data"
-
-GRAVITY = 9.81  # m/s², as in the course template
 
 
 def course_file(name: str) -> Path:
@@ -48,6 +48,13 @@ class Trial:
     plate_corners : dict of int to ndarray, shape (4, 3)
         ``FORCE_PLATFORM:CORNERS`` of each plate (1-based) in mm, lab frame; empty
         when the file does not publish the plate geometry.
+    plates : dict of int to ForcePlate
+        The force plates (:mod:`lib.given.plates`): from ``FORCE_PLATFORM`` or from the
+        channels' names as vendors write them (``Fz1``, ``FZ1``, ``Force.Fz1``, Kistler's
+        eight channels); empty when the file has none.
+    point_scale : float or None
+        The step of the stored coordinates (``POINT:SCALE`` of an integer file, in mm, and
+        in degrees for angles); None for a float file (``POINT:SCALE`` negative or absent).
     name : str
         File name, for messages and titles.
     points : dict of str to ndarray, shape (nframes, 3)
@@ -69,6 +76,8 @@ class Trial:
     points: dict[str, np.ndarray] = field(default_factory=dict)
     markerset: str = ""
     subject: str = ""
+    plates: dict = field(default_factory=dict)
+    point_scale: float | None = None
 
     @property
     def n_frames(self) -> int:
@@ -184,20 +193,24 @@ def _trial_from(c3d, path) -> Trial:
     analog = np.asarray(data["analogs"], dtype=float)
     analog = analog[0] if analog.size else np.empty((0, 0))
     analog_labels = unique_labels(_param(params, "ANALOG", "LABELS", []), analog.shape[0], "channel")
+    analogs = dict(zip(analog_labels, analog))
     rate = _param(params, "ANALOG", "RATE", [0.0])
     mass = _param(params, "PROCESSING", "Bodymass")
     corners = np.asarray(_param(params, "FORCE_PLATFORM", "CORNERS", []), dtype=float)  # [3, 4, nplates]
     plates = {k + 1: corners[:, :, k].T for k in range(corners.shape[2])} if corners.ndim == 3 else {}
+    scale = np.asarray(_param(params, "POINT", "SCALE", []), dtype=float).ravel()
     return Trial(
         markers=markers,
         point_rate=float(_param(params, "POINT", "RATE", [c3d["header"]["points"]["frame_rate"]])[0]),
-        analogs=dict(zip(analog_labels, analog)),
+        analogs=analogs,
         analog_rate=float(rate[0]) if len(rate) else 0.0,
         body_mass=float(mass[0]) if mass is not None and len(mass) else None,
         plate_corners=plates,
         name=Path(path).name,
         points=markers,
         subject=subject,
+        plates=read_plates(params, analogs) if analogs else {},
+        point_scale=float(scale[0]) if scale.size and scale[0] > 0 else None,
     )
 
 
@@ -264,12 +277,16 @@ def readc3d(path):
 
 
 def plate_contact(vicon_data, plate, BW, frame_rate, analog_rate, threshold=0.05):
-    """First and last marker frame in which ``-Fz`` of a plate exceeds ``threshold * BW * 9.81``.
+    """First and last marker frame in which the vertical load of a plate exceeds ``threshold * BW * 9.81``.
+
+    The load is ``-Fz`` in the course's files (and the template); a file whose ``Fz`` is positive
+    under load is read the same way (:func:`lib.given.plates.upward`).
 
     Parameters
     ----------
     vicon_data : dict
-        Force channels ``'Fz1'``, ``'Fz2'``, ... (from :func:`readc3d` or ``Trial.analogs``).
+        Force channels ``'Fz1'``, ``'Fz2'``, ... (from :func:`readc3d` or ``Trial.analogs``), or as
+        vendors name them: ``'FZ1'``, ``'Force.Fz1'``, ``'FP1Fz'`` (:func:`lib.given.plates.channel_name`).
     plate : int
     BW : float
         Body mass in kg.
@@ -286,21 +303,22 @@ def plate_contact(vicon_data, plate, BW, frame_rate, analog_rate, threshold=0.05
     ------
     ValueError
         No such channel, or no sample above the threshold (the message gives
-        the largest ``-Fz`` seen).
+        the largest load seen).
     """
     if not BW or BW <= 0:
         raise ValueError(f"BW: expected the body mass in kg (> 0), got {BW!r}")
-    key = f"Fz{plate}"
-    if key not in vicon_data:
-        channels = [k for k in vicon_data if k.startswith("Fz")]
-        raise ValueError(f"plate {plate}: no channel {key!r}; force channels: {', '.join(channels) or 'none'}")
+    key = find_channel(list(vicon_data), plate, "Fz")
+    if key is None:
+        channels = [k for k in vicon_data if (channel_name(k) or (0, ""))[1] == "Fz"]
+        raise ValueError(f"plate {plate}: no vertical force channel (Fz{plate}, FZ{plate}, Force.Fz{plate}, "
+                         f"FP{plate}Fz ...); vertical force channels: {', '.join(channels) or 'none'}")
     limit = threshold * BW * GRAVITY
-    load = -np.asarray(vicon_data[key], dtype=float)
+    load = upward(vicon_data[key])
     above = np.flatnonzero(load > limit)
     if above.size == 0:
         raise ValueError(
-            f"plate {plate}: no contact, -Fz never exceeds {threshold:g} x BW x {GRAVITY} = {limit:.1f} N "
-            f"(largest -Fz seen: {np.nanmax(load):.1f} N)"
+            f"plate {plate}: no contact, the vertical load ({key}) never exceeds {threshold:g} x BW x {GRAVITY} "
+            f"= {limit:.1f} N (largest load seen: {np.nanmax(load):.1f} N)"
         )
     return int(above[0] * frame_rate // analog_rate), int(above[-1] * frame_rate // analog_rate)
 
@@ -309,7 +327,7 @@ def gait_cycle(BW, vicon_data, frame_rate, analog_rate, plates=(1, 3), threshold
     """First and last frame of a gait cycle by the course template's force-plate rule.
 
     On each plate of ``plates`` the heel strike is the first analog sample where
-    ``-Fz`` exceeds ``threshold * BW * 9.81``; it is mapped to the marker frame
+    the vertical load (``-Fz``) exceeds ``threshold * BW * 9.81``; it is mapped to the marker frame
     holding that sample.  The cycle runs from the earlier of the two strikes to
     the later one (the same foot strikes both plates; the walking direction
     decides which comes first): frames ``start_frame`` to ``end_frame``
@@ -320,7 +338,7 @@ def gait_cycle(BW, vicon_data, frame_rate, analog_rate, plates=(1, 3), threshold
     BW : float
         Body mass in kg (the template's "body weight").
     vicon_data : dict
-        From :func:`readc3d` (channels ``'Fz1'``, ``'Fz2'``, ...), or ``Trial.analogs``.
+        From :func:`readc3d` (channels ``'Fz1'``, ``'Fz2'``, ... or as vendors name them), or ``Trial.analogs``.
     frame_rate, analog_rate : float
         Marker and analog sampling rates (Hz).
     plates : tuple of int, default (1, 3)
@@ -336,7 +354,7 @@ def gait_cycle(BW, vicon_data, frame_rate, analog_rate, plates=(1, 3), threshold
     ------
     ValueError
         A plate's channel is missing, or the plate never reaches the threshold
-        (the message gives the largest ``-Fz`` seen).
+        (the message gives the largest load seen).
     """
     strikes = [plate_contact(vicon_data, plate, BW, frame_rate, analog_rate, threshold)[0] for plate in plates]
     start_frame, end_frame = sorted(strikes)
