@@ -10,7 +10,7 @@ include env.mk
 LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
-.PHONY: help test unit nbval book lab check check-data readme-twin bench notebooks student hub grade grade-all lock clean
+.PHONY: help test unit nbval book lab check check-data readme readme-twin bench notebooks student hub grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and build the course site in build/html/ (main job)"
@@ -18,6 +18,7 @@ help:
 	@echo "make lab        open the workbook in JupyterLab (root: this folder, notebook 01 open)"
 	@echo "make check      run the public checks of the homework's functions (as students do)"
 	@echo "make check-data rewrite lib/given/checkdata/ (the public checks) from tools/check_cases.py"
+	@echo "make readme     refresh README.md's course blocks (title, points) after an edit of course.toml"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
 	@echo "make student    the student edition: build/student/ (a git repository), build/student.zip, its site build/student-site/"
 	@echo "make hub        a class on JupyterHub on this machine: students log in, an nbgitpuller link gives each a copy"
@@ -56,14 +57,18 @@ check: $(STAMP)
 check-data: $(STAMP)
 	$(BIN)/python tools/check_cases.py
 
+# README.md's course blocks (title, points) from course.toml; tests/test_course_docs.py fails until it is run
+readme: $(STAMP)
+	$(BIN)/python tools/course_docs.py --write README.md
+
 readme-twin: $(STAMP)
 	$(BIN)/python -m tests.readme_twin
 
 notebooks: $(STAMP)
 	$(BIN)/python tools/execute_notebooks.py notebooks/*.py
 
+# everything it writes is under build/ (the workbook's README.md is make readme's)
 student: $(STAMP)
-	$(BIN)/python tools/course_docs.py --write README.md
 	$(BIN)/python tools/make_student.py --out build/student
 	$(BIN)/python tools/build_book.py --out build/student-site --no-execute --edition student build/student/notebooks/*.ipynb
 

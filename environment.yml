@@ -31,4 +31,5 @@ dependencies:
       - django-static-mathjax==3.2.2.1  # MathJax 3 for the offline book; not on conda-forge
       - playwright==1.65.2  # the browser tests drive Debian's chromium; conda-forge's build differs
       - axe-playwright-python==0.1.8  # axe-core for the accessibility checks; not on conda-forge
+      - tzdata==2026.6  # the IANA zones of course.toml's deadline (PyPI's; conda-forge's tzdata is another package)
       - -e .

@@ -17,7 +17,7 @@ import course_docs  # noqa: E402
 def test_the_readme_tables_are_in_sync_with_course_toml():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     assert "<!-- course:points -->" in text
-    assert course_docs.render(text) == text, "README.md is out of date: run `make student` (or course_docs.py --write)"
+    assert course_docs.render(text) == text, "README.md is out of date with course.toml: run `make readme`"
 
 
 def test_the_student_readme_says_the_course_s_total(tmp_path):

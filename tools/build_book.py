@@ -45,6 +45,7 @@ from pathlib import Path
 import nbformat
 
 import local_mathjax
+from lib.given import course as lib_course
 from lib.given.nbrun import execute
 
 CONFIG = Path(__file__).resolve().parent / "book"
@@ -80,11 +81,17 @@ WIDGET_NOTE = (
     "網頁上,下面不需要 kernel 的播放器可以直接播放。</p>"
 )
 FONT_AWESOME = re.compile(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>')
+#: The two sites; their titles are the course's (``course.toml [course]``: name, assignment, term).
 EDITIONS = {
-    "workbook": {"title": "人體動作與力學分析:作業二", "subtitle": "3-D rotations and joint angles: the course workbook"},
-    "student": {"title": "人體動作與力學分析:作業二(學生版)",
-                "subtitle": "the homework: the exercises to do are marked ✏️"},
+    "workbook": {"title": "{title}", "subtitle": "{term} · 3-D rotations and joint angles: the course workbook"},
+    "student": {"title": "{title}(學生版)", "subtitle": "{term} · the homework: the exercises to do are marked ✏️"},
 }
+
+
+def edition_of(name: str, spec=None) -> dict:
+    """An edition's title and subtitle filled in from the course (``lib.given.course``)."""
+    spec = spec or lib_course.current()
+    return {k: v.format(title=spec.title(), term=spec.term).lstrip(" ·") for k, v in EDITIONS[name].items()}
 
 
 def offline_outputs(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -205,10 +212,10 @@ def assemble(notebooks: list[Path], src: Path, edition: str, run: bool) -> list[
         if twin.is_file():
             shutil.copy2(twin, src / "_downloads_py" / twin.name)
         entries.append((path.stem, *summary(nb)))
-    book = {**EDITIONS[edition], "notebooks": [stem for stem, _, _ in entries],
+    book = {**edition_of(edition), "notebooks": [stem for stem, _, _ in entries],
             "footer": "Built offline from the course workbook (Sphinx + myst-nb + sphinx-book-theme)."}
     (src / "book.json").write_text(json.dumps(book, ensure_ascii=False), encoding="utf-8")
-    (src / "index.md").write_text(index_page(EDITIONS[edition], entries), encoding="utf-8")
+    (src / "index.md").write_text(index_page(edition_of(edition), entries), encoding="utf-8")
     (src / "figure_alts.json").write_text(json.dumps(alts, ensure_ascii=False), encoding="utf-8")
     return entries
 

@@ -3,15 +3,18 @@
 A README holds generated blocks between ``<!-- course:NAME -->`` and
 ``<!-- /course:NAME -->``; :func:`render` fills each from the course:
 
+* ``title``: the workbook README's heading, with the course's name, assignment and term (English);
+* ``title-zh``: the student README's heading (zh-TW);
 * ``points``: a table of the graded functions with their exercise and points,
   the written answers' points, and the totals (English, for the instructor);
 * ``points-zh``: the same in one zh-TW paragraph (the student edition's README);
 * ``limits-zh``: the notebooks handed in and the time each may take (zh-TW).
 
-``make student`` writes the student README filled in, and refreshes the
-workbook's own ``README.md`` (``python tools/course_docs.py --write README.md``),
-so that one edit of ``course.toml`` reaches both; ``tests/test_course_docs.py``
-checks that ``README.md`` is in sync.
+``make student`` writes the student README filled in, under ``build/`` only.  The
+workbook's own ``README.md`` is tracked and no build rewrites it:
+``make readme`` (``python tools/course_docs.py --write README.md``) refreshes it after
+an edit of ``course.toml``, ``make student`` says when it is due, and
+``tests/test_course_docs.py`` fails until it is done.
 """
 
 from __future__ import annotations
@@ -64,7 +67,24 @@ def limits_zh(spec) -> str:
             f"(共 {len(lib_course.NOTEBOOKS)} 本,`make submit` 與評分時每本最多 {number(minutes)} 分鐘)。\n")
 
 
-RENDERERS = {"points": points_table, "points-zh": points_zh, "limits-zh": limits_zh}
+def title(spec) -> str:
+    names = " · ".join(p for p in (f"**{spec.name}:{spec.assignment}**", spec.name_en, spec.assignment_en, spec.term)
+                       if p and p != "**:**")
+    return f"# {spec.name_en or spec.name} {spec.short} — the course workbook\n\n{names}\n"
+
+
+def title_zh(spec) -> str:
+    return f"# {spec.name}:{spec.assignment} — 學生版工作簿\n\n{spec.header()}\n"
+
+
+RENDERERS = {"title": title, "title-zh": title_zh, "points": points_table, "points-zh": points_zh,
+             "limits-zh": limits_zh}
+
+
+def stale(path: Path, spec=None) -> bool:
+    """True when ``path``'s generated blocks differ from what the course gives (``make readme`` is due)."""
+    text = path.read_text(encoding="utf-8")
+    return render(text, spec) != text
 
 
 def render(text: str, spec=None) -> str:

@@ -95,7 +95,8 @@ def unique_names(pairs) -> dict:
 
 def feedback(report, name: str, extra: list | None = None) -> str:
     """The student's feedback (zh-TW Markdown); ``extra``: the class run's lines (total, written marks, lateness)."""
-    lines = [f"# 作業二評分回饋:{name}", ""]
+    spec = lib_course.current()  # the course's own assignment and term head the feedback
+    lines = [f"# {spec.assignment}評分回饋:{name}", "", f"{spec.header()}", ""]
     if report.error:
         lines += [f"**這份繳交無法評分:** {report.error}", "",
                   "請用學生版的 `make submit` 重新打包(它會寫出 `build/hw2-<學號>.zip`),再上傳那個 zip。", ""]
@@ -266,7 +267,7 @@ def _write_clusters(groups: list, shared: dict, path: Path) -> None:
                             + "".join(f"<tr><td><pre>{i}: {html.escape(ln)}</pre></td><td><pre>{j}: {html.escape(ln)}"
                                       "</pre></td></tr>" for i, j, ln in both) + "</tbody></table>")
         body.append("</section>")
-    path.write_text(page("HW2 similar submissions", body, lang="en", math=False,
+    path.write_text(page(f"{lib_course.current().short} similar submissions", body, lang="en", math=False,
                          style="table{border-collapse:collapse;width:100%}td{border:1px solid #ccc;"
                                "vertical-align:top;width:50%}td pre{margin:0}"), encoding="utf-8")
 
@@ -363,7 +364,8 @@ def write_answers(named: dict, out: Path) -> Path:
     extra = sorted({a for answers in by_id.values() for a in answers} - known)  # cells a student added a tag to
     qs += [{"id": i, "notebook": "", "title": i, "prompt": "", "cell_type": ""} for i in extra]
     students = list(named)
-    body = ['<h1>作業二:每一題的所有作答</h1>',
+    spec = lib_course.current()
+    body = [f'<h1>{html.escape(spec.assignment)}:每一題的所有作答</h1>', f"<p>{html.escape(spec.header())}</p>",
             f"<p>{len(students)} submissions, {len(qs)} ✏️ cells. Answers as each student's notebook computed "
             "them when the grader ran it.</p>",
             '<nav id="by-question"><b>By question:</b> ' + " · ".join(
@@ -402,7 +404,7 @@ def write_answers(named: dict, out: Path) -> Path:
     body.append("</section>")
     local_mathjax.copy_safe_into(out)
     path = out / "answers.html"
-    path.write_text(page("HW2 answers", body), encoding="utf-8")
+    path.write_text(page(f"{spec.short} answers", body), encoding="utf-8")
     return path
 
 
@@ -419,7 +421,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
     by_q = {ex: next((q for q in qs if q["id"] == ex or q["id"].startswith(ex + "-")), None) for ex in spec.written}
     written = {r.key: r.written for r in rows}
     students = list(named)
-    body = ['<h1>作業二:問答評分 (marking)</h1>',
+    body = [f'<h1>{html.escape(spec.assignment)}:問答評分 (marking)</h1>', f"<p>{html.escape(spec.header())}</p>",
             "<p>One written exercise at a time, every student's answer in turn. Enter the points and a comment, then "
             "<b>Save marks.csv</b> and keep the file: <code>make grade-all … MARKS=marks.csv</code> adds the points "
             "to the totals, the gradebooks and each student's feedback (grading again keeps them). "
@@ -455,7 +457,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
     local_mathjax.copy_safe_into(out)
     (out / MARKING_JS.name).write_text(MARKING_JS.read_text(encoding="utf-8"), encoding="utf-8")
     path = out / "marking.html"
-    path.write_text(page("HW2 marking", body, scripts=(MARKING_JS.name,),
+    path.write_text(page(f"{spec.short} marking", body, scripts=(MARKING_JS.name,),
                          style=".bar{position:sticky;top:0;background:#fff;padding:.5em 0;border-bottom:1px solid #ccc}"
                                ".mark{background:#fffbe6;padding:.4em;margin:.5em 0}.mark textarea{width:100%}"
                                "input[aria-invalid=true]{outline:3px solid #c00}"), encoding="utf-8")

@@ -295,6 +295,8 @@ def build(out: Path) -> None:
     archive = shutil.make_archive(str(out.parent / out.name), "zip", root_dir=out.parent, base_dir=out.name)
     print(f"student edition: {out}; for an LMS: {archive} ({Path(archive).stat().st_size / 2**20:.1f} MiB)")
     commit_edition(out, history)  # a repository ready to push (GitHub Classroom, a hub's nbgitpuller)
+    if course_docs.stale(ROOT / "README.md"):  # the workbook's README is tracked: said, never rewritten here
+        print("note: README.md's course blocks differ from course.toml: run make readme to refresh them")
 
 
 def main() -> None:

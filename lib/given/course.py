@@ -24,7 +24,7 @@ from __future__ import annotations
 import hashlib
 import tomllib
 from dataclasses import dataclass, field
-from datetime import datetime, timedelta
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -45,6 +45,8 @@ FILES = ("lib/rotations.py", "lib/segments.py", "lib/joints.py")
 #: the notebooks a submission holds, executed by ``make submit`` and again at grading
 NOTEBOOKS = ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")
 MANIFEST = "manifest.json"
+#: ``[trial]``: the notebooks' trial (lib.given.trials); ``lab``, ``lab_markerset``: notebook 06's file
+TRIAL_KEYS = ("dynamic", "static", "markerset", "lab", "lab_markerset")
 
 
 @dataclass(frozen=True)
@@ -192,6 +194,26 @@ class Course:
                 out[ex] = total
         return out
 
+    @property
+    def english(self) -> bool:
+        """True when the edition's prose is English (``language = "en"``), else zh-TW."""
+        return self.language.lower().startswith("en")
+
+    def title(self) -> str:
+        """The course and the assignment, as the sites and the READMEs head them: ``人體動作與力學分析:作業二``."""
+        if self.english:
+            return ": ".join(p for p in (self.name_en or self.name, self.assignment_en or self.assignment) if p)
+        return ":".join(p for p in (self.name or self.name_en, self.assignment or self.assignment_en) if p)
+
+    def header(self) -> str:
+        """One line for the top of a notebook or a page: the course, the assignment, the term."""
+        return " · ".join(p for p in (self.title(), self.term) if p)
+
+    @property
+    def short(self) -> str:
+        """The assignment's short English name (``HW2`` of ``HW2: 3-D rotations …``), for English page titles."""
+        return (self.assignment_en or self.assignment).split(":")[0].strip()
+
     def public_seed_of(self, check_id: str) -> int:
         """The public data's seed of a check: a hash of its id and ``[checks] public_seed`` (never its position)."""
         return seed_of(f"public:{self.public_seed}", check_id)
@@ -211,6 +233,64 @@ def tidy(x: float):
 def number(x: float) -> str:
     """Points as people write them: ``4``, ``1.5``, ``1.33``."""
     return f"{round(x, 2):g}"
+
+
+DUE_FORMS = ("2026-12-31T23:59:00+08:00 (an offset)", "\"2026-12-18T23:59 America/Chicago\" (an IANA zone)",
+             "2026-12-18T23:59:00 with time_zone = \"America/Chicago\"")
+
+
+def due_time(value, zone=None, path: Path | str = COURSE_FILE) -> datetime | None:
+    """``[deadline] due`` as an aware datetime: with its offset, or in an IANA zone at that date.
+
+    ``value`` is a TOML date-time or a string: with an offset (``2026-12-31T23:59:00+08:00``),
+    followed by a zone name (``"2026-12-18T23:59 America/Chicago"``), or local with ``zone``
+    (``[deadline] time_zone``).  A zone's offset is the one in force at that date and time
+    (CST or CDT: daylight saving is the zone database's business, :mod:`zoneinfo`).
+
+    Raises
+    ------
+    ValueError
+        Not a date and time; no zone; an unknown zone; a local time the zone skips (the spring
+        change) or has twice (the autumn change).  The message names the key and the forms.
+    """
+    if value is None:
+        return None
+    where = f"{path}: [deadline] due"
+    forms = "; ".join(DUE_FORMS)
+    if isinstance(value, str):
+        text, _, name = value.strip().partition(" ")
+        if name.strip():
+            if zone and zone != name.strip():
+                raise ValueError(f"{where} names the zone {name.strip()!r} and time_zone {zone!r}: give one")
+            zone = name.strip()
+        try:
+            value = datetime.fromisoformat(text)
+        except ValueError:
+            raise ValueError(f"{where}: expected a date and time ({forms}), got {value!r}") from None
+    if not isinstance(value, datetime):
+        raise ValueError(f"{where}: expected a date and time ({forms}), got {value!r}")
+    if value.tzinfo is not None:
+        if zone:
+            raise ValueError(f"{where} has the offset {value.isoformat()} and the zone {zone!r}: give one")
+        return value
+    if not zone:
+        raise ValueError(f"{where}: {value.isoformat()} has no time zone; expected {forms}")
+    from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
+
+    try:
+        tz = ZoneInfo(str(zone))
+    except (ZoneInfoNotFoundError, ValueError):
+        raise ValueError(f"{where}: unknown time zone {zone!r} (IANA names such as America/Chicago, "
+                         "Asia/Taipei, Europe/Berlin)") from None
+    aware = value.replace(tzinfo=tz)
+    back = aware.astimezone(timezone.utc).astimezone(tz).replace(tzinfo=None)
+    if back != value:
+        raise ValueError(f"{where}: {value.isoformat()} does not exist in {zone} (the clocks skip it when "
+                         "daylight saving starts): give another time or an offset")
+    if aware.utcoffset() != value.replace(tzinfo=tz, fold=1).utcoffset():
+        raise ValueError(f"{where}: {value.isoformat()} happens twice in {zone} (the clocks go back): "
+                         "give the offset, e.g. " + aware.isoformat())
+    return aware
 
 
 def _positive(table: dict, section: str, path: Path) -> dict:
@@ -249,18 +329,13 @@ def load(path: Path | str = COURSE_FILE) -> Course:
             raise ValueError(f"{path}: [limits] {key} must be a positive number, got {value!r}")
     limits = Limits(**limits_table)
     deadline = data.get("deadline", {})
-    due = deadline.get("due")
-    if isinstance(due, str):
-        due = datetime.fromisoformat(due)
-    if due is not None and (not isinstance(due, datetime) or due.tzinfo is None):
-        raise ValueError(f"{path}: [deadline] due must be an ISO 8601 date and time with its time zone "
-                         f"(e.g. 2026-12-31T23:59:00+08:00), got {due!r}")
+    due = due_time(deadline.get("due"), deadline.get("time_zone"), path)
     late = LatePolicy(due, float(deadline.get("grace_minutes", 0)), float(deadline.get("late_penalty_per_day", 0)),
                       float(deadline["late_max_days"]) if "late_max_days" in deadline else None)
     trial = data.get("trial", {})
-    bad = sorted(set(trial) - {"dynamic", "static", "markerset"})
+    bad = sorted(set(trial) - set(TRIAL_KEYS))
     if bad or not all(isinstance(v, str) for v in trial.values()):
-        raise ValueError(f"{path}: [trial] takes the strings dynamic, static and markerset, got {trial!r}")
+        raise ValueError(f"{path}: [trial] takes the strings {', '.join(TRIAL_KEYS)}, got {trial!r}")
     return Course(name=str(course.get("name", "")), name_en=str(course.get("name_en", "")),
                   assignment=str(course.get("assignment", "")), assignment_en=str(course.get("assignment_en", "")),
                   term=str(course.get("term", "")), language=str(course.get("language", "zh-TW")),

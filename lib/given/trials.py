@@ -9,6 +9,11 @@ looked up in ``data/``; any other path is taken as it is (relative to the workbo
 
 Asserts that hold only for the course's own trial (its plates, its frames) run only
 when :attr:`TrialParameters.is_course_trial` is true; the notebooks say so where they do.
+
+Without a static trial, exercise 3's standing posture is the trial's quietest standing
+window (:func:`standing_window`: every landmark still, both feet down, for half a second),
+or none: a walking frame never stands in for standing.  Notebook 06 reads its file from
+``[trial] lab`` (:func:`lab_parameters`).
 """
 
 from __future__ import annotations
@@ -57,15 +62,20 @@ class TrialParameters:
 
     def describe(self) -> str:
         """One line: the files and the set, and whether this is the course's trial."""
-        static = _shown(self.static) if self.static else "none (a frame of the trial stands in)"
+        static = _shown(self.static) if self.static else "none (a standing window of the trial, if it has one)"
         which = "the course trial" if self.is_course_trial else "not the course trial: course-only asserts skipped"
         return f"trial {_shown(self.dynamic)}, static {static}, marker set {self.markerset} ({which})"
 
-    def load(self) -> tuple[Trial, Trial]:
-        """The dynamic trial and the static one (or :func:`static_posture` of the dynamic one)."""
+    def load(self) -> tuple[Trial, Trial | None]:
+        """The dynamic trial and the static one: the static file, else :func:`static_posture` of the
+        dynamic trial (its standing window), else None (it never stands: :func:`describe_posture` says so)."""
         walk = load_trial(self.dynamic, self.markerset)
-        static = load_trial(self.static, self.markerset) if self.static else static_posture(walk)
-        return walk, static
+        if self.static:
+            return walk, load_trial(self.static, self.markerset)
+        try:
+            return walk, static_posture(walk)
+        except ValueError:
+            return walk, None
 
 
 def _shown(path: Path) -> str:
@@ -123,21 +133,124 @@ def trial_parameters(environ: Mapping | None = None, table: Mapping | None = Non
                            markerset=name)
 
 
-def static_posture(walk: Trial) -> Trial:
-    """A one-frame stand-in for a static trial: the dynamic trial's first frame with every landmark.
+#: Quiet standing: every landmark slower than this (mm/s) ...
+STANDING_SPEED = 50.0
+#: ... for at least this long (s) ...
+STANDING_SECONDS = 0.5
+#: ... with both feet down: each heel and toe within this (mm) of its lowest height in the trial.
+FEET_DOWN = 30.0
 
-    A lab's processed trial often comes without its static trial.  Offsets removed
-    with this frame are the change from that frame, not from anatomical neutral;
-    the trial's name says which frame it is.
+
+def standing_window(walk: Trial) -> tuple[int, int, float]:
+    """The trial's quietest standing window: first and last frame (0-based, inclusive) and its top speed.
+
+    A window stands when, in every one of its frames (at least :data:`STANDING_SECONDS`), every
+    landmark moves slower than :data:`STANDING_SPEED` and both feet are down (each ``HEE`` and ``TOE``
+    within :data:`FEET_DOWN` of its lowest height in the trial; the lab's z is up).  Of the windows
+    that stand, the one whose fastest landmark is slowest; walking never qualifies (the pelvis
+    alone moves at about 1 m/s).
+
+    Returns
+    -------
+    first, last : int
+    speed : float
+        The fastest landmark's speed in the window (mm/s).
 
     Raises
     ------
     ValueError
-        No frame has every landmark.
+        No window stands; the message gives the quietest half second found and why it is not standing.
     """
-    complete = np.all([np.isfinite(m).all(axis=1) for m in walk.markers.values()], axis=0)
-    if not complete.any():
-        raise ValueError(f"{walk.name}: no frame has every landmark, so no frame can stand in for a static trial")
-    k = int(np.flatnonzero(complete)[0])
-    return Trial(markers={n: m[k:k + 1].copy() for n, m in walk.markers.items()}, point_rate=walk.point_rate,
-                 name=f"{walk.name} frame {k}", markerset=walk.markerset, subject=walk.subject)
+    n = max(2, int(np.ceil(STANDING_SECONDS * walk.point_rate)))
+    if walk.n_frames < n:
+        raise ValueError(f"{walk.name}: {walk.n_frames} frames, shorter than the {STANDING_SECONDS:g} s "
+                         "a standing window needs")
+    xyz = np.stack(list(walk.markers.values()))  # [nlandmarks, nframes, 3]
+    speed = np.linalg.norm(np.gradient(xyz, axis=1), axis=2) * walk.point_rate
+    fastest = np.where(np.isfinite(speed).all(axis=0), speed.max(axis=0, initial=0.0), np.inf)
+    feet = [walk.markers[f"{s}{m}"][:, 2] for s in "LR" for m in ("HEE", "TOE") if f"{s}{m}" in walk.markers]
+    down = np.all([z - np.nanmin(z) < FEET_DOWN for z in feet], axis=0) if feet else np.ones(walk.n_frames, bool)
+    windows = np.lib.stride_tricks.sliding_window_view(fastest, n).max(axis=1)
+    standing = np.lib.stride_tricks.sliding_window_view(down, n).all(axis=1)
+    quiet = np.where(standing, windows, np.inf)
+    k = int(np.argmin(quiet))
+    if not np.isfinite(quiet[k]) or quiet[k] >= STANDING_SPEED:
+        j = int(np.argmin(windows))
+        feet_said = "both feet down" if standing[j] else "a foot off the floor"
+        raise ValueError(
+            f"{walk.name}: no standing window: the quietest {STANDING_SECONDS:g} s (frames {j}-{j + n - 1}) has a "
+            f"landmark moving at {windows[j]:.0f} mm/s and {feet_said} (standing: every landmark slower than "
+            f"{STANDING_SPEED:g} mm/s, both feet down)")
+    return k, k + n - 1, float(quiet[k])
+
+
+def static_posture(walk: Trial) -> Trial:
+    """A stand-in for a missing static trial: the frames of the trial's :func:`standing_window`.
+
+    Offsets removed with it are the change from that standing posture (the lab's static trial
+    would be the reference it is meant to be); the returned trial's name says which frames.
+
+    Raises
+    ------
+    ValueError
+        The trial never stands (the message says why): exercise 3 then needs a static trial.
+    """
+    first, last, speed = standing_window(walk)
+    return Trial(markers={n: m[first:last + 1].copy() for n, m in walk.markers.items()}, point_rate=walk.point_rate,
+                 name=f"{walk.name} frames {first}-{last}", markerset=walk.markerset, subject=walk.subject)
+
+
+def describe_posture(walk: Trial, static: Trial | None) -> str:
+    """One line: what exercise 3 removes the offset of (the static trial, a standing window, or nothing)."""
+    if static is not None and not static.name.startswith(f"{walk.name} frames "):
+        return f"static trial {static.name}: {static.n_frames} frame(s)"
+    try:
+        first, last, speed = standing_window(walk)
+    except ValueError as exc:
+        return (f"no static trial, and {exc.args[0].split(': ', 1)[1]}: exercise 3 removes no offset here "
+                "(Rs = I for every joint); give the lab's static trial as [trial] static in course.toml")
+    return (f"no static trial: {walk.name} stands still in frames {first}-{last} "
+            f"({(last - first + 1) / walk.point_rate:.2f} s, every landmark slower than {speed:.0f} mm/s, "
+            "both feet down): their mean posture stands in for the static trial")
+
+
+#: The static joint matrices when there is no standing posture: nothing is removed.
+NO_OFFSET = {"hip": np.eye(3), "knee": np.eye(3), "ankle": np.eye(3)}
+
+
+#: Notebook 06's sample when the trial holds no model outputs: Plug-in Gait, in data/.
+LAB_SAMPLE = ("pig_sub_labels.c3d", "plugin-gait")
+
+#: Environment variables that override ``course.toml [trial] lab`` and ``lab_markerset``.
+LAB_ENVIRONMENT = {"lab": "HMA_LAB_FILE", "lab_markerset": "HMA_LAB_MARKERSET"}
+
+
+def lab_parameters(environ: Mapping | None = None, table: Mapping | None = None) -> TrialParameters:
+    """Notebook 06's file: a lab's processed trial (model outputs beside the markers), from ``course.toml``.
+
+    ``[trial] lab`` names it (``'auto'`` or absent: the ``[trial] dynamic`` file when it holds a
+    model's joint angles, else the Plug-in Gait sample :data:`LAB_SAMPLE`), ``lab_markerset`` its
+    marker set (default: ``[trial] markerset`` for the dynamic file, ``plugin-gait`` for the sample);
+    ``HMA_LAB_FILE`` and ``HMA_LAB_MARKERSET`` override them.  There is no static trial.
+    """
+    from lib.given import course, labdata, markersets
+
+    environ = os.environ if environ is None else environ
+    table = dict(course.current().trial if table is None else table)
+    for key, variable in LAB_ENVIRONMENT.items():
+        if variable in environ:
+            table[key] = environ[variable]
+    lab = str(table.get("lab", "auto")).strip() or "auto"
+    markerset = str(table.get("lab_markerset", "")).strip()
+    if lab == "auto":
+        trial = trial_parameters(environ, table)
+        name = markerset or trial.markerset
+        points = load_trial(trial.dynamic).points
+        mset = markersets.detect(points) if name == "auto" else markersets.load(name)
+        if mset.model and labdata.model_outputs(points, mset):
+            return TrialParameters(dynamic=trial.dynamic, static=None, markerset=mset.name)
+        lab, markerset = LAB_SAMPLE[0], markerset or LAB_SAMPLE[1]
+    name = markerset or "auto"
+    if name != "auto":
+        markersets.load(name)
+    return TrialParameters(dynamic=_resolve(lab, "lab"), static=None, markerset=name)
