@@ -6,10 +6,15 @@
 #     name: python3
 # ---
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+from lib.given.prose import course_header
+
+course_header()
+
 # %% [markdown]
 # # 習題二:下肢六個關節的旋轉矩陣與 ZXY 尤拉角
 #
-# 由動作捕捉資料 `walking.c3d` 計算髖、膝、踝關節(左右各一)的旋轉矩陣 `lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f`
+# 由動作捕捉資料(課程的 `walking.c3d`,或 `course.toml` 指定的試驗)計算髖、膝、踝關節(左右各一)的旋轉矩陣 `lRp2t, rRp2t, lRt2s, rRt2s, lRs2f, rRs2f`
 # 與其 ZXY 尤拉角,並完成講義的三個比較。
 #
 # **你將學到**
@@ -29,11 +34,12 @@
 import numpy as np
 
 from lib.given.anatomy import COURSE_NAMES, JOINTS, SEGMENTS, clinical_angles
-from lib.given.events import cycle_percent, first_cycle, foot_strikes
+from lib.given.events import cycle_percent, first_cycle, foot_strikes, plate_contacts
 from lib.given.interactive import subject_explorer, subject_player
 from lib.given.limbs import segment_frames
-from lib.given.mocap import course_file, gait_cycle, load_trial, over_plate, plate_contact, readc3d
+from lib.given.mocap import course_file, gait_cycle, load_trial, readc3d
 from lib.given.plots import SIDE_NAMES, plot_gait_angles, show
+from lib.given.prose import SIDE_ZH, listing, say
 from lib.given.rotation_tools import wrap180
 from lib.given.selfcheck import check
 from lib.given.trials import trial_parameters
@@ -44,8 +50,8 @@ from lib.rotations import RotAngConvert, RotAngConvFix
 # %% [markdown]
 # **參數 (parameters)**:這本筆記本跑在哪一筆資料上。預設是課程的資料(`course.toml` 的 `[trial]`);
 # 要換成你的實驗室的資料,改 `course.toml`,或設定環境變數 `HMA_TRIAL`、`HMA_STATIC`、`HMA_MARKERSET`(見 `06_your_lab_data`)。
-# 只對課程資料成立的 `assert`(哪隻腳踩哪塊力板、沒有缺漏)只在 `params.is_course_trial` 時執行;下面的文字描述的也是課程資料,
-# 換了資料時以程式的輸出為準。
+# 只對課程資料成立的 `assert`(哪隻腳踩哪塊力板、沒有缺漏)只在 `params.is_course_trial` 時執行;文字裡描述資料的數字
+# 都由隱藏程式碼的格子從這本筆記本的結果寫出,換了資料也跟著變。
 
 # %% tags=["parameters"]
 params = trial_parameters()  # course.toml [trial]; HMA_TRIAL, HMA_STATIC, HMA_MARKERSET override it
@@ -54,9 +60,9 @@ print(params.describe())
 # %% [markdown]
 # ## 1. 讀取資料
 #
-# `walking.c3d`:受試者 A(73.5 kg,資料說明見 `data/README.md`)平地行走,159 幀、約 1.25 個步態週期(第 5 節找出完整的一個);
-# 28 顆下肢標記點與兩塊力板,標記點與力板皆以 120 Hz 取樣。座標單位 mm,力 N。`load_trial` 把每顆標記點讀成
-# `[nframes, 3]` 的陣列(缺漏為 NaN);給了標記點組 (marker set) 時,`walk.markers` 是作業一用到的 24 個標記點
+# 座標單位 mm,力 N。`load_trial` 把每顆標記點讀成 `[nframes, 3]` 的陣列(缺漏為 NaN),力板讀成 `walk.plates`
+# (不論實驗室的軟體怎麼命名它的通道:`Fz1`、`FZ1`、`Force.Fz1`,或只由 `FORCE_PLATFORM` 參數指定);
+# 給了標記點組 (marker set) 時,`walk.markers` 是作業一用到的 24 個標記點
 # (兩側各 12 個,名稱同課程資料),由標記點組的檔案 `lib/given/markersets/*.toml` 對應或建構。本書的幀號 (frame) 都是從 0 起算的陣列索引:索引 $k$ 是 C3D 檔的第 $k+1$ 幀。
 
 # %%
@@ -64,10 +70,17 @@ walk = load_trial(params.dynamic, params.markerset)
 print(f"{walk.name}: {walk.n_frames} frames at {walk.point_rate:g} Hz, body mass {walk.body_mass} kg")
 print(f"{len(walk.markers)} markers:", " ".join(walk.markers))
 print(f"{len(walk.analogs)} analog channels at {walk.analog_rate:g} Hz:", " ".join(walk.analogs))
+print(f"{len(walk.plates)} force plate(s):", "; ".join(p.describe() for p in walk.plates.values()) or "none")
 complete = np.all([np.isfinite(m).all(axis=1) for m in walk.markers.values()], axis=0)  # frames with every marker
 print(f"{complete.sum()} of {walk.n_frames} frames have every marker")
 if params.is_course_trial:
     assert complete.all()  # the course trial has no gaps
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+who = "受試者 A(見 `data/README.md`)平地行走" if params.is_course_trial else "這份試驗"
+plates_said = f"{len(walk.plates)} 塊力板(類比訊號 {walk.analog_rate:g} Hz)" if walk.plates else "沒有力板"
+say(f"`{walk.name}`:{who},{walk.n_frames} 幀、以 {walk.point_rate:g} Hz 取樣;{len(walk.points)} 個點,{plates_said};"
+    + (f"體重 {walk.body_mass:g} kg。" if walk.body_mass else "檔案沒有記錄體重。"))
 
 # %% [markdown]
 # ## 2. 肢段座標系統(作業一)
@@ -258,56 +271,89 @@ assert diff_iii < 1e-9
 #
 # ## 5. 步態事件與步態週期
 #
-# 力板的垂直分力 $F_z$ 在受力時為負。依課程範本的規則,某塊力板上第一個 $-F_z > 5\%$ 體重的樣本就是著地 (foot strike)。
-# 先看是哪一隻腳踩在哪一塊力板上:在力板受力的幀中,哪一個腳跟標記點位於力板上方、而且貼近地面(高度 < 100 mm)?
+# 力板的垂直分力 $F_z$ 在課程的資料中受力時為負(有的實驗室的檔案為正;`walk.plates` 的 `load` 一律以受力為正)。
+# 依課程範本的規則,某塊力板上第一個垂直力超過 5% 體重的樣本就是著地 (foot strike);檔案沒有記錄體重時,用 20 N。
+# 先看是哪一隻腳踩在哪一塊力板上:在力板受力的幀中,哪一隻腳的腳跟或腳尖標記點位於力板上方、而且貼近力板(高度 < 100 mm)?
 
 # %%
-plates = walk.plate_corners if walk.body_mass else {}  # the course's rule needs the body mass
-if not plates:
-    print(f"{walk.name}: no body mass or no plate geometry in the file: the coordinate rule below finds the strikes")
-contact = {plate: plate_contact(walk.analogs, plate, walk.body_mass, walk.point_rate, walk.analog_rate)
-           for plate in plates}
-foot_on_plate = {}
-for plate, (first, last) in contact.items():
-    share = {}
-    for side in "LR":
-        heel = walk.markers[f"{side}HEE"][first:last + 1]
-        share[side] = np.mean(over_plate(heel, walk.plate_corners[plate]) & (heel[:, 2] < 100))
-    foot_on_plate[plate] = max(share, key=share.get)
-    print(f"plate {plate}: loaded in frames {first}-{last}; heel on the plate and on the ground in "
-          + ", ".join(f"{share[s]:.0%} of them ({s}HEE)" for s in "LR"))
+contacts, rule = plate_contacts(walk)
+print(f"a plate is loaded above {rule}")
+for c in contacts:
+    shares = ", ".join(f"{s}HEE or {s}TOE on it in {c.share[s]:.0%} of them" for s in c.share)
+    print(f"plate {c.plate}: loaded in frames {c.first}-{c.last}; " + (shares or "the file gives no plate corners")
+          + f": {SIDE_NAMES[c.side] + ' foot' if c.side else 'no foot told apart'}")
+if not contacts:
+    print(f"{walk.name}: " + ("no plate is ever loaded" if walk.plates else "no force plates")
+          + ": the coordinate rule below finds the strikes")
 if params.is_course_trial:
-    assert foot_on_plate == {1: "R", 2: "L"}  # the course trial's plates
-plate_of = {side: plate for plate, side in foot_on_plate.items()}
+    assert [(c.plate, c.side) for c in contacts] == [(2, "L"), (1, "R")]  # the course trial's plates
+plate_of = {}
+for c in contacts:
+    if c.side:
+        plate_of.setdefault(c.side, c)  # each foot's first plate
+centre = sum(walk.markers[m] for m in ("RASI", "LASI", "RPSI", "LPSI")) / 4
+heading = np.nanmean(np.diff(centre, axis=0), axis=0)
+axis = int(np.argmax(np.abs(heading[:2])))
+direction = ("-" if heading[axis] < 0 else "+") + "xy"[axis]
+print(f"the pelvis moves along {direction} of the lab")
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+if plate_of:
+    order = sorted(plate_of.items(), key=lambda item: item[1].first)
+    feet = listing(f"{SIDE_ZH[side]}腳踩第 {c.plate} 塊" for side, c in order)
+    said = (f"**{feet}力板**" + ("(資料說明檔 `data/README.md` 與課程共享資料的說明都這樣記載)" if params.is_course_trial else "")
+            + f"。受試者朝 ${direction[0]}{direction[1]}$ 方向行走,先經過第 {order[0][1].plate} 塊。")
+elif contacts:
+    said = "**這份資料的力板分不出是哪一隻腳踩的**(檔案沒有力板的角落座標,或兩腳都在上面):著地只用座標法找。"
+else:
+    said = "**這份資料沒有可用的力板**:著地只用座標法找。"
+say(said + f"受試者朝 ${direction[0]}{direction[1]}$ 方向行走。" * (not plate_of))
 
 # %% [markdown]
-# **左腳踩第 2 塊、右腳踩第 1 塊力板**(資料說明檔 `data/README.md` 與課程共享資料的說明都這樣記載)。受試者朝 $-y$ 方向行走,先經過第 2 塊。
-#
-# 這個檔案的 159 幀也**不只**一個步態週期(約 1.25 個)。第二次左腳著地已不在力板上,所以用不需要力板的座標法
+# 力板只記錄踩在它上面的那幾次著地,一個完整的步態週期卻需要同一隻腳的兩次著地,所以用不需要力板的座標法
 # (Zeni et al., 2008):腳跟在骨盆正前方最遠的那一幀就是著地。它在力板上的著地也找得到,可以互相驗證:
 
 # %%
 strikes = {side: foot_strikes(walk.markers, side) for side in "LR"}
-plate_strike = {side: contact[plate_of[side]][0] for side in plate_of}
+plate_strike = {side: c.first for side, c in plate_of.items()}
+lead = {}  # frames by which the coordinate rule's strike comes before the plate's (negative: after)
 for side in "LR":
+    near = [k for k in strikes[side] if side in plate_strike and abs(plate_strike[side] - k) <= walk.point_rate / 10]
+    if near:  # the strike the plate recorded, as the coordinate rule finds it (within 0.1 s)
+        lead[side] = int(plate_strike[side] - near[0])
     print(f"{side} foot strikes (heel farthest ahead of the pelvis): frames {strikes[side].tolist()}; "
-          f"force plate: frame {plate_strike.get(side, '-')}")
+          f"force plate: frame {plate_strike.get(side, '-')}"
+          + (f"; the coordinate rule is {abs(lead[side])} frames ({1000 * abs(lead[side]) / walk.point_rate:.0f} ms) "
+             f"{'before' if lead[side] >= 0 else 'after'} it" if side in lead else ""))
 if params.is_course_trial:
-    lead = {side: plate_strike[side] - strikes[side][0] for side in "LR"}
-    assert all(0 <= d <= 5 for d in lead.values())  # on the course trial the coordinate rule leads the plate
+    assert all(0 <= d <= 5 for d in lead.values()) and len(lead) == 2  # the coordinate rule leads the plate
 cycle_side, start, end = first_cycle(walk.markers)  # the left cycle (the course trial's), else the right
 percent = cycle_percent(walk.n_frames, start, end)
 first_strike = {side: int(next(k for k in strikes[side] if start <= k < end)) for side in "LR"}  # in the cycle
 other = "R" if cycle_side == "L" else "L"
 print(f"{SIDE_NAMES[cycle_side]} gait cycle: frames {start} -> {end} ({(end - start) / walk.point_rate:.2f} s); "
-      f"{SIDE_NAMES[other]} strike at {percent[first_strike[other]]:.1f}% of it")
+      f"{SIDE_NAMES[other]} strike at {percent[first_strike[other]]:.1f}% of it; "
+      f"the trial's {walk.n_frames} frames are {walk.n_frames / (end - start):.2f} cycles")
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+if lead:
+    low, high = min(lead.values()), max(lead.values())
+    early = "早" if low >= 0 else ("晚" if high <= 0 else "早或晚")
+    gap = sorted({abs(low), abs(high)})
+    frames_said = f"{gap[0]} 幀" if len(gap) == 1 else f"{gap[0]}–{gap[1]} 幀"
+    said = (f"這份資料中座標法比力板{early} {frames_said}(每幀 {1000 / walk.point_rate:.1f} ms)," + (
+        "比 Zeni et al. (2008) 報告的差距(多半在兩幀之內,沒有固定的先後)大一些;" if gap[-1] > 2
+        else "在 Zeni et al. (2008) 報告的差距(多半在兩幀之內,沒有固定的先後)以內;"))
+else:
+    said = "這份資料沒有可以對照的力板著地;"
+strike_at = percent[first_strike[other]]
+say(said + "週期的兩端都用同一個方法,週期長度才不會有偏差。"
+    f"完整的步態週期取{SIDE_ZH[cycle_side]}腳的第一個(索引 {start} 到 {end},即 C3D 的第 {start + 1} 到 {end + 1} 幀,"
+    f"約 {(end - start) / walk.point_rate:.2f} 秒;這個檔案的 {walk.n_frames} 幀約是 {walk.n_frames / (end - start):.2f} 個週期),"
+    f"所以兩側都畫在**{SIDE_ZH[cycle_side]}腳步態週期**的百分比上;{SIDE_ZH[other]}腳著地落在約 {strike_at:.0f}%"
+    + (",接近正常的一半。" if abs(strike_at - 50) < 5 else "(正常的行走約在一半)。"))
 
 # %% [markdown]
-# 這份資料中座標法比力板早 3–4 幀(約 30 ms),比 Zeni et al. (2008) 報告的差距(多半在兩幀之內,沒有固定的先後)大一些;
-# 週期的兩端都用同一個方法,週期長度才不會有偏差。
-# 完整的步態週期只有左腳的一個(索引 1 到 125,即 C3D 的第 2 到 126 幀,約 1.03 秒),所以兩側都畫在**左腳步態週期**的百分比上;
-# 右腳著地落在約 48%,接近正常的 50%。
-#
 # 課程範本的 `readc3d` 與 `gait_cycle` 也在函式庫中(輸出格式依講義定義)。以另一位受試者(B,三塊力板,
 # 依範本使用 58 kg)的 `walking_3fp.c3d` 示範:它依序踩第 3、2、1 塊力板,第 3 與第 1 塊是同一隻腳。
 
@@ -323,7 +369,10 @@ assert (start_frame, end_frame) == (1, 110)
 # ### 看見作業一的座標系統
 #
 # 把受試者在某一幀畫出來:灰點是標記點,實線是左腿、虛線是右腿(淺灰),每個肢段畫出它的 x(朱紅)、y(藍綠)、z(藍)軸。
-# 這一幀是右腳著地(左腳週期的約 48%),可以看到兩側的 z 軸都指向受試者的右方。
+# 可以看到兩側的 z 軸都指向受試者的右方。
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+say(f"下圖這一幀是{SIDE_ZH[other]}腳著地(索引 {first_strike[other]},{SIDE_ZH[cycle_side]}腳週期的約 {strike_at:.0f}%)。")
 
 # %% tags=["illustration"]
 subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=walk.plate_corners)
@@ -337,7 +386,7 @@ show(subject.fig, subject.alt_text)
 subject_explorer(subject, frame=first_strike[other])
 
 # %% [markdown]
-# 不需要 kernel 的版本:左腳週期內每 6 幀一張。
+# 不需要 kernel 的版本:步態週期內每 6 幀一張。
 
 # %% tags=["illustration"]
 subject_player(subject, range(start, end + 1, 6))
@@ -353,7 +402,7 @@ subject_player(subject, range(start, end + 1, 6))
 # %% tags=["illustration"]
 clinical = {(side, joint): clinical_angles(RotAngConvert(joint_R[side][joint], "zxy"), joint, side)
             for side in "LR" for joint in JOINTS}
-off_plate = {side: contact[plate_of[side]][1] for side in plate_of}
+off_plate = {side: c.last for side, c in plate_of.items()}
 events = {f"{side} strike": (percent[first_strike[side]], "-") for side in "LR"}
 events |= {f"{side} off plate": (percent[frame], "--") for side, frame in off_plate.items()}
 fig = plot_gait_angles(percent, clinical, events,
@@ -361,21 +410,41 @@ fig = plot_gait_angles(percent, clinical, events,
 show(fig)
 
 in_cycle = (percent >= 0) & (percent <= 100)
+peak, loading = {}, {}
 for side in "LR":
     knee = np.where(in_cycle, clinical[side, "knee"][:, 0], np.nan)
     k = int(np.nanargmax(knee))
-    print(f"{side} peak knee flexion {knee[k]:.1f} deg at {percent[k]:.0f}% of the left cycle")
+    peak[side] = (knee[k], percent[k])
+    after = [j for j in range(first_strike[side] + 1, walk.n_frames - 1)  # a local flexion peak within 25% of the strike
+             if in_cycle[j] and percent[j] - percent[first_strike[side]] <= 25 and knee[j - 1] < knee[j] >= knee[j + 1]]
+    if after:
+        loading[side] = percent[after[0]] - percent[first_strike[side]]
+    print(f"{side} peak knee flexion {knee[k]:.1f} deg at {percent[k]:.0f}% of the {SIDE_NAMES[cycle_side]} cycle; "
+          + (f"loading-response flexion peak {loading[side]:.0f}% after its strike" if side in loading
+             else "no loading-response flexion peak within 25% of its strike"))
+hip_k = int(np.nanargmin(np.where(in_cycle, clinical[cycle_side, "hip"][:, 0], np.nan)))
+ankle_k = int(np.nanargmin(np.where(in_cycle, clinical[cycle_side, "ankle"][:, 0], np.nan)))
+print(f"{cycle_side} hip: largest extension at {percent[hip_k]:.0f}%; {cycle_side} ankle: largest plantarflexion at "
+      f"{percent[ankle_k]:.0f}% of the cycle")
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+knees = sorted(round(v[0]) for v in peak.values())
+responses = sorted(round(v) for v in loading.values())
+say(("曲線形狀符合典型的平地步態:" if params.is_course_trial else "和典型的平地步態對照:")
+    + (f"每一側在著地後約 {responses[0]}–{responses[1]}% 有一個小的承重屈膝 "
+       "(loading response);" if len(responses) == 2 else "承重屈膝 (loading response) 不是兩側都看得到;")
+    + f"擺盪期 (swing) 膝屈曲到約 {knees[0]}–{knees[1]}°(上一格印出:"
+    + "、".join(f"{SIDE_ZH[s]}膝 {peak[s][0]:.0f}° 在 {peak[s][1]:.0f}%" for s in "LR") + ");"
+    + f"{SIDE_ZH[cycle_side]}髖在 {percent[hip_k]:.0f}% 伸展到最大(正常是站立期末、對側腳著地之後),"
+    f"{SIDE_ZH[cycle_side]}踝在 {percent[ankle_k]:.0f}% 蹠屈最多(正常是推蹬 push-off 時)。")
 
 # %% [markdown]
-# 曲線形狀符合典型的平地步態:每一側在著地後約 13–16% 有一個小的承重屈膝 (loading response);擺盪期 (swing) 膝屈曲到約 60–70°
-# (上一格印出:左膝 59° 在左腳週期的 73%,右膝 68° 在 24%——右腳的擺盪比左腳早約半個週期,右腳於 48% 著地);
-# 髖關節在站立期末、對側腳著地之後伸展到最大(左髖約在 56%);踝關節在推蹬 (push-off) 時蹠屈(左踝約在 64%)。
-# 但是曲線整體有**偏移**:例如靜態站立時的髖屈曲、踝蹠屈並不是 0°(習題三量出它們)——標記點黏貼位置與個人的骨骼形狀
+# 曲線整體有**偏移**:例如靜態站立時的髖屈曲、踝蹠屈並不是 0°(習題三量出它們)——標記點黏貼位置與個人的骨骼形狀
 # 讓「解剖中立姿勢」不等於「座標系統對齊」。習題三用靜態校正資料把這個初始角度扣掉。
 #
 # ## 小結
 #
 # * 肢段座標系統以一個正負號處理左右差異;所有幀皆為正交、右手系。
-# * 先確認資料:左腳踩力板 2、右腳踩力板 1;檔案約 1.25 個週期,以座標法找到完整的左腳週期(索引 1–125)。
+# * 先確認資料:哪隻腳踩在哪塊力板上、檔案有幾個週期;以座標法找到完整的步態週期(第 5 節)。
 # * 講義的三個比較 (i)–(iii):各用一個計算回答了「是否一致?為什麼?」(習題 2.3、2.4)。
 # * 臨床解讀需要注意左右兩側的正負號,以及膝屈曲在此座標系下為負角。
