@@ -371,13 +371,13 @@ assert (start_frame, end_frame) == (1, 110)
 # 把受試者在某一幀畫出來:灰點是標記點,實線是左腿、虛線是右腿(淺灰),每個肢段畫出它的 x(朱紅)、y(藍綠)、z(藍)軸。
 # 可以看到兩側的 z 軸都指向受試者的右方。
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
-say(f"下圖這一幀是{SIDE_ZH[other]}腳著地(索引 {first_strike[other]},{SIDE_ZH[cycle_side]}腳週期的約 {strike_at:.0f}%)。")
-
 # %% tags=["illustration"]
 subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=walk.plate_corners)
 subject.update(first_strike[other])
 show(subject.fig, subject.alt_text)
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+say(f"這一幀是{SIDE_ZH[other]}腳著地(索引 {first_strike[other]},{SIDE_ZH[cycle_side]}腳週期的約 {strike_at:.0f}%)。")
 
 # %% [markdown]
 # **自己動手**(在 JupyterLab 執行):拖動時間滑桿,或按播放鍵。

@@ -6,6 +6,11 @@
 #     name: python3
 # ---
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+from lib.given.prose import course_header
+
+course_header()
+
 # %% [markdown]
 # # 習題三:扣除靜態校正的初始角度
 #
@@ -31,8 +36,9 @@ from lib.given.anatomy import COURSE_NAMES, JOINTS, clinical_angles
 from lib.given.events import cycle_percent, first_cycle
 from lib.given.limbs import segment_rotations
 from lib.given.plots import SIDE_NAMES, plot_offset, show
+from lib.given.prose import JOINT_ZH, SIDE_ZH, say
 from lib.given.selfcheck import check
-from lib.given.trials import trial_parameters
+from lib.given.trials import NO_OFFSET, describe_posture, trial_parameters
 from lib.joints import joint_rotations, largest_difference, static_joint_rotations
 from lib.rotations import JointAngOffset, RotAngConvert
 
@@ -40,7 +46,8 @@ SIDES = "LR"
 
 # %% [markdown]
 # **參數**:資料與 `02_joint_angles` 相同(`course.toml` 的 `[trial]`,或環境變數 `HMA_TRIAL`、`HMA_STATIC`、`HMA_MARKERSET`)。
-# 沒有靜態試驗時 (`HMA_STATIC=`),動態試驗第一個標記點齊全的幀代替它:扣除的就是相對那一幀的變化,而不是相對解剖中立姿勢。
+# 沒有靜態試驗時 (`HMA_STATIC=`),動態試驗裡最安靜的站立片段代替它(每個標記點都幾乎不動、兩腳著地,至少半秒;
+# `lib.given.trials.standing_window`);走路中的一幀不是站立,找不到這樣的片段時就不扣除 ($R_s = I$)。下面第一格說明用了什麼。
 # 只對課程資料成立的 `assert` 只在 `params.is_course_trial` 時執行。
 
 # %% tags=["parameters"]
@@ -50,7 +57,7 @@ print(params.describe())
 # %% [markdown]
 # ## 1. 靜態姿勢的關節矩陣 $R_s$
 #
-# `subcali.c3d` 只有一幀(實驗室已把靜態站立的各幀平均)。靜態的關節矩陣 $R_s$ 就是這一幀的關節矩陣;
+# 靜態的關節矩陣 $R_s$ 是靜態試驗的關節矩陣:只有一幀時(課程的 `subcali.c3d`:實驗室已把靜態站立的各幀平均)就是那一幀的;
 # 別的實驗室的靜態試驗常有好幾幀,那時 $R_s$ 是各有效幀的平均,再正交化成最接近的旋轉矩陣。
 
 # %% [markdown] tags=["prompt", "ex-static", "in-lib"]
@@ -61,21 +68,40 @@ print(params.describe())
 
 # %%
 walk, static = params.load()
-print(f"{static.name}: {static.n_frames} frame(s), {len(static.markers)} markers; {walk.name}: {walk.n_frames} frames")
-
-Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in SIDES}
+print(describe_posture(walk, static))  # the static trial, the trial's standing window, or none
+if static is not None:
+    print(f"{static.name}: {static.n_frames} frame(s), {len(static.markers)} markers; {walk.name}: {walk.n_frames} frames")
+    Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in SIDES}
+else:
+    Rs = {side: dict(NO_OFFSET) for side in SIDES}  # no standing posture: nothing is removed
 Rd = {side: joint_rotations(segment_rotations(walk.markers, side)) for side in SIDES}
+standing_angles = {}
 for side in SIDES:
     for joint in JOINTS:
         z, x, y = clinical_angles(RotAngConvert(Rs[side][joint][np.newaxis], "zxy"), joint, side)[0]
         print(f"{COURSE_NAMES[side, joint]} standing: flexion {z:6.1f}, adduction {x:6.1f}, internal rotation {y:6.1f} deg")
+        standing_angles[side, joint] = (z, x, y)
         assert Rs[side][joint].shape == (3, 3) and np.allclose(Rs[side][joint] @ Rs[side][joint].T, np.eye(3))
 
 # %%
 check("static_joint_rotations")
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+MOTIONS = {"hip": ("屈曲", "內收", "內旋"), "knee": ("屈曲", "內翻", "內旋"), "ankle": ("背屈", "內翻", "內旋")}
+OPPOSITE = {"屈曲": "伸展", "內收": "外展", "內翻": "外翻", "內旋": "外旋", "背屈": "蹠屈"}
+ranked = sorted(((abs(v), side, joint, k, v) for (side, joint), angles in standing_angles.items() for k, v in enumerate(angles)),
+                reverse=True)
+if static is None:
+    say("這份資料沒有站立的姿勢可用:$R_s = I$,下面的扣除不改變任何角度(兩個公式也相同)。")
+else:
+    examples = []
+    for _, side, joint, k, v in ranked[:2]:
+        motion = MOTIONS[joint][k] if v >= 0 else OPPOSITE[MOTIONS[joint][k]]
+        examples.append(f"{SIDE_ZH[side]}{JOINT_ZH[joint]}{motion}約 {abs(v):.0f}°")
+    say(f"站立時的角度最大到 {ranked[0][0]:.0f}°(例如{'、'.join(examples)})。")
+
 # %% [markdown]
-# 站立時的角度可達 10–20°(例如左髖外展約 17°、右髖屈曲約 12°)。這不是受試者真的彎著腿站,而是標記點黏貼位置與骨骼形狀,
+# 站立時的角度一般不是 0:這不是受試者真的彎著腿站,而是標記點黏貼位置與骨骼形狀,
 # 使「座標系統對齊」與「解剖中立姿勢」不一致。
 #
 # ## 2. 兩個公式
@@ -117,7 +143,7 @@ check("JointAngOffset")
 # %% [markdown]
 # ## 3. 扣除前後的關節角度
 #
-# 橫軸與習題二相同,是左腳的步態週期(索引 1 到 125,以座標法找出的著地)。下一格算出六個關節扣除前(`before`)、
+# 橫軸與習題二相同,是以座標法找出的著地所定的步態週期。下一格算出六個關節扣除前(`before`)、
 # 以 $R_{c1}$ 扣除後(`after1`)與以 $R_{c2}$ 扣除後(`after2`)的臨床 ZXY 角度,`[nframes, 3]`,欄位依序為 Z(矢狀面)、
 # X(冠狀面)、Y(水平面)。
 
@@ -166,18 +192,28 @@ for joint in JOINTS:
 
 # %%
 # BEGIN SOLUTION
+gaps = {}
 for side in SIDES:
     for joint in JOINTS:
         standing = zxy_clinical(Rs[side][joint][np.newaxis], joint, side)[0]
         naive = before[side, joint] - standing
-        gap = np.nanmax(np.abs(after1[side, joint] - naive)[in_cycle], axis=0)
+        gap = gaps[side, joint] = np.nanmax(np.abs(after1[side, joint] - naive)[in_cycle], axis=0)
         print(f"{COURSE_NAMES[side, joint]}: |matrix offset - (angles - standing angles)| up to "
               f"Z {gap[0]:4.1f}, X {gap[1]:4.1f}, Y {gap[2]:4.1f} deg")
 # END SOLUTION
 
 # %% [markdown] tags=["solution"]
 # 曲線大致平移了站立時的角度,但**不完全是平移**:三個角度是耦合的,扣除的是一個旋轉,而不是把三個數字各自相減。
-# 差最多的是大幅屈曲的膝關節:擺盪期屈曲約 60° 時,$R_{c1}$ 的 X 角出現十幾度的「外展」,而角度相減的結果沒有(見上面的表與圖)。
+# 差最多的是大幅屈曲的關節(膝)的 X、Y 角:擺盪期屈曲最大時,$R_{c1}$ 的 X 角出現一個「外展」,而角度相減的結果沒有
+# (見上面的表與圖;第 4 節算出它從哪裡來)。
+
+# %% tags=["instructor-only", "prose", "remove-input"] jupyter={"source_hidden": true}
+(gap_side, gap_joint), gap_axis = max(((key, k) for key in gaps for k in range(3)), key=lambda kk: gaps[kk[0]][kk[1]])
+if gaps[gap_side, gap_joint][gap_axis] < 0.05:
+    say("這份資料沒有站立的姿勢可用 ($R_s = I$):用矩陣扣除與角度相減都不改變任何角度。")
+else:
+    say(f"這份資料上差最多的是{SIDE_ZH[gap_side]}{JOINT_ZH[gap_joint]}的 {'ZXY'[gap_axis]} 角,"
+        f"{gaps[gap_side, gap_joint][gap_axis]:.1f}°。")
 
 # %% [markdown]
 # ## 4. $R_{c1}$ 與 $R_{c2}$ 的比較
@@ -190,7 +226,7 @@ for side in SIDES:
 
 # %%
 # BEGIN SOLUTION
-worst = (None, 0.0)
+worst, by_joint = ((SIDES[0], "hip"), 0.0), {}
 for side in SIDES:
     for joint in JOINTS:
         matrix_gap = np.nanmax(np.abs(Rc1[side][joint] - Rc2[side][joint])[in_cycle])
@@ -198,6 +234,7 @@ for side in SIDES:
         for k, axis in enumerate("ZXY"):
             frame, d = largest_difference(after1[side, joint][:, k], after2[side, joint][:, k], within=in_cycle)
             parts.append(f"{axis} {d:+5.1f} deg at {percent[frame]:3.0f}%")
+            by_joint[side, joint] = max(by_joint.get((side, joint), 0.0), abs(d))
             if abs(d) > abs(worst[1]):
                 worst = ((side, joint), d)
         print(f"{COURSE_NAMES[side, joint]}: max |Rc1 - Rc2| = {matrix_gap:.3f};  Rc2 - Rc1: " + ", ".join(parts))
@@ -215,23 +252,35 @@ phi = abs(zxy_clinical(Rs["R"]["knee"][np.newaxis], "knee", "R")[0, 2])  # the r
 peak = int(np.nanargmax(np.where(in_cycle, before["R", "knee"][:, 0], np.nan)))
 theta = after1["R", "knee"][peak, 0]
 leak = np.degrees(np.arcsin(np.sin(np.radians(theta)) * np.sin(np.radians(phi))))
+valgus = after1["R", "knee"][peak, 1]
 print(f"right knee: axis tilted by {phi:.1f} deg; at {theta:.1f} deg of flexion (peak, {percent[peak]:.0f}%) "
-      f"the leak is asin(sin theta sin phi) = {leak:.1f} deg; Rc1's X angle there is {after1['R', 'knee'][peak, 1]:.1f} deg")
+      f"the leak is asin(sin theta sin phi) = {leak:.1f} deg; Rc1's X angle there is {valgus:.1f} deg")
 if params.is_course_trial:
     assert abs(abs(after1["R", "knee"][peak, 1]) - leak) < 3  # the course trial: the tilted axis explains the valgus
 # END SOLUTION
 
 # %% [markdown] tags=["solution"]
-# 踝關節的兩個公式只差 2–3°;髖與膝差 5.6–14.2°(右髖最小、右膝最大),而且集中在 X、Y 兩個小角度上。原因是 ZXY 分解的**旋轉軸**變了(問答題二、三):
+# 踝關節的兩個公式差得最少;髖與膝差得多,而且集中在 X、Y 兩個小角度上(上一格的表)。原因是 ZXY 分解的**旋轉軸**變了(問答題二、三):
 #
 # * $R_{c1} = R_s^{T} R_d = (A R_s)^{T} B$($A = R_{g2p}$、$B = R_{g2d}$):第一個軸(屈曲軸)不再是近端肢段的 $z$($A\,\mathbf e_z$),
 #   而是 $A R_s \mathbf e_z$——靜態站立時遠端肢段的 $z$ 軸,固定在近端肢段上、隨它移動。
-#   右膝站立時約有 17° 的旋轉,這條屈曲軸就偏了約 17°:繞偏斜 $\varphi$ 的軸屈曲 $\theta$,有 $\sin^{-1}(\sin\theta\,\sin\varphi)$
-#   漏到 X 角:上一格用資料算出,右膝屈曲最大($60^\circ$)時 $\varphi \approx 17^\circ$ 給出約 $14.6^\circ$,
-#   與那裡 $R_{c1}$ 的 X 角(約 $-16.6^\circ$ 的「外展」)相近——偏斜的屈曲軸解釋了大部分的這個假外展。
+#   膝站立時有多少旋轉 $\varphi$,這條屈曲軸就偏了多少:繞偏斜 $\varphi$ 的軸屈曲 $\theta$,有 $\sin^{-1}(\sin\theta\,\sin\varphi)$
+#   漏到 X 角。上一格用資料算出右膝屈曲最大時的這個量,並與那裡 $R_{c1}$ 的 X 角(一個「外展」)比較:偏斜的屈曲軸解釋了大部分的這個假外展。
 # * $R_{c2} = R_d R_s^{T} = A^{T} (B R_s^{T})$:第一個軸仍是近端的 $z$,改變的是第三個軸;膝的 X 角在擺盪期維持在 0° 附近。
 #
 # 兩者的關係是 $R_{c2} = R_d\, R_{c1}\, R_d^{T}$:同樣大小的旋轉、不同的旋轉軸(`04_questions` 有完整的驗證)。
+
+# %% tags=["instructor-only", "prose", "remove-input"] jupyter={"source_hidden": true}
+ankles = [v for (side, joint), v in by_joint.items() if joint == "ankle"]
+others = {key: v for key, v in by_joint.items() if key[1] != "ankle"}
+low, high = min(others, key=others.get), max(others, key=others.get)
+if max(by_joint.values()) < 0.05:
+    say("這份資料沒有站立的姿勢可用 ($R_s = I$):兩個公式相同,沒有差可看。")
+else:
+    say(f"在這份資料上,踝關節的兩個公式最多差 {min(ankles):.1f}–{max(ankles):.1f}°;髖與膝差 {others[low]:.1f}–{others[high]:.1f}°"
+        f"({SIDE_ZH[low[0]]}{JOINT_ZH[low[1]]}最小、{SIDE_ZH[high[0]]}{JOINT_ZH[high[1]]}最大)。右膝站立時有約 {phi:.0f}° 的旋轉:"
+        f"屈曲最大(${theta:.0f}^\\circ$)時 $\\sin^{{-1}}(\\sin\\theta\\,\\sin\\varphi)$ 給出約 ${leak:.1f}^\\circ$,"
+        f"那裡 $R_{{c1}}$ 的 X 角是 ${valgus:.1f}^\\circ$。")
 
 # %% [markdown]
 # ## 小結

@@ -6,6 +6,11 @@
 #     name: python3
 # ---
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+from lib.given.prose import course_header
+
+course_header()
+
 # %% [markdown]
 # # 問答題
 #
@@ -28,7 +33,7 @@ from lib.given.anatomy import COURSE_NAMES, JOINTS
 from lib.given.events import cycle_percent, first_cycle
 from lib.given.limbs import segment_frames, segment_rotations
 from lib.given.rotation_tools import wrap180
-from lib.given.trials import trial_parameters
+from lib.given.trials import NO_OFFSET, describe_posture, trial_parameters
 from lib.joints import joint_rotations, static_joint_rotations
 from lib.rotations import Ang2Rot, JointAngOffset, Rot2Ang, RotFormula
 
@@ -46,7 +51,9 @@ cycle_side, start, end = first_cycle(walk.markers)  # the left cycle, else the r
 percent = cycle_percent(walk.n_frames, start, end)
 in_cycle = (percent >= 0) & (percent <= 100)
 Rd = {side: joint_rotations(segment_rotations(walk.markers, side)) for side in "LR"}
-Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in "LR"}
+print(describe_posture(walk, static))  # exercise 3's standing posture: the static trial, a standing window, or none
+Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) if static is not None else dict(NO_OFFSET)
+      for side in "LR"}
 
 # %% [markdown]
 # ## 問題一:尤拉角是否為唯一解?
@@ -204,7 +211,7 @@ for side in "LR":
 # END SOLUTION
 
 # %% [markdown] tags=["solution"]
-# 表中 $R_{c1}$ 的第三軸、$R_{c2}$ 的第一軸夾角為 0(不變),另外兩軸偏了與靜態偏移同等級的角度(平均最多約 25°,左髖 $R_{c1}$ 的第一軸)。
+# 表中 $R_{c1}$ 的第三軸、$R_{c2}$ 的第一軸夾角為 0(不變),另外兩軸偏了與靜態偏移同等級的角度(上表)。
 # 所以「扣除初始角度」不只是把曲線平移:角度是繞**另一組軸**量的。選哪一個公式,等於選擇保留哪一個解剖軸——
 # 保留近端屈曲軸的 $R_{c2}$ 在膝關節避免了屈曲漏到內收/外展的交互干擾 (cross-talk,習題三)。
 
@@ -274,5 +281,5 @@ print("Rs = Rx(a), Rd = Rz(b):  Rc1 - Rc2, first row =", [sp.factor(e) for e in 
 #
 # 1. 尤拉角一般有兩組解(被約掉的 $\cos t_2$ 或 $\sin t_2$ 的正負號),萬向鎖時有無限多組;比較時要比矩陣,或先統一選解。
 # 2. 扣除初始角度會改變 ZXY 分解的旋轉軸:$R_{c1}$ 換掉第一軸(近端),$R_{c2}$ 換掉第三軸(遠端),浮動軸兩者都會變。
-# 3. $R_{c2} = R_d R_{c1} R_d^{T}$:同樣的旋轉量、不同的軸,所以矩陣與尤拉角一般都不同(本資料中最多差 14°);
+# 3. $R_{c2} = R_d R_{c1} R_d^{T}$:同樣的旋轉量、不同的軸,所以矩陣與尤拉角一般都不同(問題三 (a) 的表);
 #    只有在 $R_s$ 與 $R_d$ 可交換時才相同。

@@ -6,17 +6,23 @@
 #     name: python3
 # ---
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+from lib.given.prose import course_header
+
+course_header()
+
 # %% [markdown]
 # # 講義之外:為什麼是 ZXY、換個順序會怎樣、角度有多可靠
 #
-# 作業二教你算出 ZXY 關節角度;這本筆記本在同一份資料(`walking.c3d`、`subcali.c3d`)上回答三個接著該問的問題。
+# 作業教你算出 ZXY 關節角度;這本筆記本在同一份資料(課程的 `walking.c3d`、`subcali.c3d`,或 `course.toml` 指定的試驗)上
+# 回答三個接著該問的問題。
 # 它不是作業,沒有要繳交的部分(學生版也是閱讀材料);它用到問答題二、三的結果,先完成 `04_questions` 再讀。
 #
 # **你將學到**
 #
 # 1. ZXY 分解就是 Grood & Suntay (1983) 的**關節座標系統** (joint coordinate system, JCS),也是 ISB 建議
 #    (Wu et al., 2002) 的髖、踝角度:直接由三個軸算出的 JCS 角度與你的 ZXY 角度逐幀相同;
-# 2. 換一個 Cardan 順序(`zyx`、`xzy`、`yxz`),屈曲最多差約 5°,內收/外展與旋轉在膝關節大幅屈曲時差最多(約 12°);
+# 2. 換一個 Cardan 順序(`zyx`、`xzy`、`yxz`),屈曲差得少,內收/外展與旋轉在膝關節大幅屈曲時差得最多;
 # 3. 角度有多可靠:膝屈曲軸放偏 5°、10°,或標記點有 1–2 mm 的雜訊時,曲線會怎麼變(交互干擾 cross-talk,
 #    Piazza & Cavanagh, 2000);
 # 4. 靜態偏移的兩個公式各自重新定義了哪一個肢段,以及「站立 = 解剖中立」這個假設的代價(Cappozzo et al., 1995)。
@@ -34,9 +40,10 @@ from lib.given.interactive import knee_axis_explorer, knee_axis_player
 from lib.given.jcs import jcs_axes
 from lib.given.limbs import segment_frames, segment_rotations
 from lib.given.plots import plot_angle_sets, show
+from lib.given.prose import say
 from lib.given.rotation_tools import wrap180
 from lib.given.sensitivity import KneeAxisView, knee_angles, noisy_knee_angles, turned_epicondyles
-from lib.given.trials import trial_parameters
+from lib.given.trials import NO_OFFSET, trial_parameters
 from lib.given.views3d import draw_jcs
 from lib.joints import joint_rotations, static_joint_rotations
 from lib.rotations import JointAngOffset, Rot2Ang
@@ -173,7 +180,12 @@ show(plot_angle_sets(percent, sets, "knee", "R", title="right knee: four Cardan 
 # **要記住的一句話:** 大的角度(屈曲)不太受順序影響,小的角度(內收/外展、旋轉)卻可以差到與它們本身同樣大——
 # 而且差最多的時候,正是大的角度最大的時候。所以不同研究的內收/外展、旋轉曲線,只有在旋轉順序(與軸的定義)相同時才能比較;
 # ZXY 的第一軸是近端肢段的屈曲軸、第三軸是遠端肢段的長軸,正是關節座標系統的定義(第 1 節);它也離萬向鎖最遠(問答題一)。
-# 先繞 $z$ 並不夠:`zyx` 也先繞 $z$,屈曲卻與 `zxy` 差到約 5°(上表)。
+# 先繞 $z$ 並不夠:`zyx` 也先繞 $z$,屈曲卻與 `zxy` 不同(上表)。
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+zyx_flexion = max(largest[s, j, "zyx"][0] for s in "LR" for j in JOINTS)
+say(f"在這份資料上:屈曲最多差 {flexion:.1f}°(`zyx` 的屈曲最多差 {zyx_flexion:.1f}°),內收/外展或旋轉最多差 "
+    f"{frontal_transverse:.1f}°(膝 {knee_ft:.1f}°)。")
 
 # %% [markdown]
 # ## 3. 角度有多可靠?
@@ -213,9 +225,9 @@ if params.is_course_trial:  # at the course trial's 60 deg of flexion
 # %% [markdown] tags=["instructor-only"]
 # 轉動屈曲軸時,旋轉角整體平移了約同樣的角度(大腿的座標系統本身轉了),而內收/外展的改變隨屈曲變大:
 # 繞偏了 $\varphi$ 的軸屈曲 $\theta$,在 ZXY 裡有 $\sin^{-1}(\sin\theta\,\sin\varphi)$ 讀成了內收或外展——站立時幾乎為 0,
-# 擺盪期 $60^\circ$ 屈曲時 $10^\circ$ 的偏差就是將近 $9^\circ$ 的「內翻/外翻」,與真正的膝內翻無關。
-# 這就是交互干擾 (cross-talk, Piazza & Cavanagh, 2000)。notebook 03 的 $R_{c1}$ 把約 $17^\circ$ 的靜態旋轉放到屈曲軸上,
-# 擺盪期的約 $-16^\circ$「外展」是同一件事,只是偏差更大。
+# 擺盪期屈曲最大時,$10^\circ$ 的偏差就是好幾度的「內翻/外翻」(上上格算出),與真正的膝內翻無關。
+# 這就是交互干擾 (cross-talk, Piazza & Cavanagh, 2000)。notebook 03 的 $R_{c1}$ 把站立時膝的旋轉放到屈曲軸上,
+# 擺盪期的假「外展」是同一件事,只是偏差更大。
 
 # %% tags=["illustration"]
 sets = {"axis as placed": reference["R"]} | {f"turned {e:+d} deg": turned["R", e] for e in errors}
@@ -268,7 +280,8 @@ if params.is_course_trial:  # on the course trial 1 mm of noise matters less tha
 # 兩者在站立時都是單位矩陣。下一格用資料確認這兩種寫法,並把六個關節扣除前、以 $R_{c1}$、以 $R_{c2}$ 扣除後的角度畫在一起。
 
 # %% tags=["instructor-only"]
-Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) for side in "LR"}
+Rs = {side: static_joint_rotations(segment_rotations(static.markers, side)) if static is not None else dict(NO_OFFSET)
+      for side in "LR"}
 for side in "LR":
     for joint, (proximal, distal) in JOINTS.items():
         A, B, S = frames[side][proximal][0], frames[side][distal][0], Rs[side][joint]
@@ -284,8 +297,8 @@ for side in "LR":
 # %% [markdown] tags=["instructor-only"]
 # **該報告哪一個?** 屈曲軸最該保留成解剖上定義好的那一條:它是最大的角度所繞的軸,也是交互干擾的來源(第 3 節)。
 # $R_{c2}$ 保留近端的 $z$(屈曲軸)不動,只改變遠端的長軸,所以膝、髖在擺盪期的內收/外展不會被站立時的旋轉污染;
-# $R_{c1}$ 把靜態姿勢放進近端的參考座標,屈曲軸跟著偏斜——右膝約 $17^\circ$,擺盪期就出現假的外展。
-# 因此對屈曲大的膝、髖,若要扣除靜態偏移,$R_{c2}$(重新定義遠端)比較合理;踝關節的兩者只差 1–3°。
+# $R_{c1}$ 把靜態姿勢放進近端的參考座標,屈曲軸跟著偏斜(偏多少,就是站立時那個關節的旋轉),擺盪期就出現假的外展。
+# 因此對屈曲大的膝、髖,若要扣除靜態偏移,$R_{c2}$(重新定義遠端)比較合理;踝關節的兩者差得少(notebook 03 第 4 節)。
 #
 # **這個假設的代價。** 兩個公式都假設「靜態站立 = 解剖中立」:站立時的關節角度被定義為 0。對一個健康成人這大致成立,
 # 但若受試者有屈曲攣縮 (flexion contracture)、脛骨扭轉 (tibial torsion) 或股骨前傾,這些正是臨床要量的東西,
@@ -303,7 +316,7 @@ for side in "LR":
 #
 # * ZXY 分解就是關節座標系統:第一軸是近端的 $z$、第三軸是遠端的 $y$、中間是垂直於兩者的浮動軸;由軸直接算出的
 #   JCS 角度與 ZXY 角度逐幀相同(差在 $10^{-9}$ 度以下)。左側的正負號由 `clinical_angles` 統一。
-# * 換旋轉順序,屈曲差不到 $6^\circ$,內收/外展與旋轉卻可差十幾度,集中在膝關節大幅屈曲的擺盪期:比較文獻時先確認順序。
+# * 換旋轉順序,屈曲差得少,內收/外展與旋轉卻可差到與它們本身同樣大,集中在膝關節大幅屈曲的擺盪期:比較文獻時先確認順序。
 # * 屈曲軸放偏會把一部分屈曲讀成內收/外展(交互干擾):系統性、隨屈曲變大;
 #   1–2 mm 的標記點雜訊則是隨機的,影響較小。
 #

@@ -6,19 +6,25 @@
 #     name: python3
 # ---
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+from lib.given.prose import course_header
+
+course_header()
+
 # %% [markdown]
 # # 你的實驗室的資料:Plug-in Gait 的角度與課程的 ZXY
 #
 # 多數步態實驗室用 Vicon 的 **Plug-in Gait (PiG)**(Davis et al., 1991;Kadaba et al., 1990),或它開放原始碼的後繼者
 # **Conventional Gait Model**(CGM,pyCGM2,Leboeuf et al., 2019)。處理過的 C3D 檔裡除了標記點,還存著**模型自己的**
-# 肢段座標軸與關節角度——一個不是這本工作簿寫的參考。這本筆記本用另一個實驗室的 PiG 步行資料 `pig_sub_labels.c3d`
-# (C3D.org 的範例檔,見 `data/README.md`)回答:
+# 肢段座標軸與關節角度——一個不是這本工作簿寫的參考;同一個檔案也常存著好幾個模型的輸出(PiG 的,與 CGM 2.4 加了字尾的
+# `LHipAngles_CGM_2.4`)。這本筆記本讀 `course.toml` 的 `[trial] lab` 指定的檔案(預設:`[trial]` 的試驗有模型輸出就用它,
+# 否則用另一個實驗室的 PiG 步行資料 `pig_sub_labels.c3d`,C3D.org 的範例檔,見 `data/README.md`),回答:
 #
 # **你將學到**
 #
 # 1. 課程的 ZXY 就是臨床標準的 Cardan 順序:用檔案**自己的**肢段軸與你的 `Rot2Ang`,重現 PiG 的髖、膝角度,差距在檔案的解析度以內;
 # 2. 用工作簿**自己的**座標系統(你的 `Coord*`)從 PiG 的標記點算出的角度差多少、為什麼(關節中心、膝的軸、小腿的扭轉、足部的參考);
-# 3. 踝關節的慣例為什麼不同;
+# 3. 踝關節的慣例為什麼不同,以及只有一顆前足標記點時,工作簿的踝「內翻」量到的是什麼;
 # 4. 怎麼把整本工作簿用在你的實驗室的資料上:標記點組檔案 (marker set)、參數、`python -m lib.labdata compare`。
 #
 # 這是閱讀材料,不計分。它用到你的 `RotFormula`、`Rot2Ang`、`Coord*` 與 `joint_rotations`:在學生版裡,完成它們之後這本筆記本才會從頭跑到尾。
@@ -26,8 +32,6 @@
 # %% tags=["hide-input"]
 # %load_ext autoreload
 # %autoreload 2
-import os
-
 import numpy as np
 import sympy as sp
 
@@ -35,19 +39,22 @@ from lib.given import labdata, markersets
 from lib.given.anatomy import JOINTS, SIDES
 from lib.given.events import cycle_percent, first_cycle
 from lib.given.limbs import segment_rotations
-from lib.given.mocap import load_trial
+from lib.given.mocap import DATA_DIR, load_trial
 from lib.given.plots import SIDE_NAMES, plot_angle_sets, plot_differences, show
-from lib.given.trials import trial_parameters
+from lib.given.prose import SIDE_ZH, listing, say
+from lib.given.trials import LAB_SAMPLE, lab_parameters
 from lib.rotations import RotFormula
 
 # %% [markdown]
-# **參數**:要看的檔案與它的標記點組。預設是 `data/` 裡的 PiG 範例;換成你的檔案,設定環境變數 `HMA_LAB_FILE`
-# (`data/` 裡的檔名或路徑)與 `HMA_LAB_MARKERSET`(`plugin-gait`、`course`、你自己的 `.toml` 檔,或 `auto`)。
+# **參數**:要看的檔案與它的標記點組,來自 `course.toml` 的 `[trial]`:`lab`(`auto`:`dynamic` 的試驗有模型的關節角度就用它,
+# 否則用 `data/` 裡的 PiG 範例)與 `lab_markerset`(`plugin-gait`、`course`、你自己的 `.toml` 檔,或 `auto`)。
+# 環境變數 `HMA_LAB_FILE`、`HMA_LAB_MARKERSET` 可以暫時覆寫它們。只對範例檔成立的 `assert` 只在 `sample` 為真時執行。
 
 # %% tags=["parameters"]
-lab = trial_parameters({"HMA_TRIAL": os.environ.get("HMA_LAB_FILE", "pig_sub_labels.c3d"), "HMA_STATIC": "",
-                        "HMA_MARKERSET": os.environ.get("HMA_LAB_MARKERSET", "plugin-gait")})
-print(f"lab file {lab.dynamic.name}, marker set {lab.markerset}")
+lab = lab_parameters()  # course.toml [trial] lab, lab_markerset; HMA_LAB_FILE, HMA_LAB_MARKERSET override them
+sample = lab.dynamic == DATA_DIR / LAB_SAMPLE[0]  # the Plug-in Gait sample of data/
+print(f"trial {lab.dynamic.name}, marker set {lab.markerset} ("
+      + ("the Plug-in Gait sample of data/" if sample else "not the course's sample: its own asserts skipped") + ")")
 
 # %% [markdown]
 # ## 1. 檔案裡有什麼
@@ -59,24 +66,30 @@ print(f"lab file {lab.dynamic.name}, marker set {lab.markerset}")
 
 # %%
 trial = load_trial(lab.dynamic, lab.markerset)
-mset = markersets.load(lab.markerset)
+mset = markersets.load(trial.markerset)
 points = trial.points
-model_names = labdata.model_angle_names(points, mset)
-report = labdata.compare(lab.dynamic, lab.markerset)  # the command's report: its table closes the notebook
-scale = report["resolution"]
+models = labdata.model_outputs(points, mset)  # suffix -> {joint: output name}: every model the file holds
+report = labdata.compare(lab.dynamic, trial.markerset)  # the command's report: its table closes the notebook
+scale = report["resolution"]  # the step of an integer file; None for a float one
 complete = np.all([np.isfinite(m).all(axis=1) for m in trial.markers.values()], axis=0)
 print(f"{trial.name}: subject prefix {trial.subject!r}, {trial.n_frames} frames at {trial.point_rate:g} Hz, "
       f"{len(points)} points; " + (f"stored as integers with a step of {scale:.4f}" if scale else "stored as floats"))
-print("model angles:", ", ".join(f"{k} <- {v}" for k, v in model_names.items()))
+own_axes = {}  # suffix -> True when the file holds that model's own segment axes
+for suffix, names in models.items():
+    own_axes[suffix] = all(n in points for side in SIDES for n in labdata.axis_points(mset, side, suffix))
+    print(f"model {labdata.model_name(suffix)}: " + ", ".join(f"{k} <- {v}" for k, v in names.items())
+          + ("; its own segment axes" if own_axes[suffix] else "; no segment axes of its own"))
 print(f"{complete.sum()} of {trial.n_frames} frames have all 24 landmarks")
 
-# the femur's points: origin = knee centre, proximal point = hip centre (PELO is midway between the two hips)
-femur = np.linalg.norm(points["LFEP"] - points["LFEO"], axis=1)
-anterior = np.linalg.norm(points["LFEA"] - points["LFEO"], axis=1)
-midway = np.linalg.norm(points["PELO"] - (points["LFEP"] + points["RFEP"]) / 2, axis=1)
-print(f"|LFEP - LFEO| = {np.nanmin(femur):.0f} to {np.nanmax(femur):.0f} mm; |LFEA - LFEO| equals it to "
-      f"{np.nanmax(np.abs(anterior - femur)):.2f} mm; PELO is within {np.nanmax(midway):.2f} mm of the two FEPs' midpoint")
-assert np.nanmax(np.abs(anterior - femur)) < 0.5 and np.nanmax(midway) < 0.2
+# PiG's bones: the femur's origin is the knee centre, its proximal point the hip centre (PELO midway between the hips)
+if all(n in points for n in ("LFEP", "LFEO", "LFEA", "RFEP", "PELO")):
+    femur = np.linalg.norm(points["LFEP"] - points["LFEO"], axis=1)
+    anterior = np.linalg.norm(points["LFEA"] - points["LFEO"], axis=1)
+    midway = np.linalg.norm(points["PELO"] - (points["LFEP"] + points["RFEP"]) / 2, axis=1)
+    print(f"|LFEP - LFEO| = {np.nanmin(femur):.0f} to {np.nanmax(femur):.0f} mm; |LFEA - LFEO| equals it to "
+          f"{np.nanmax(np.abs(anterior - femur)):.2f} mm; PELO is within {np.nanmax(midway):.2f} mm of the two FEPs' midpoint")
+    if sample:
+        assert np.nanmax(np.abs(anterior - femur)) < 0.5 and np.nanmax(midway) < 0.2
 
 # %% [markdown]
 # 軸上的點畫在與原點相距「股骨長度」之處(每一幀的 $|LFEP - LFEO|$,它隨膝關節中心的估計在幀與幀之間變動),
@@ -113,41 +126,81 @@ print("M^T Ry(a) Rx(b) Rz(c) M == Rz(-a) Rx(b) Ry(c): PiG's YXZ is the course's 
 
 # %%
 frames = np.arange(trial.n_frames)
-model = {key: points[name] for key, name in model_names.items()}
-from_axes = {side: labdata.workbook_angles(labdata.model_frames(points, mset, side), side) for side in SIDES}
-ours_axes = {f"{side}{joint.capitalize()}": from_axes[side][joint] for side in SIDES for joint in JOINTS}
+first = next(iter(models))  # the model the figures and the next sections look at (no suffix first)
+model = {key: points[name] for key, name in models[first].items()}
+ours_axes, axis_rows = {}, {}  # suffix -> joint -> angles from that model's axes; rows of the table
 print("workbook (from the model's axes) - model, RMS / largest |difference| in deg: flexion, adduction, rotation")
-for key in model:
-    row = labdata.difference(ours_axes[key], model[key])
-    print(f"  {key:<7} {row['frames']} frames: RMS {np.round(row['rms_deg'], 3).tolist()}, "
-          f"largest {np.round(row['max_deg'], 3).tolist()}")
-    if not key.endswith("Ankle"):
-        assert max(row["rms_deg"]) <= 0.1 and max(row["max_deg"]) <= 0.2
+for suffix, names in models.items():
+    axes_of = suffix if own_axes[suffix] else ""
+    try:
+        angles = {side: labdata.workbook_angles(labdata.model_frames(points, mset, side, axes_of), side) for side in SIDES}
+    except ValueError as exc:
+        print(f"  model {labdata.model_name(suffix)}: {exc}")
+        continue
+    ours_axes[suffix] = {f"{side}{joint.capitalize()}": angles[side][joint] for side in SIDES for joint in JOINTS}
+    for key, name in names.items():
+        row = axis_rows[name] = labdata.difference(ours_axes[suffix][key], points[name])
+        print(f"  {name:<20} {row['frames']} frames: RMS {np.round(row['rms_deg'], 3).tolist()}, "
+              f"largest {np.round(row['max_deg'], 3).tolist()}"
+              + ("" if own_axes[suffix] else " (on the unsuffixed axes: the file holds none of this model's)"))
+        if own_axes[suffix] and not key.endswith("Ankle"):  # the claim: hip and knee within the file's resolution
+            assert max(row["rms_deg"]) <= max(0.1, scale or 0) and max(row["max_deg"]) <= max(0.2, 2 * (scale or 0))
+hip_knee = [k for k in model if not k.endswith("Ankle")]
 
 # %% tags=["illustration"]
-hip_knee = [k for k in model if not k.endswith("Ankle")]
-show(plot_differences(frames, {k: ours_axes[k] - model[k] for k in hip_knee}, step=scale,
-                      title=f"{trial.name}: workbook ZXY on the model's axes minus the model's angles"))
+for suffix in ours_axes:
+    if own_axes[suffix]:
+        names = models[suffix]
+        show(plot_differences(frames, {names[k]: ours_axes[suffix][k] - points[names[k]] for k in hip_knee if k in names},
+                              step=scale, title=f"{trial.name}, model {labdata.model_name(suffix)}: "
+                                                "workbook ZXY on the model's axes minus the model's angles"))
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+def zh_model(suffix):
+    return f"`{suffix}`" if suffix else "沒有字尾的模型"
+
+
+own = [zh_model(m) for m in ours_axes if own_axes[m]]
+hk = [axis_rows[models[m][k]] for m in ours_axes if own_axes[m] for k in hip_knee if k in models[m]]
+if not hk:
+    say("這個檔案沒有模型自己的肢段軸:無法由模型的軸重現它的角度(`labdata compare` 說明缺了哪些點)。")
+else:
+    say(f"{listing(own)} 的髖、膝,三個角度的 RMS 差最多 ${max(max(r['rms_deg']) for r in hk):.2f}^\\circ$,"
+        f"最大 ${max(max(r['max_deg']) for r in hk):.2f}^\\circ$,"
+        + (f"與檔案的一階(${scale:.2f}^\\circ$,灰帶是半階)同等級。" if scale else "檔案存成浮點數,這就是剩下的捨入與正交化誤差。"))
 
 # %% [markdown]
-# 四個關節、三個角度的 RMS 差都約 $0.05^\circ$,最大約 $0.1^\circ$,與檔案的一階($0.08^\circ$,灰帶是半階)同等級。
-# 差的正負號跟著角度本身的正負號跳動(看內收與旋轉在角度變號的地方):檔案把數值存成整數時是**朝 0 截斷** (truncation),
-# 誤差在 0 到一階之間、平均半階。下一格扣掉這半階,剩下的 RMS 應該就是均勻捨入誤差的 $\text{一階}/\sqrt{12}$。
+# 存成整數的檔案,數值被量化成一階一階的;Vicon 的 PiG 是**朝 0 截斷** (truncation),誤差在 0 到一階之間、平均半階,
+# 差的正負號就跟著角度本身的正負號跳動(看內收與旋轉在角度變號的地方)。下一格量一量:扣掉朝 0 的半階,剩下的 RMS
+# 應該就是均勻捨入誤差的 $\text{一階}/\sqrt{12}$。存成浮點數的檔案沒有這一階,下一格就只說一聲。
 
 # %%
-for key in hip_knee:
-    d = ours_axes[key] - model[key]
-    ok = np.isfinite(d).all(axis=1)
-    agree = np.mean(np.sign(d[ok]) == np.sign(model[key][ok]))
-    residual = d[ok] - np.sign(model[key][ok]) * scale / 2  # the stored value was truncated toward zero
-    rms = np.sqrt(np.mean(residual ** 2, axis=0))
-    print(f"{key}: the difference has the angle's sign in {agree:.0%} of the values; after half a step toward zero, "
-          f"RMS {np.round(rms, 3).tolist()} deg (step / sqrt(12) = {scale / np.sqrt(12):.3f})")
-    assert agree > 0.9 and rms.max() < 1.5 * scale / np.sqrt(12)
+truncated = None
+if scale:
+    for key in hip_knee:
+        d = ours_axes[first][key] - model[key]
+        ok = np.isfinite(d).all(axis=1)
+        agree = np.mean(np.sign(d[ok]) == np.sign(model[key][ok]))
+        residual = d[ok] - np.sign(model[key][ok]) * scale / 2  # the stored value was truncated toward zero
+        rms = np.sqrt(np.mean(residual ** 2, axis=0))
+        truncated = (truncated if truncated is not None else True) and agree > 0.9
+        print(f"{key}: the difference has the angle's sign in {agree:.0%} of the values; after half a step toward zero, "
+              f"RMS {np.round(rms, 3).tolist()} deg (step / sqrt(12) = {scale / np.sqrt(12):.3f})")
+        if sample:
+            assert agree > 0.9 and rms.max() < 1.5 * scale / np.sqrt(12)
+else:
+    print(f"{trial.name} is stored as floats: no step to measure")
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+if truncated:
+    say(f"這個檔案的值是朝 0 截斷的;扣掉半階後剩下的約 ${scale / np.sqrt(12):.3f}^\\circ$ 就是捨入本身,沒有任何隨屈曲變大的差:")
+elif scale:
+    say("這個檔案的值不是朝 0 截斷的(差的正負號沒有跟著角度走):它是四捨五入的,誤差在半階以內。")
+else:
+    say("浮點數的檔案沒有這一階:差就是模型的點與這裡的正交化之間的數值誤差。")
 
 # %% [markdown]
-# 剩下的約 $0.025^\circ$ 就是捨入本身,沒有任何隨屈曲變大的差:
-# **課程的 ZXY(工作簿的軸、`clinical_angles` 的正負號)正是 PiG 的髖、膝角度的定義。**
+# **課程的 ZXY(工作簿的軸、`clinical_angles` 的正負號)正是 PiG 的髖、膝角度的定義**(模型有自己的肢段軸時,每個模型都是)。
 #
 # ## 3. 工作簿自己的座標系統:從 PiG 的標記點
 #
@@ -167,45 +220,85 @@ print(mset.describe())
 Rg2 = {side: segment_rotations(trial.markers, side) for side in SIDES}
 from_markers = {side: labdata.workbook_angles(Rg2[side], side) for side in SIDES}
 ours_markers = {f"{side}{joint.capitalize()}": from_markers[side][joint] for side in SIDES for joint in JOINTS}
-rows = {key: labdata.difference(ours_markers[key], model[key]) for key in model}
 print("\nworkbook (from the markers) - model, in deg: flexion, adduction, rotation")
-for key, row in rows.items():
-    print(f"  {key:<7} RMS {np.round(row['rms_deg'], 2).tolist()}, mean {np.round(row['mean_deg'], 2).tolist()}")
+marker_rows = {}  # output name -> difference
+for suffix, names in models.items():
+    for key, name in names.items():
+        row = marker_rows[name] = labdata.difference(ours_markers[key], points[name])
+        print(f"  {name:<20} RMS {np.round(row['rms_deg'], 2).tolist()}, mean {np.round(row['mean_deg'], 2).tolist()}")
+rows = {key: marker_rows[name] for key, name in models[first].items()}  # the first model's, for the text below
 
-# %% [markdown]
-# 下圖是右膝(差最多的一側)在左腳步態週期上的三個角度:PiG、工作簿用模型的軸、工作簿用標記點。
-# (這個範例檔的膝在整個週期都屈曲 $70^\circ$ 以上,內收也大;那是檔案裡 PiG 自己的角度。這裡只比較兩種算法,不解讀這位受試者的步態。)
-
-# %% tags=["illustration"]
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
 cycle_side, start, end = first_cycle(trial.markers)
 percent = cycle_percent(trial.n_frames, start, end)
-sets = {"PiG (the file's angles)": model["RKnee"], "workbook, the model's axes": ours_axes["RKnee"],
+in_cycle = (percent >= 0) & (percent <= 100)
+knee_min = np.nanmin(np.where(in_cycle, model["RKnee"][:, 0], np.nan))
+say(f"下圖是右膝在{SIDE_ZH[cycle_side]}腳步態週期上的三個角度:{zh_model(first)}的、工作簿用模型的軸、工作簿用標記點。"
+    + (f"(這個檔案的膝在整個週期都屈曲 ${knee_min:.0f}^\\circ$ 以上;那是檔案裡模型自己的角度。"
+       "這裡只比較兩種算法,不解讀這位受試者的步態。)" if knee_min > 30 else ""))
+
+# %% tags=["illustration"]
+sets = {f"model {labdata.model_name(first)} (the file's angles)": model["RKnee"],
+        "workbook, the model's axes": ours_axes.get(first, {}).get("RKnee", np.full_like(model["RKnee"], np.nan)),
         "workbook, from the markers": ours_markers["RKnee"]}
 show(plot_angle_sets(percent, sets, "knee", "R",
                      title=f"right knee of {trial.name}, {SIDE_NAMES[cycle_side]} gait cycle"))
 
 # %% [markdown]
-# 哪裡相同、哪裡不同,各有原因:
+# 哪裡相同、哪裡不同,各有原因(下一格是這個檔案的數字):
 #
-# * **髖:相同**(RMS 約 $0.05^\circ$)。骨盆的平面(兩個 ASIS 與 `SACR`)就是 PiG 的;大腿以髖關節中心為頂端、以外側標記點與膝關節中心
-#   的連線為內外軸,正是 PiG 股骨的平面。
-# * **膝的旋轉:差一個幾乎固定的角度**(左約 $-8^\circ$、右約 $-32^\circ$,RMS 與平均值幾乎相等)。工作簿的小腿以**內外踝**決定它的
-#   冠狀面;PiG 量膝關節用的脛骨,冠狀面對齊**膝的軸**(靜態時的 KAD)。兩者相差的就是**脛骨扭轉** (tibial torsion):
-#   小腿從膝到踝的扭轉,每個人、每一側都不同,整個試驗中不變。屈曲差 $1$–$2^\circ$、內收差不到 $1^\circ$,來自同一個小腿平面的傾斜。
-# * **踝:足部的參考不同。** PiG 只有一顆前足標記點,工作簿的足部內外軸只能取內外踝的方向,所以足部相對小腿**沒有內翻/外翻**可量
-#   (下一格確認它幾乎為 0);PiG 的足部則由靜態試驗另外校正(見第 4 節)。
+# * **髖**:骨盆的平面(兩個 ASIS 與 `SACR`)就是 PiG 的;大腿以髖關節中心為頂端、以外側標記點與膝關節中心
+#   的連線為內外軸,正是 PiG 股骨的平面——所以兩者應該相同。
+# * **膝的旋轉**:工作簿的小腿以**內外踝**決定它的冠狀面;PiG 量膝關節用的脛骨,冠狀面對齊**膝的軸**(靜態時的 KAD)。
+#   兩者相差的就是**脛骨扭轉** (tibial torsion):小腿從膝到踝的扭轉,每個人、每一側都不同,整個試驗中不變——
+#   一個幾乎固定的角度(RMS 與平均值幾乎相等)。屈曲與內收的小差,來自同一個小腿平面的傾斜。
+# * **踝:足部的參考不同。** PiG 只有一顆前足標記點,工作簿的足部內外軸只能取內外踝的方向,所以足部相對小腿的內翻/外翻
+#   **不是量出來的**:下一格算出它只是內外踝連線的傾斜;PiG 的足部則由靜態試驗另外校正(見第 4 節)。
 
 # %%
 for key, row in rows.items():
     if key.endswith("Knee"):
         rotation_mean, rotation_rms = row["mean_deg"][2], row["rms_deg"][2]
-        print(f"{key}: rotation differs by {rotation_mean:+.1f} deg on average, RMS {rotation_rms:.1f}: a constant offset")
-        assert abs(abs(rotation_mean) - rotation_rms) < 0.2 and rotation_rms > 2
+        print(f"{key}: rotation differs by {rotation_mean:+.1f} deg on average, RMS {rotation_rms:.1f}; "
+              f"flexion RMS {row['rms_deg'][0]:.1f}, adduction RMS {row['rms_deg'][1]:.1f} deg")
+        if sample:
+            assert abs(abs(rotation_mean) - rotation_rms) < 0.2 and rotation_rms > 2
     if key.endswith("Hip"):
-        assert max(row["rms_deg"]) < 0.2
-inversion = max(np.nanmax(np.abs(from_markers[side]["ankle"][:, 1])) for side in SIDES)
-print(f"the workbook's ankle inversion/eversion from PiG's markers: at most {inversion:.2f} deg (by construction)")
-assert inversion < 0.5
+        print(f"{key}: RMS {np.round(row['rms_deg'], 2).tolist()} deg")
+        if sample:
+            assert max(row["rms_deg"]) < 0.2
+
+# the ankle's "inversion" with one forefoot marker: the foot's medio-lateral axis is the malleolar line, so the
+# angle only says how far that line tilts out of the shank's transverse plane (alpha):
+# inversion = asin(tan(alpha) * (y_shank . y_foot)), nearly alpha itself for a foot near neutral
+tilt = {}
+for side in SIDES:
+    malleoli = trial.markers[f"{side}MMA"] - trial.markers[f"{side}LMA"]
+    malleoli /= np.linalg.norm(malleoli, axis=1, keepdims=True)
+    y_shank, y_foot = Rg2[side]["shank"][:, :, 1], Rg2[side]["foot"][:, :, 1]
+    sin_alpha = np.einsum("ni,ni->n", malleoli, y_shank)
+    predicted = np.degrees(np.arcsin(sin_alpha / np.sqrt(1 - sin_alpha ** 2) * np.einsum("ni,ni->n", y_shank, y_foot)))
+    inversion = from_markers[side]["ankle"][:, 1]
+    tilt[side] = (np.nanmean(np.degrees(np.arcsin(sin_alpha))), np.nanmean(inversion[in_cycle]),
+                  np.nanstd(inversion[in_cycle]))
+    print(f"{side} ankle: the malleolar line tilts {tilt[side][0]:+.1f} deg out of the shank's transverse plane; "
+          f"the workbook's inversion {tilt[side][1]:+.1f} deg (SD {tilt[side][2]:.1f} over the cycle); "
+          f"asin(tan(alpha) y_shank . y_foot) gives it to {np.nanmax(np.abs(predicted - inversion)):.1e} deg")
+    assert np.nanmax(np.abs(predicted - inversion)) < 1e-6  # by construction, whatever the trial
+
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+hips = [max(rows[f"{s}Hip"]["rms_deg"]) for s in SIDES if f"{s}Hip" in rows]
+torsion = {s: rows[f"{s}Knee"]["mean_deg"][2] for s in SIDES if f"{s}Knee" in rows}
+parts = [f"{zh_model(first)}與工作簿的座標系統:"]
+if hips:
+    parts.append(f"髖的 RMS 差最多 ${max(hips):.2f}^\\circ$;")
+if torsion:
+    parts.append("膝的旋轉平均差 " + "、".join(f"{SIDE_ZH[s]} ${v:+.0f}^\\circ$" for s, v in torsion.items()) + "(脛骨扭轉);")
+parts.append("踝的「內翻」:" + "、".join(
+    f"{SIDE_ZH[s]}側內外踝連線傾斜 ${round(tilt[s][0], 1) + 0.0:+.1f}^\\circ$、內翻 ${round(tilt[s][1], 1) + 0.0:+.1f}^\\circ$"
+    f"(週期內的標準差 ${tilt[s][2]:.1f}^\\circ$)" for s in SIDES)
+    + "——整個週期幾乎不變,因為它量的是這條線的傾斜,不是足部的動作。")
+say("".join(parts))
 
 # %% [markdown]
 # ## 4. 踝關節的慣例
@@ -217,15 +310,19 @@ assert inversion < 0.5
 # * PiG 的踝角度是在**經過脛骨扭轉的脛骨**與足部之間量的(第 3 節在膝量到的扭轉,在踝這裡要轉回來);扭轉角是受試者的量測值,不存在檔案裡;
 # * PiG 的足部軸由靜態試驗校正(足部的偏移角),動態檔只帶結果。
 #
-# 下一格把兩件事並排:模型軸算出的踝旋轉差,與第 3 節在膝量到的脛骨扭轉,正負號相同、大小相近。
+# 下一格把兩件事並排:模型軸算出的踝旋轉差,與第 3 節在膝量到的脛骨扭轉(在 PiG 的範例檔上,正負號相同、大小相近)。
 
 # %%
 for side in SIDES:
-    ankle = labdata.difference(ours_axes[f"{side}Ankle"], model[f"{side}Ankle"])
+    if f"{side}Ankle" not in model or first not in ours_axes:
+        print(f"{SIDE_NAMES[side]}: the file has no ankle angles of model {labdata.model_name(first)}")
+        continue
+    ankle = labdata.difference(ours_axes[first][f"{side}Ankle"], model[f"{side}Ankle"])
     torsion = rows[f"{side}Knee"]["mean_deg"][2]
     print(f"{SIDE_NAMES[side]}: ankle rotation (model's axes - model) {ankle['mean_deg'][2]:+.1f} deg on average; "
           f"knee rotation offset (markers - model, the tibial torsion) {torsion:+.1f} deg")
-    assert np.sign(ankle["mean_deg"][2]) == np.sign(torsion)
+    if sample:
+        assert np.sign(ankle["mean_deg"][2]) == np.sign(torsion)
 
 # %% [markdown]
 # 所以比較踝關節時,先確認兩邊的脛骨與足部參考相同;只比較髖與膝時,工作簿與 PiG/CGM 的 ZXY 是同一個定義。
@@ -233,11 +330,13 @@ for side in SIDES:
 # ## 5. 把這本工作簿用在你的資料上
 #
 # * **比較**:`python -m lib.labdata compare 你的檔案.c3d`(加 `--json` 得到一個 JSON 物件,`--markerset` 指定標記點組)。
-#   它自己找出受試者字首與模型的輸出(PiG 的名稱,或 CGM 加了字尾的 `LHipAngles_PyCGM1`),印出 `from_axes`、`from_markers`
-#   兩種比較,並說明有哪些無法比較(例如檔案沒有模型的角度)。下一格是它在這份檔案上的輸出。
-# * **筆記本 02–05**:資料是參數。改 `course.toml` 的 `[trial]`,或在啟動 JupyterLab 前設定環境變數,例如
-#   `HMA_TRIAL=pig_sub_labels.c3d HMA_STATIC= HMA_MARKERSET=plugin-gait make lab`;沒有靜態試驗時,動態試驗第一個標記點齊全的幀代替它。
-#   只對課程資料成立的 `assert` 會略過,其餘的都是對任何資料都成立的性質。
+#   它自己找出受試者字首與檔案裡**每一個**模型的輸出(PiG 的名稱,與 CGM 加了字尾的 `LHipAngles_PyCGM1`、`LHipAngles_CGM_2.4`),
+#   每個輸出以它自己的名稱印出 `from_axes`、`from_markers` 兩種比較(模型有自己的肢段軸 `PELO_CGM_2.4` … 時用它的),
+#   並說明有哪些無法比較(例如檔案沒有模型的角度)。下一格是它在這份檔案上的輸出。
+# * **筆記本 02–06**:資料是參數。改 `course.toml` 的 `[trial]`(`dynamic`、`static`、`markerset`;這本筆記本是 `lab`),
+#   或在啟動 JupyterLab 前設定環境變數,例如 `HMA_TRIAL=pig_sub_labels.c3d HMA_STATIC= HMA_MARKERSET=plugin-gait make lab`;
+#   沒有靜態試驗時,習題三用試驗裡最安靜的站立片段,沒有就不扣除。只對課程資料成立的 `assert` 會略過,其餘的都是對任何資料都成立的性質;
+#   文字裡的數字都從結果寫出。
 # * **你的標記點組**:複製 `lib/given/markersets/plugin_gait.toml`,改成你的實驗室的名稱(例如有 `LPSI`/`RPSI`、內側標記點 `LMED`),
 #   用 `--markerset 你的檔案.toml` 或 `HMA_MARKERSET=你的檔案.toml`。缺少的標記點會一次列出,並說明是哪一個標記點組、哪個標記點需要它。
 #

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lib.given.events import cycle_percent, foot_strikes, heel_ahead_of_pelvis
+from lib.given.events import cycle_percent, foot_strikes, heel_ahead_of_pelvis, plate_contacts
 from lib.given.mocap import course_file, load_trial, over_plate, plate_contact
+from tests import c3d_variants
 
 
 @pytest.fixture(scope="module")
@@ -74,3 +75,17 @@ def test_cycle_percent():
     np.testing.assert_allclose(p, [-50, -25, 0, 25, 50, 75, 100, 125, 150, 175])
     with pytest.raises(ValueError, match="start_frame < end_frame"):
         cycle_percent(10, 6, 6)
+
+
+def test_plate_contacts_say_which_foot(tmp_path):
+    """The course trial: left on plate 2, then right on plate 1, by 5 % of body weight; without plate corners no
+    foot is told apart; without a body mass the limit is 20 N; without plates, no contact (the markers decide)."""
+    contacts, rule = plate_contacts(load_trial(course_file("walking.c3d"), "course"))
+    assert [(c.plate, c.side) for c in contacts] == [(2, "L"), (1, "R")] and "5% of body weight" in rule
+    assert contacts[0].share["L"] == 1.0 and contacts[0].share["R"] < 0.5
+    subject_b, rule = plate_contacts(load_trial(course_file("walking_3fp.c3d"), "course"))
+    assert [c.plate for c in subject_b] == [3, 2, 1] and all(c.side is None for c in subject_b)
+    assert rule.startswith("20 N") and "5% of body weight" in rule  # it says the rule it did not use, too
+    vicon = plate_contacts(load_trial(c3d_variants.vicon_cgm(tmp_path / "vicon.c3d"), "plugin-gait"))[0]
+    assert [(c.plate, c.side) for c in vicon] == [(1, "L")]
+    assert plate_contacts(load_trial(c3d_variants.no_plates(tmp_path / "none.c3d"), "course"))[0] == []

@@ -13,7 +13,8 @@ import pytest
 from lib.given import labdata, markersets
 from lib.given.events import first_cycle
 from lib.given.mocap import course_file, load_trial
-from lib.given.trials import static_posture, trial_parameters
+from lib.given.trials import describe_posture, lab_parameters, trial_parameters
+from tests import c3d_variants
 from lib.segments import CoordFoot, CoordPelvis, CoordShank, CoordThigh
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,26 +27,33 @@ def pig_report():
     return labdata.compare(PIG)
 
 
+@pytest.fixture(scope="module")
+def vicon_cgm(tmp_path_factory):
+    """A pyCGM2/Vicon file: PiG's outputs, _CGM_2.4's with its own axes (tibia turned 20 deg), _PyCGM1's angles."""
+    return c3d_variants.vicon_cgm(tmp_path_factory.mktemp("vicon") / "vicon_cgm.c3d")
+
+
 def test_from_axes_reproduces_the_models_hip_and_knee(pig_report):
     """The course's ZXY on the file's own PiG axes gives PiG's hip and knee angles to the file's resolution."""
     assert pig_report["markerset"] == "plugin-gait" and pig_report["subject"] == "Matt"
     assert pig_report["resolution"] == pytest.approx(0.0805, abs=1e-4)
     for side in "LR":
         for joint in ("Hip", "Knee"):
-            row = pig_report["from_axes"][f"{side}{joint}"]
+            row = pig_report["from_axes"][f"{side}{joint}Angles"]
             assert row["frames"] >= 200, row
             assert max(row["rms_deg"]) <= 0.1, (side, joint, row)
             assert max(row["max_deg"]) <= 0.2, (side, joint, row)
     # the ankle is reported, with the reason it is not expected to agree
-    assert max(pig_report["from_axes"]["RAnkle"]["rms_deg"]) > 1 and any("ankle" in n for n in pig_report["notes"])
+    assert max(pig_report["from_axes"]["RAnkleAngles"]["rms_deg"]) > 1 and any("ankle" in n for n in pig_report["notes"])
+    assert [m["name"] for m in pig_report["models"]] == ["no suffix"] and pig_report["models"][0]["axes"] == ""
 
 
 def test_from_markers_differs_where_the_constructions_differ(pig_report):
     """The workbook's frames from PiG's markers: the hip as PiG's (same hip centre, same knee line), the knee's
     rotation off by a constant (the malleoli, not the knee axis, turn the shank: tibial torsion)."""
     for side in "LR":
-        assert max(pig_report["from_markers"][f"{side}Hip"]["rms_deg"]) < 0.2
-        rotation = pig_report["from_markers"][f"{side}Knee"]
+        assert max(pig_report["from_markers"][f"{side}HipAngles"]["rms_deg"]) < 0.2
+        rotation = pig_report["from_markers"][f"{side}KneeAngles"]
         assert rotation["rms_deg"][2] > 5 and abs(abs(rotation["mean_deg"][2]) - rotation["rms_deg"][2]) < 0.1
         assert rotation["rms_deg"][0] < 3  # flexion stays close
 
@@ -55,12 +63,14 @@ def test_the_command_prints_json_and_a_table():
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     report = json.loads(run.stdout)
-    assert set(report["from_axes"]) == {"LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle"}
+    names = {f"{s}{j}Angles" for s in "LR" for j in ("Hip", "Knee", "Ankle")}
+    assert set(report["from_axes"]) == names and report["resolution"] == pytest.approx(0.0805, abs=1e-4)
     assert report["components"] == ["flexion", "adduction", "rotation"]
     run = subprocess.run([sys.executable, "-m", "lib.labdata", "compare", str(PIG), "--markerset", "plugin-gait"],
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0 and "RMS difference" in run.stdout
-    rows = [line.split() for line in run.stdout.splitlines() if line.split()[0] in report["model_angles"]]
+    assert run.returncode == 0 and "RMS difference" in run.stdout and "1 model(s): no suffix" in run.stdout
+    rows = [line.split() for line in run.stdout.splitlines() if line.split() and line.split()[1:2] and
+            line.split()[1] in names]
     assert [r[0] for r in rows] == ["LHip", "LKnee", "LAnkle", "RHip", "RKnee", "RAnkle"]
     assert all(len(r) == 8 for r in rows) and max(map(float, rows[0][2:5])) <= 0.1  # LHip from_axes
 
@@ -68,6 +78,7 @@ def test_the_command_prints_json_and_a_table():
 def test_the_command_says_what_it_cannot_compare(tmp_path):
     report = labdata.compare(course_file("walking.c3d"))
     assert report["markerset"] == "course" and report["from_axes"] == {} and report["from_markers"] == {}
+    assert report["models"] == [] and report["resolution"] is None  # walking.c3d is a float file
     assert any("no model joint angles" in c for c in report["cannot_compare"])
     bad = tmp_path / "broken.c3d"
     bad.write_bytes(b"not a c3d file at all")
@@ -180,11 +191,8 @@ def test_the_trial_is_a_parameter():
     pig = trial_parameters({"HMA_TRIAL": "pig_sub_labels.c3d", "HMA_STATIC": "", "HMA_MARKERSET": "plugin-gait"})
     assert not pig.is_course_trial and pig.static is None and "not the course trial" in pig.describe()
     walk, static = pig.load()
-    assert static.n_frames == 1 and static.name.startswith("pig_sub_labels.c3d frame ")
-    k = int(static.name.split()[-1])
-    assert all(np.isfinite(v[k]).all() for v in walk.markers.values())
-    assert not all(np.isfinite(v[:k]).all() for v in walk.markers.values()) or k == 0
-    np.testing.assert_array_equal(static_posture(walk).markers["LTRO"][0], walk.markers["LTRO"][k])
+    assert static is None  # a walk never stands still: no frame of it stands in for a static trial
+    assert "no standing window" in describe_posture(walk, static) and "Rs = I" in describe_posture(walk, static)
     assert trial_parameters({}, {"dynamic": "walking.c3d", "markerset": "auto"}).markerset == "auto"
     with pytest.raises(ValueError, match="trial dynamic: no file 'nothere.c3d'"):
         trial_parameters({"HMA_TRIAL": "nothere.c3d"})
@@ -206,7 +214,55 @@ def test_cgm_names_are_found_by_their_suffix():
     """pyCGM2 writes LHipAngles_PyCGM1 (and its own LHJC/LKJC/LAJC): the outputs and centres are found."""
     points = {(k + "_PyCGM1" if k.endswith("Angles") else k): v for k, v in load_trial(PIG).points.items()}
     points["LHJC"] = points.pop("LFEP")
-    names = labdata.model_angle_names(points, markersets.load("plugin-gait"))
+    found = labdata.model_outputs(points, markersets.load("plugin-gait"))
+    assert list(found) == ["_PyCGM1"]
+    names = found["_PyCGM1"]
     assert names["LHip"] == "LHipAngles_PyCGM1" and names["RAnkle"] == "RAnkleAngles_PyCGM1" and len(names) == 6
     built = markersets.landmarks(points, "plugin-gait")
     np.testing.assert_array_equal(built["LTRO"], points["LHJC"])
+
+
+def test_every_model_is_found_whatever_its_suffix():
+    """Suffixes with dots, digits and dashes beside the unsuffixed outputs: each model on its own."""
+    angles = np.zeros((5, 3))
+    points = {"LHipAngles": angles, "LHipAngles_CGM_2.4": angles, "LKneeAngles_CGM_2.4": angles,
+              "RHipAngles.2": angles, "RKneeAngles_v1-3": angles, "LHipAnglesX": np.full((5, 3), np.nan)}
+    found = labdata.model_outputs(points, markersets.load("plugin-gait"))
+    assert list(found) == ["", ".2", "_CGM_2.4", "_v1-3"]  # never recorded (all NaN): left out
+    assert found["_CGM_2.4"] == {"LHip": "LHipAngles_CGM_2.4", "LKnee": "LKneeAngles_CGM_2.4"}
+    assert found[".2"] == {"RHip": "RHipAngles.2"} and found[""] == {"LHip": "LHipAngles"}
+
+
+def test_compare_reports_every_model_under_its_own_name(vicon_cgm):
+    """PiG, CGM 2.4 (its own axes; its knee rotation 20 deg apart) and PyCGM1 (no axes of its own), in one float
+    file: each output is compared and reported under its own name; hip and knee within 0.1 deg on the axes."""
+    report = labdata.compare(vicon_cgm)
+    assert report["resolution"] is None and "stored as floats" in labdata.table(report)
+    assert [(m["name"], m["axes"]) for m in report["models"]] == [("no suffix", ""), ("_CGM_2.4", "_CGM_2.4"),
+                                                                  ("_PyCGM1", "")]
+    for suffix in ("", "_CGM_2.4"):
+        for side in "LR":
+            for joint in ("Hip", "Knee"):
+                row = report["from_axes"][f"{side}{joint}Angles{suffix}"]
+                assert row["frames"] > 150 and max(row["rms_deg"]) <= 0.1 and max(row["max_deg"]) <= 0.2, row
+    assert "LAnkleAngles_CGM_2.4" not in report["from_axes"]  # the file has no such output: none is made up
+    # the workbook's knee from the markers: 20 deg of rotation more from CGM 2.4 than from PiG, on each side
+    for side, sign in (("L", -1), ("R", 1)):
+        pig, cgm = (report["from_markers"][f"{side}KneeAngles{s}"]["mean_deg"][2] for s in ("", "_CGM_2.4"))
+        assert pig - cgm == pytest.approx(sign * c3d_variants.CGM24_TIBIA_TURN, abs=0.1)
+    assert any("_PyCGM1" in n and "unsuffixed axes" in n for n in report["notes"])
+    text = labdata.table(report)
+    assert "3 model(s): no suffix, _CGM_2.4, _PyCGM1" in text
+    assert all(f"{n} " in text for n in report["from_axes"])  # a row per output, under its own name
+
+
+def test_notebook_06_reads_its_file_from_course_toml(vicon_cgm):
+    """[trial] lab = auto: the trial when it holds a model's angles, else the PiG sample; lab names a file."""
+    assert lab_parameters({}, {"dynamic": "walking.c3d", "markerset": "course"}).dynamic == PIG
+    own = lab_parameters({}, {"dynamic": str(vicon_cgm), "markerset": "plugin-gait", "lab": "auto"})
+    assert own.dynamic == vicon_cgm and own.markerset == "plugin-gait" and own.static is None
+    named = lab_parameters({}, {"dynamic": "walking.c3d", "lab": str(vicon_cgm), "lab_markerset": "auto"})
+    assert named.dynamic == vicon_cgm and named.markerset == "auto"
+    assert lab_parameters({"HMA_LAB_FILE": str(vicon_cgm)}, {"dynamic": "walking.c3d"}).dynamic == vicon_cgm
+    with pytest.raises(ValueError, match="trial lab: no file 'nope.c3d'"):
+        lab_parameters({}, {"lab": "nope.c3d"})

@@ -6,7 +6,9 @@ import ezc3d
 import numpy as np
 import pytest
 
-from lib.given.mocap import MISSING_FLAGS, course_file, gait_cycle, load_trial, readc3d, unique_labels
+from lib.given.mocap import MISSING_FLAGS, course_file, gait_cycle, load_trial, plate_contact, readc3d, unique_labels
+from lib.given.plates import KISTLER, channel_name
+from tests import c3d_variants
 
 
 @pytest.mark.parametrize(
@@ -47,10 +49,11 @@ def test_gait_cycle_of_walking_3fp():
 
 def test_gait_cycle_errors():
     trial = load_trial(course_file("walking.c3d"))
-    with pytest.raises(ValueError, match=r"plate 3: no channel 'Fz3'; force channels: Fz1, Fz2"):
+    with pytest.raises(ValueError, match=r"plate 3: no vertical force channel \(Fz3, FZ3, Force.Fz3.*"
+                                         r"vertical force channels: Fz1, Fz2"):
         gait_cycle(73.5, trial.analogs, 120, 120)
     quiet = {"Fz1": np.full(50, -10.0), "Fz2": -trial.analogs["Fz2"]}
-    with pytest.raises(ValueError, match=r"plate 1: no contact.*36\.1 N.*largest -Fz seen: 10\.0 N"):
+    with pytest.raises(ValueError, match=r"plate 1: no contact.*36\.1 N.*largest load seen: 10\.0 N"):
         gait_cycle(73.5, quiet, 120, 120, plates=(1, 2))
     with pytest.raises(ValueError, match="BW"):
         gait_cycle(0, trial.analogs, 120, 120, plates=(1, 2))
@@ -121,3 +124,53 @@ def test_unreadable_files_name_the_file(tmp_path):
         readc3d(tmp_path / "missing.c3d")
     with pytest.raises(ValueError, match=r"'nope\.c3d' is not in .*available: pig_sub_labels\.c3d, subcali\.c3d, walking\.c3d"):
         course_file("nope.c3d")
+
+
+# --------------------------------------------------------------------------- other labs' files (tests/c3d_variants.py)
+
+
+@pytest.fixture(scope="module")
+def variants(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("variants")
+    return {name: build(folder / f"{name}.c3d") for name, build in c3d_variants.BUILDERS.items()}
+
+
+def test_plates_however_the_channels_are_named(variants):
+    """AMTI's FZ1, Kistler's eight channels, channels only FORCE_PLATFORM maps (either sign): the same plates."""
+    course = load_trial(course_file("walking.c3d"))
+    expected = {n: -course.analogs[f"Fz{n}"] for n in (1, 2)}  # the course's load: -Fz
+    assert {n: p.found_by for n, p in course.plates.items()} == {1: "FORCE_PLATFORM", 2: "FORCE_PLATFORM"}
+    for name, found_by in (("amti_names", "channel names"), ("kistler_names", "channel names"),
+                           ("plates_by_parameters", "FORCE_PLATFORM")):
+        trial = load_trial(variants[name])
+        assert sorted(trial.plates) == [1, 2], name
+        for n, plate in trial.plates.items():
+            assert plate.found_by == found_by and plate.corners is not None, (name, n)
+            np.testing.assert_allclose(plate.load, expected[n], atol=1e-3, err_msg=f"{name} plate {n}")
+    kistler = load_trial(variants["kistler_names"]).plates[2]
+    assert sorted(kistler.channels) == sorted(KISTLER) and kistler.channels["Fz4"] == "Fz4_2"  # the second plate
+    mapped = load_trial(variants["plates_by_parameters"]).plates
+    assert mapped[1].channels["Fz"] == "Channel9" and mapped[2].channels["Fz"] == "Channel3"
+    flipped = c3d_variants.plates_by_parameters(variants["no_plates"].with_name("flipped.c3d"), flip=True)  # Fz > 0
+    np.testing.assert_allclose(load_trial(flipped).plates[1].load, expected[1], atol=1e-3)
+    assert load_trial(variants["no_plates"]).plates == {} and load_trial(variants["no_plates"]).analogs == {}
+
+
+def test_a_vicon_file_float_and_integer(variants):
+    """Vicon's Force.Fz1 names the plate; POINT:SCALE gives an integer file's step and none for a float file."""
+    vicon = load_trial(variants["vicon_cgm"], "plugin-gait")
+    assert list(vicon.plates) == [1] and vicon.plates[1].channels["Fz"] == "Force.Fz1"
+    assert vicon.point_scale is None and vicon.body_mass == c3d_variants.BODY_MASS
+    assert load_trial(course_file("pig_sub_labels.c3d")).point_scale == pytest.approx(0.0805, abs=1e-4)
+    assert load_trial(course_file("walking.c3d")).point_scale is None  # written by ezc3d: float
+    vicon_data, _, frame_rate, analog_rate = readc3d(variants["vicon_cgm"])
+    first, last = plate_contact(vicon_data, 1, c3d_variants.BODY_MASS, frame_rate, analog_rate)
+    assert 0 < first < last < vicon.n_frames
+
+
+@pytest.mark.parametrize("label, expected", [
+    ("Fz1", (1, "Fz")), ("FZ2", (2, "Fz")), ("Force.Fz1", (1, "Fz")), ("Moment.Mx2", (2, "Mx")),
+    ("FP1Fz", (1, "Fz")), ("ForcePlate3.My", (3, "My")), ("Force Plate 1 Fz", (1, "Fz")), ("Fz", (1, "Fz")),
+    ("Fz_2", (2, "Fz")), ("EMG1", None), ("CH13", None), ("LFZ", None), ("Voltage.1", None)])
+def test_force_channel_names(label, expected):
+    assert channel_name(label) == expected

@@ -127,7 +127,7 @@ def test_notebooks_hold_no_solution_source(edition):
         lines = {ln.strip() for c in nb.cells for ln in c.source.splitlines()}
         assert not secret & lines, (source.name, sorted(secret & lines)[:5])
         assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"
-                   and "illustration" not in c.metadata.get("tags", [])), "outputs beyond the illustrations"
+                   and not {"illustration", "prose"} & set(c.metadata.get("tags", []))), "outputs beyond the illustrations"
         pair = jupytext.read(edition / "notebooks" / source.name)
         assert [c.source.strip() for c in pair.cells] == [c.source.strip() for c in nb.cells]
 

@@ -11,8 +11,9 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   boxes and starter cells, ``instructor-only`` cells go.  Each notebook is then
   executed twice.  With the reference ``lib``: it must run without an error
   (no scaffolding depends on an answer), and the outputs of its
-  ``illustration`` cells (figures and players that give nothing away) are kept;
-  all other outputs are cleared.  With the stubbed ``lib``: exactly the cells
+  ``illustration`` cells (figures and players that give nothing away) and of its
+  ``prose`` cells (sentences formatted from the trial's results, ``lib.given.prose``)
+  are kept; all other outputs are cleared.  With the stubbed ``lib``: exactly the cells
   that fail are tagged ``raises-exception``, so a run never stops at an
   unfinished function; the build fails if a notebook's first error is anything
   but ``NotImplementedError``.  Each answer cell's tag ``ex-<notebook>-<name>``
@@ -53,6 +54,8 @@ INSTRUCTOR_ONLY = {"sphinx", "myst-nb", "sphinx-book-theme", "sphinx-copybutton"
                    "playwright", "axe-playwright-python", "pytest-xdist", "pyyaml", "nbval"}
 #: what ``make check`` imports (the self-check and the student's three files): the edition's first, small install
 CHECK_PACKAGES = ("numpy", "sympy")
+#: the cells whose outputs the edition keeps (computed with the reference lib): figures, players, the trial's prose
+KEPT = {"illustration", "prose"}
 GITIGNORE = ".venv/\nbuild/\n*.egg-info/\n__pycache__/\n.ipynb_checkpoints/\n.jupyter/\n"
 
 
@@ -149,7 +152,7 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
 
 
 def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
-    """Run ``nb`` with the reference ``lib``; keep the outputs of its ``illustration`` cells only.
+    """Run ``nb`` with the reference ``lib``; keep the outputs of its ``illustration`` and ``prose`` cells only.
 
     Refuses (SystemExit) a notebook that raises: its scaffolding would depend on an answer.
     """
@@ -161,7 +164,7 @@ def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
         if errors:
             raise SystemExit(f"{workdir.name}: with the reference lib, student cell {k} raises {errors[0].ename}: "
                              "scaffolding must not depend on an answer\n" + cell.source[:300])
-        if "illustration" in cell.metadata.get("tags", []):
+        if KEPT & set(cell.metadata.get("tags", [])):
             cell.outputs, cell.execution_count = done.outputs, None
             for out in cell.outputs:
                 if out.get("output_type") == "execute_result":

@@ -202,7 +202,8 @@ def unloaded_limit(body_mass: float | None, share: float = 0.05) -> tuple[float,
     if body_mass and body_mass > 0:
         limit = share * body_mass * GRAVITY
         return limit, f"{share:.0%} of body weight ({body_mass:g} kg): {limit:.1f} N"
-    return UNLOADED_NEWTONS, f"{UNLOADED_NEWTONS:g} N (the file records no body mass)"
+    return UNLOADED_NEWTONS, (f"{UNLOADED_NEWTONS:g} N (the file records no body mass; with one: {share:.0%} of "
+                              "body weight)")
 
 
 def loaded_frames(load: np.ndarray, limit: float, point_rate: float, analog_rate: float) -> tuple[int, int] | None:

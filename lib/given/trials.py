@@ -11,7 +11,7 @@ Asserts that hold only for the course's own trial (its plates, its frames) run o
 when :attr:`TrialParameters.is_course_trial` is true; the notebooks say so where they do.
 
 Without a static trial, exercise 3's standing posture is the trial's quietest standing
-window (:func:`standing_window`: every landmark still, both feet down, for half a second),
+window (:func:`standing_window`: every landmark within 10 mm, both feet down, for half a second),
 or none: a walking frame never stands in for standing.  Notebook 06 reads its file from
 ``[trial] lab`` (:func:`lab_parameters`).
 """
@@ -133,8 +133,8 @@ def trial_parameters(environ: Mapping | None = None, table: Mapping | None = Non
                            markerset=name)
 
 
-#: Quiet standing: every landmark slower than this (mm/s) ...
-STANDING_SPEED = 50.0
+#: Quiet standing: every landmark within this distance (mm) of its mean position ...
+STANDING_MM = 10.0
 #: ... for at least this long (s) ...
 STANDING_SECONDS = 0.5
 #: ... with both feet down: each heel and toe within this (mm) of its lowest height in the trial.
@@ -142,45 +142,46 @@ FEET_DOWN = 30.0
 
 
 def standing_window(walk: Trial) -> tuple[int, int, float]:
-    """The trial's quietest standing window: first and last frame (0-based, inclusive) and its top speed.
+    """The trial's quietest standing window: first and last frame (0-based, inclusive) and how still it is.
 
-    A window stands when, in every one of its frames (at least :data:`STANDING_SECONDS`), every
-    landmark moves slower than :data:`STANDING_SPEED` and both feet are down (each ``HEE`` and ``TOE``
-    within :data:`FEET_DOWN` of its lowest height in the trial; the lab's z is up).  Of the windows
-    that stand, the one whose fastest landmark is slowest; walking never qualifies (the pelvis
-    alone moves at about 1 m/s).
+    A window stands when, over :data:`STANDING_SECONDS`, every landmark stays within
+    :data:`STANDING_MM` of its mean position in the window (postural sway is a few mm; a step moves
+    the pelvis by hundreds) and both feet are down in every frame (each ``HEE`` and ``TOE`` within
+    :data:`FEET_DOWN` of its lowest height in the trial; the lab's z is up).  Of the windows that
+    stand, the stillest.  Positions, not speeds: unfiltered marker noise makes speeds large while
+    the subject stands still.
 
     Returns
     -------
     first, last : int
-    speed : float
-        The fastest landmark's speed in the window (mm/s).
+    spread : float
+        The largest distance (mm) of a landmark from its mean position in the window.
 
     Raises
     ------
     ValueError
-        No window stands; the message gives the quietest half second found and why it is not standing.
+        No window stands; the message gives the stillest half second found and why it is not standing.
     """
     n = max(2, int(np.ceil(STANDING_SECONDS * walk.point_rate)))
     if walk.n_frames < n:
         raise ValueError(f"{walk.name}: {walk.n_frames} frames, shorter than the {STANDING_SECONDS:g} s "
                          "a standing window needs")
     xyz = np.stack(list(walk.markers.values()))  # [nlandmarks, nframes, 3]
-    speed = np.linalg.norm(np.gradient(xyz, axis=1), axis=2) * walk.point_rate
-    fastest = np.where(np.isfinite(speed).all(axis=0), speed.max(axis=0, initial=0.0), np.inf)
+    windows = np.lib.stride_tricks.sliding_window_view(xyz, n, axis=1)  # [nlandmarks, nwindows, 3, n]
+    away = np.linalg.norm(windows - windows.mean(axis=3, keepdims=True), axis=2)  # [nlandmarks, nwindows, n]
+    spread = np.where(np.isfinite(away).all(axis=(0, 2)), np.nan_to_num(away).max(axis=(0, 2)), np.inf)
     feet = [walk.markers[f"{s}{m}"][:, 2] for s in "LR" for m in ("HEE", "TOE") if f"{s}{m}" in walk.markers]
     down = np.all([z - np.nanmin(z) < FEET_DOWN for z in feet], axis=0) if feet else np.ones(walk.n_frames, bool)
-    windows = np.lib.stride_tricks.sliding_window_view(fastest, n).max(axis=1)
     standing = np.lib.stride_tricks.sliding_window_view(down, n).all(axis=1)
-    quiet = np.where(standing, windows, np.inf)
+    quiet = np.where(standing, spread, np.inf)
     k = int(np.argmin(quiet))
-    if not np.isfinite(quiet[k]) or quiet[k] >= STANDING_SPEED:
-        j = int(np.argmin(windows))
+    if not np.isfinite(quiet[k]) or quiet[k] > STANDING_MM:
+        j = int(np.argmin(spread))
         feet_said = "both feet down" if standing[j] else "a foot off the floor"
         raise ValueError(
-            f"{walk.name}: no standing window: the quietest {STANDING_SECONDS:g} s (frames {j}-{j + n - 1}) has a "
-            f"landmark moving at {windows[j]:.0f} mm/s and {feet_said} (standing: every landmark slower than "
-            f"{STANDING_SPEED:g} mm/s, both feet down)")
+            f"{walk.name}: no standing window: in the stillest {STANDING_SECONDS:g} s (frames {j}-{j + n - 1}) a "
+            f"landmark moves {spread[j]:.0f} mm from its mean position, with {feet_said} (standing: every landmark "
+            f"within {STANDING_MM:g} mm, both feet down)")
     return k, k + n - 1, float(quiet[k])
 
 
@@ -195,7 +196,7 @@ def static_posture(walk: Trial) -> Trial:
     ValueError
         The trial never stands (the message says why): exercise 3 then needs a static trial.
     """
-    first, last, speed = standing_window(walk)
+    first, last, _ = standing_window(walk)
     return Trial(markers={n: m[first:last + 1].copy() for n, m in walk.markers.items()}, point_rate=walk.point_rate,
                  name=f"{walk.name} frames {first}-{last}", markerset=walk.markerset, subject=walk.subject)
 
@@ -205,13 +206,13 @@ def describe_posture(walk: Trial, static: Trial | None) -> str:
     if static is not None and not static.name.startswith(f"{walk.name} frames "):
         return f"static trial {static.name}: {static.n_frames} frame(s)"
     try:
-        first, last, speed = standing_window(walk)
+        first, last, spread = standing_window(walk)
     except ValueError as exc:
         return (f"no static trial, and {exc.args[0].split(': ', 1)[1]}: exercise 3 removes no offset here "
                 "(Rs = I for every joint); give the lab's static trial as [trial] static in course.toml")
     return (f"no static trial: {walk.name} stands still in frames {first}-{last} "
-            f"({(last - first + 1) / walk.point_rate:.2f} s, every landmark slower than {speed:.0f} mm/s, "
-            "both feet down): their mean posture stands in for the static trial")
+            f"({(last - first + 1) / walk.point_rate:.2f} s, every landmark within {spread:.1f} mm of its mean "
+            "position, both feet down): their mean posture stands in for the static trial")
 
 
 #: The static joint matrices when there is no standing posture: nothing is removed.
