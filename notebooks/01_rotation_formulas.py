@@ -6,6 +6,11 @@
 #     name: python3
 # ---
 
+# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+from lib.given.prose import course_header
+
+course_header()
+
 # %% [markdown]
 # # 習題一:12 種旋轉順序的旋轉矩陣公式
 #

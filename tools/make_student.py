@@ -57,6 +57,11 @@ CHECK_PACKAGES = ("numpy", "sympy")
 #: the cells whose outputs the edition keeps (computed with the reference lib): figures, players, the trial's prose
 KEPT = {"illustration", "prose"}
 GITIGNORE = ".venv/\nbuild/\n*.egg-info/\n__pycache__/\n.ipynb_checkpoints/\n.jupyter/\n"
+#: a notebook is merged whole: nbgitpuller merges the instructor's update with ``-Xours``, and with this a notebook
+#: the student changed stays theirs, outputs and answers, while one they never touched takes the update (git's
+#: line merge would splice the instructor's JSON lines into the student's notebook)
+GITATTRIBUTES = ("# A notebook is merged whole (nbgitpuller: git merge -Xours): yours if you changed it, else the update.\n"
+                 "*.ipynb merge=binary\n")
 
 
 def _package(line: str) -> str | None:
@@ -149,6 +154,20 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
     except ExerciseError as exc:
         raise SystemExit(f"{source.name}: {exc}") from None
     return nb
+
+
+def stable_ids(nb: nbformat.NotebookNode) -> None:
+    """Give each cell an id made from its type and text (``-2``, ``-3`` … for repeats), not a random one.
+
+    An unchanged notebook then comes out byte for byte the same, so a rebuild of the edition changes only
+    what changed (a small history; nbgitpuller leaves a student's copy of an unchanged notebook alone)."""
+    import hashlib
+
+    seen: dict[str, int] = {}
+    for cell in nb.cells:
+        digest = hashlib.sha256(f"{cell.cell_type}\0{cell.source}".encode()).hexdigest()[:12]
+        seen[digest] = seen.get(digest, 0) + 1
+        cell["id"] = digest if seen[digest] == 1 else f"{digest}-{seen[digest]}"
 
 
 def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
@@ -266,6 +285,7 @@ def build(out: Path) -> None:
     (out / "requirements-check.txt").write_text(
         check_requirements((ROOT / "requirements.txt").read_text(encoding="utf-8")), encoding="utf-8")
     (out / ".gitignore").write_text(GITIGNORE, encoding="utf-8")
+    (out / ".gitattributes").write_text(GITATTRIBUTES, encoding="utf-8")
     for template in TEMPLATES.iterdir():
         if template.suffix == ".md":  # the course's facts (points, notebooks, limits) from course.toml
             (out / template.name).write_text(course_docs.render(template.read_text(encoding="utf-8")),
@@ -290,6 +310,7 @@ def build(out: Path) -> None:
         if first_error not in (None, "NotImplementedError"):
             raise SystemExit(f"{source.name}: the student notebook first fails with {first_error}, "
                              "not at an unfinished exercise")
+        stable_ids(nb)
         nbformat.write(nb, out / "notebooks" / f"{source.stem}.ipynb")
         jupytext.write(nb, out / "notebooks" / source.name, fmt="py:percent")
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)

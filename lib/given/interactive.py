@@ -16,6 +16,7 @@ in zh-TW; the frames are 100-dpi PNGs of 256 colours, so that the smallest text
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 import io
 import json
@@ -112,6 +113,10 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
     the accessible name of its image and of its controls' group.
     """
     uid = re.search(r'id="_anim_img(\w+)"', page).group(1)
+    # matplotlib's id is random: one from the player's own content instead, so that an unchanged notebook is
+    # written byte for byte the same (the student edition's history, nbgitpuller's merges)
+    stable = hashlib.sha256((title + page.replace(uid, "")).encode()).hexdigest()[:32]
+    page, uid = page.replace(uid, stable), stable
     page = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>', "", page)
     page = re.sub(r'"(data:image/png;base64,[^"]+)"', lambda m: f'"{_small_png(m.group(1))}"',
                   page.replace("\\\n", ""))
