@@ -5,7 +5,7 @@ copy (ezc3d writes float C3D: ``POINT:SCALE`` negative).  ``python -m tests.c3d_
 all into the folder ``OUT``, e.g. to run the notebooks on one (``[trial] dynamic = "OUT/vicon_cgm.c3d"``).
 
 ``vicon_cgm``
-    A pyCGM2/Vicon walking trial: the Plug-in Gait sample with one force plate (its second, struck by the
+    A pyCGM2/Vicon walking trial: the Plug-in Gait sample (frames 30-300 of it) with one force plate (its second, struck by the
     left foot) whose channels are named as Vicon Nexus names them (``Force.Fx1`` … ``Moment.Mz1``), a body
     mass, float storage, and two more models beside PiG's unsuffixed outputs: ``_CGM_2.4`` with its own
     segment axes (its tibia turned 20° about its long axis, so its knee rotation differs by 20°) and
@@ -102,9 +102,19 @@ def _turn(axis: np.ndarray, vector: np.ndarray, degrees: float) -> np.ndarray:
             + k * np.einsum("ni,ni->n", k, vector)[:, None] * (1 - np.cos(t)))
 
 
+def _cut(c3d, first: int, last: int) -> None:
+    """Keep marker frames ``first`` to ``last`` (inclusive) and the analog samples that go with them."""
+    per_frame = int(round(float(c3d["parameters"]["ANALOG"]["RATE"]["value"][0])
+                          / float(c3d["parameters"]["POINT"]["RATE"]["value"][0])))
+    c3d["data"]["points"] = np.asarray(c3d["data"]["points"])[:, :, first:last + 1]
+    c3d["data"]["meta_points"] = {k: np.asarray(v)[:, :, first:last + 1] for k, v in c3d["data"]["meta_points"].items()}
+    c3d["data"]["analogs"] = np.asarray(c3d["data"]["analogs"])[:, :, first * per_frame:(last + 1) * per_frame]
+
+
 def vicon_cgm(path: Path) -> Path:
     """The pyCGM2/Vicon trial (see the module docstring)."""
     c3d = _read("pig_sub_labels.c3d")
+    _cut(c3d, 30, 300)  # not the sample's own frames: another trial's counts, cycle and percentages
     prefix = "Matt:"
     analogs = np.asarray(c3d["data"]["analogs"], dtype=float)[0]
     old = list(c3d["parameters"]["ANALOG"]["LABELS"]["value"])

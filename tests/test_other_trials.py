@@ -66,7 +66,7 @@ def test_a_notebook_runs_on_another_trial_and_says_which(trial, notebook):
     assert len(parameters) == 1, "one cell of parameters"
     said = "".join(o.get("text", "") for o in parameters[0].outputs)
     expected = Path(environment(trial)["HMA_TRIAL"]).name
-    assert expected in said and "not the course trial" in said, said
+    assert expected in said and "not the course" in said, said  # 06: "not the course's sample"
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
 
