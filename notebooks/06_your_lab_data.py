@@ -152,8 +152,8 @@ for suffix in ours_axes:
     if own_axes[suffix]:
         names = models[suffix]
         show(plot_differences(frames, {names[k]: ours_axes[suffix][k] - points[names[k]] for k in hip_knee if k in names},
-                              step=scale, title=f"{trial.name}, model {labdata.model_name(suffix)}: "
-                                                "workbook ZXY on the model's axes minus the model's angles"))
+                              step=scale, title=f"{trial.name} ({labdata.model_name(suffix)}): "
+                                                "ZXY on the model's axes minus its angles"))
 
 # %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
 def zh_model(suffix):
