@@ -438,6 +438,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     for cell in (c for c in nb.cells if "exercise" in c.metadata.get("tags", [])):
         cell.source = "Rc1 與 Rc2 不同:旋轉軸不同。" if cell.cell_type == "markdown" else "print('my answer')"
     nbformat.write(nb, answered)
+    as_saved = answered.read_text(encoding="utf-8")
     broken = work / "notebooks" / "04_questions.ipynb"  # an answer that raises
     nb = nbformat.read(broken, as_version=4)
     next(c for c in nb.cells if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code").source = \
@@ -463,8 +464,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     assert "warning: 04_questions: raised in 1 cell(s)" in run.stdout and "left as given" in run.stdout
     assert manifest["notebooks"]["03_static_offset"]["untouched_answers"] == []
     assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")  # the executed copy
-    assert all(not c.get("outputs") for c in nbformat.read(answered, as_version=4).cells
-               if c.cell_type == "code")  # the student's own notebook is untouched
+    assert answered.read_text(encoding="utf-8") == as_saved  # the student's own notebook is untouched
 
 
 def test_submit_refuses_a_bad_id(edition, tmp_path):
@@ -484,7 +484,7 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
     work = tmp_path / "edition"
     shutil.copytree(edition, work)
     setup = next(c.source for c in nbformat.read(work / "notebooks" / "03_static_offset.ipynb", as_version=4).cells
-                 if c.cell_type == "code")
+                 if c.cell_type == "code" and "prose" not in c.metadata.get("tags", []))  # after the course's header
     assert setup.startswith("%load_ext autoreload\n%autoreload 2\n")
     km, kc = start_new_kernel(kernel_name="python3", cwd=str(work / "notebooks"),
                               env={**os.environ, "PYTHONPATH": str(work)})
