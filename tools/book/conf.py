@@ -25,6 +25,7 @@ exclude_patterns = ["_build", "**.ipynb_checkpoints", "book.json", "search_words
 nb_execution_mode = "off"  # the builder executed the notebooks (or, for the student edition, did not on purpose)
 nb_ipywidgets_js = {}  # no widget manager from a CDN: widget outputs became a note pointing to the players
 nb_merge_streams = True
+nb_render_markdown_format = "myst"  # the notebooks' prose cells display Markdown with $math$: typeset it too
 nb_code_prompt_show = "顯示程式碼"  # the hide-input toggles, in zh-TW
 nb_code_prompt_hide = "隱藏程式碼"
 myst_enable_extensions = ["dollarmath", "amsmath"]
