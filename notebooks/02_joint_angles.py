@@ -428,12 +428,17 @@ print(f"{cycle_side} hip: largest extension at {percent[hip_k]:.0f}%; {cycle_sid
       f"{percent[ankle_k]:.0f}% of the cycle")
 
 # %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
-knees = sorted(round(v[0]) for v in peak.values())
-responses = sorted(round(v) for v in loading.values())
+def span(values) -> str:
+    """``59–68`` (rounded), or one number when they round alike."""
+    values = list(values)
+    low, high = round(min(values)), round(max(values))
+    return f"{low}" if low == high else f"{low}–{high}"
+
+
 say(("曲線形狀符合典型的平地步態:" if params.is_course_trial else "和典型的平地步態對照:")
-    + (f"每一側在著地後約 {responses[0]}–{responses[1]}% 有一個小的承重屈膝 "
-       "(loading response);" if len(responses) == 2 else "承重屈膝 (loading response) 不是兩側都看得到;")
-    + f"擺盪期 (swing) 膝屈曲到約 {knees[0]}–{knees[1]}°(上一格印出:"
+    + (f"每一側在著地後約 {span(loading.values())}% 有一個小的承重屈膝 "
+       "(loading response);" if len(loading) == 2 else "承重屈膝 (loading response) 不是兩側都看得到;")
+    + f"擺盪期 (swing) 膝屈曲到約 {span(v[0] for v in peak.values())}°(上一格印出:"
     + "、".join(f"{SIDE_ZH[s]}膝 {peak[s][0]:.0f}° 在 {peak[s][1]:.0f}%" for s in "LR") + ");"
     + f"{SIDE_ZH[cycle_side]}髖在 {percent[hip_k]:.0f}% 伸展到最大(正常是站立期末、對側腳著地之後),"
     f"{SIDE_ZH[cycle_side]}踝在 {percent[ankle_k]:.0f}% 蹠屈最多(正常是推蹬 push-off 時)。")
