@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lib.given.anatomy import SIDES, get_markers, side_prefix
+from lib.given.mocap import over_plate
 from lib.given.plates import loaded_frames, unloaded_limit
 from lib.segments import CoordPelvis  # the student's
 
@@ -165,8 +166,6 @@ def plate_contacts(trial, share_of_weight: float = 0.05) -> tuple[list[PlateCont
         first, last = frames
         share, side = {}, None
         if plate.corners is not None:
-            from lib.given.mocap import over_plate
-
             floor = float(np.mean(plate.corners[:, 2]))
             for s in SIDES:
                 on = np.zeros(last - first + 1, dtype=bool)

@@ -3,7 +3,8 @@
 A file processed by Plug-in Gait (PiG) or the Conventional Gait Model (pyCGM2)
 carries the model's segment axes (``PELO PELA PELL PELP``, ``LFEO`` …: origin and
 a point on each of the anterior, lateral and proximal axes) and its joint angles
-(``LHipAngles`` … ``RAnkleAngles``, or with a suffix such as ``_PyCGM1``).  The
+(``LHipAngles`` … ``RAnkleAngles``), often for several models side by side, each with its
+suffix (``LHipAngles_PyCGM1``, ``LHipAngles_CGM_2.4``, and its axes ``PELO_CGM_2.4`` …).  The
 model's hip and knee angles are a Cardan sequence: flexion about the proximal
 segment's lateral axis, ab/adduction about the floating axis, rotation about the
 distal long axis.  With the workbook's axes (x anterior, y up, z to the right)
