@@ -35,7 +35,9 @@ import numpy as np
 from lib.given.anatomy import COURSE_NAMES, JOINTS, clinical_angles
 from lib.given.events import cycle_percent, first_cycle
 from lib.given.limbs import segment_rotations
-from lib.given.plots import SIDE_NAMES, plot_offset, show
+import matplotlib.pyplot as plt
+
+from lib.given.plots import SIDE_NAMES, show
 from lib.given.prose import JOINT_ZH, SIDE_ZH, say
 from lib.given.selfcheck import check
 from lib.given.trials import NO_OFFSET, describe_posture, trial_parameters
@@ -101,7 +103,7 @@ else:
     say(f"站立時的角度最大到 {ranked[0][0]:.0f}°(例如{'、'.join(examples)})。")
 
 # %% [markdown]
-# 站立時的角度一般不是 0:這不是受試者真的彎著腿站,而是標記點黏貼位置與骨骼形狀,
+# 站立時的關節角度一般不是 0°(上面印出的「初始角度」)。這不是受試者真的彎著腿站,而是標記點黏貼位置與骨骼形狀,
 # 使「座標系統對齊」與「解剖中立姿勢」不一致。
 #
 # ## 2. 兩個公式
@@ -171,13 +173,16 @@ check("largest_difference")
 
 # %% [markdown] tags=["prompt", "ex-figures"]
 # **✏️ 習題三的圖**:將兩側的髖、膝、踝關節繪圖(講義習題三):每個關節一張圖,圖內三個軸對應三個旋轉角(Z、X、Y),
-# 每個軸兩條線——扣除靜態校正初始值前、後(以 $R_{c1}$)的角度曲線,並用箭頭標出差異最大的時間點(只看週期內的幀)。
-# 可以用 `plot_offset(percent, before, after, joint, side, arrows)` 畫曲線,它把箭頭畫在你給的三個幀號 `arrows`(Z、X、Y 各一);
-# 也可以自己用 matplotlib 畫。
+# 每個軸兩條線——扣除靜態校正初始值前、後(以 $R_{c1}$)的角度曲線,橫軸是 % 步態週期(只畫週期內的幀),
+# 並用箭頭標出差異最大的時間點(用你的 `largest_difference` 找出那一幀,`ax.annotate` 畫箭頭),標上差了幾度。
+# 圖要讓人讀得出來:軸的名稱與單位、兩條線的圖例、每張圖是哪一側的哪一個關節。`show(fig)` 顯示一張圖。
 
 # %%
 # BEGIN SOLUTION
-# starter: # show(plot_offset(percent, before[side, joint], after1[side, joint], joint, side, arrows=[...])) draws one joint
+# starter: fig, axs = plt.subplots(3, 1, figsize=(6.4, 7.0), sharex=True)  # one joint of one side: Z, X, Y
+# starter: # ✏️ 每個軸:percent[in_cycle] 上的 before 與 after1 兩條線、箭頭與它的差;六張圖(兩側 × 三個關節)
+from lib.given.plots import plot_offset  # the instructor's figure (not in the student edition)
+
 for joint in JOINTS:
     for side in SIDES:
         arrows = [largest_difference(before[side, joint][:, k], after1[side, joint][:, k], within=in_cycle)[0]
@@ -242,6 +247,8 @@ for side in SIDES:
 print(f"largest difference: {SIDE_NAMES[side_w]} {joint_w}, {d_w:+.1f} deg")
 
 # the joint that differs most: its two curves in one figure (dashed Rc1, solid Rc2)
+from lib.given.plots import plot_offset  # the instructor's figure (not in the student edition)
+
 arrows_w = [largest_difference(after1[side_w, joint_w][:, k], after2[side_w, joint_w][:, k], within=in_cycle)[0]
             for k in range(3)]
 show(plot_offset(percent, after1[side_w, joint_w], after2[side_w, joint_w], joint_w, side_w, arrows=arrows_w,
@@ -266,13 +273,16 @@ if params.is_course_trial:
 #   而是 $A R_s \mathbf e_z$——靜態站立時遠端肢段的 $z$ 軸,固定在近端肢段上、隨它移動。
 #   膝站立時有多少旋轉 $\varphi$,這條屈曲軸就偏了多少:繞偏斜 $\varphi$ 的軸屈曲 $\theta$,有 $\sin^{-1}(\sin\theta\,\sin\varphi)$
 #   漏到 X 角。上一格用資料算出右膝屈曲最大時的這個量,並與那裡 $R_{c1}$ 的 X 角(一個「外展」)比較:偏斜的屈曲軸解釋了大部分的這個假外展。
-# * $R_{c2} = R_d R_s^{T} = A^{T} (B R_s^{T})$:第一個軸仍是近端的 $z$,改變的是第三個軸;膝的 X 角在擺盪期維持在 0° 附近。
+# * $R_{c2} = R_d R_s^{T} = A^{T} (B R_s^{T})$:第一個軸仍是近端的 $z$,改變的是第三個軸;膝 $R_{c2}$ 的 X 角沒有那個假外展
+#   (下一格寫出兩個公式的 X 角在週期內的範圍)。
 #
 # 兩者的關係是 $R_{c2} = R_d\, R_{c1}\, R_d^{T}$:同樣大小的旋轉、不同的旋轉軸(`04_questions` 有完整的驗證)。
 
 # %% tags=["instructor-only", "prose", "remove-input"] jupyter={"source_hidden": true}
 ankles = [v for (side, joint), v in by_joint.items() if joint == "ankle"]
 others = {key: v for key, v in by_joint.items() if key[1] != "ankle"}
+knee_x = {s: tuple(f(a[s, "knee"][in_cycle, 1]) for a in (after1, after2) for f in (np.nanmin, np.nanmax))
+          for s in SIDES}  # the knees' X angle over the cycle: Rc1's false abduction, Rc2 without it
 low, high = min(others, key=others.get), max(others, key=others.get)
 if max(by_joint.values()) < 0.05:
     say("這份資料沒有站立的姿勢可用 ($R_s = I$):兩個公式相同,沒有差可看。")
@@ -280,7 +290,9 @@ else:
     say(f"在這份資料上,踝關節的兩個公式最多差 {min(ankles):.1f}–{max(ankles):.1f}°;髖與膝差 {others[low]:.1f}–{others[high]:.1f}°"
         f"({SIDE_ZH[low[0]]}{JOINT_ZH[low[1]]}最小、{SIDE_ZH[high[0]]}{JOINT_ZH[high[1]]}最大)。右膝站立時有約 {phi:.0f}° 的旋轉:"
         f"屈曲最大(${theta:.0f}^\\circ$)時 $\\sin^{{-1}}(\\sin\\theta\\,\\sin\\varphi)$ 給出約 ${leak:.1f}^\\circ$,"
-        f"那裡 $R_{{c1}}$ 的 X 角是 ${valgus:.1f}^\\circ$。")
+        f"那裡 $R_{{c1}}$ 的 X 角是 ${valgus:.1f}^\\circ$。膝的 X 角在週期內:"
+        + ";".join(f"{SIDE_ZH[s]}膝 $R_{{c1}}$ {lo1:.1f}° 到 {hi1:.1f}°、$R_{{c2}}$ {lo2:.1f}° 到 {hi2:.1f}°"
+                   for s, (lo1, hi1, lo2, hi2) in knee_x.items()) + "。")
 
 # %% [markdown]
 # ## 小結

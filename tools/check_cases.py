@@ -8,8 +8,8 @@ fails when they no longer match what this file builds.
 Which checks exist, what each checks and its points are the spec's
 (:data:`lib.given.course.CHECKS`, ``course.toml``); here each check id has its builder
 (registered with :func:`builds`).  Each check has a *public* part (the inputs students' checks run, stored with the
-results expected from the reference solution and from the usual mistakes) and a
-*hidden* part (other random inputs and extra cases, built here at grading time
+results expected from the reference solution and digests of what the modelled
+mistakes return, :mod:`error_model`) and a *hidden* part (other random inputs and extra cases, built here at grading time
 and never written to disk).  The grader runs both; the student edition holds
 neither this file nor anything of the hidden part.  How results are judged and
 diagnosed is :mod:`lib.given.catalogue`.  Advisory checks (0 points) test the
@@ -23,28 +23,28 @@ from __future__ import annotations
 
 import argparse
 import warnings
+import zlib
 from pathlib import Path
 
 import numpy as np
 
 import course_secret
-from lib.given import catalogue
+import error_model
+import synthetic_subject
+from lib.given import catalogue, mistakes
 from lib.given import course as lib_course
 from lib.given.catalogue import Call, Check, ResultOf
 from lib.given.anatomy import JOINTS, SEGMENTS
 from lib.given.limbs import segment_rotations
-from lib.given.rotation_tools import mean_rotation
 from lib.joints import joint_rotations, largest_difference, static_joint_rotations
 from lib.given.mocap import course_file, load_trial
 from lib.given.rotation_tools import SEQUENCES
 from lib.rotations import Ang2Rot, RotAngConvFix, RotFormula, Rot2Ang
 from lib.segments import CoordFoot, CoordG2L, CoordL2G, CoordPelvis, CoordShank, CoordThigh
 
-#: A mistake's result is stored for the first frames only: enough to recognise it, and the data stay small.
-VARIANT_FRAMES = 6
 SPEC = {c.id: c for c in lib_course.CHECKS}
-#: walking.c3d frames of the public joint check
-PUBLIC_JOINT_FRAMES = np.arange(0, 159, 4)
+#: Frames of the synthetic subject's walk (one gait cycle; tools/synthetic_subject.py)
+SYNTHETIC_FRAMES = 60
 
 SEGMENT_BUILDERS = {"CoordPelvis": CoordPelvis, "CoordThigh": CoordThigh, "CoordShank": CoordShank,
                     "CoordFoot": CoordFoot}
@@ -87,74 +87,44 @@ def angle_data(R: np.ndarray, sequence: str, fixed: bool = False) -> dict:
             "order": np.array(order)}
 
 
-def quadrant_variants(angles: np.ndarray, columns=(0, 2)) -> list[np.ndarray]:
-    """The angles with the two usual quadrant mistakes: ``arctan(y / x)`` for ``arctan2(y, x)`` in one or
-    both of ``columns`` (the angle folded into (-90, 90]), and one lost minus sign (any one angle negated)."""
-    def folded(cols):
-        out = angles.copy()
-        out[:, cols] = (out[:, cols] + 90.0) % 180.0 - 90.0
-        return out
-
-    def negated(col):
-        out = angles.copy()
-        out[:, col] = -out[:, col]
-        return out
-
-    return [folded(list(columns))] + [folded([c]) for c in columns] + [negated(c) for c in range(3)]
-
-
-def euler_angle_variants(R, sequence) -> dict:
-    """Angles a student's Rot2Ang gives with the usual mistakes (either branch)."""
-    Rt = np.swapaxes(R, -1, -2)
-    return {"transposed": [quiet(Rot2Ang, Rt, sequence, solution=s) for s in (1, 2)],
-            "fixed-vs-euler": [quiet(RotAngConvFix, R, sequence)],
-            "quadrant": quadrant_variants(quiet(Rot2Ang, R, sequence))}
-
-
-def matrix_variants(theta, sequence) -> dict:
-    """Matrices a student's Ang2Rot gives with the usual mistakes."""
-    flips = [np.diag(d) for d in ((-1, 1, 1), (1, -1, 1), (1, 1, -1))]
-    return {"radians": [Ang2Rot(theta, sequence, degrees=False)],
-            "fixed-vs-euler": [quiet(RotAngConvFix, theta, sequence)],
-            "column-order": [Ang2Rot(theta[:, ::-1], sequence)],
-            "elemental-sign": [Ang2Rot(theta @ F, sequence) for F in flips]}
-
-
 def formula_call(sequence: str, points: np.ndarray, label: str | None = None) -> Call:
     """RotFormula(sequence) evaluated at ``points`` (radians, one column per symbol)."""
     import sympy as sp
 
     n = len(sequence)
     pts = points[:, :n]
-
-    def values(seq, at):
-        R = RotFormula(seq)
-        f = sp.lambdify(sp.symbols(f"t1:{n + 1}"), R, "numpy")
-        return np.stack([np.array(f(*p), dtype=float) for p in at])
-
-    variants = {"radians": [values(sequence, np.deg2rad(pts))]}
-    if n > 1:
-        # R_c(t3) R_b(t2) R_a(t1): the reversed sequence with the symbols in reverse
-        variants["fixed-vs-euler"] = [values(sequence[::-1], pts[:, ::-1])]
-        variants["column-order"] = [values(sequence, pts[:, ::-1])]
-    variants["elemental-sign"] = [values(sequence, pts * np.where(np.arange(n) == k, -1.0, 1.0)) for k in range(n)]
+    f = sp.lambdify(sp.symbols(f"t1:{n + 1}"), RotFormula(sequence), "numpy")
+    values = np.stack([np.array(f(*p), dtype=float) for p in pts])
     return Call([sequence], {}, label or f"'{sequence}'", "formula", output="formula",
-                data={"points": pts, "expected": values(sequence, pts), "nsym": np.array(n)}, variants=variants)
+                data={"points": pts, "expected": values, "nsym": np.array(n)})
 
 
 # --------------------------------------------------------------------------- the checks
 
 
 class Builder:
-    """The calls of each check: ``public[id]`` and ``hidden[id]``, from two seeded generators."""
+    """The calls of each check: ``public[id]`` and ``hidden[id]``, from two seeded generators.
 
-    def __init__(self):
+    Public calls of the handout's quantities (segment frames, joint matrices and their angles, ``Rs``,
+    ``Rc1``/``Rc2``) run on the synthetic subject (:mod:`synthetic_subject`, seeded by the public seed):
+    the public data that ships is no answer key of the homework.  Hidden calls may use the course's trial
+    (``walking.c3d``, ``subcali.c3d``): they never ship.
+    """
+
+    def __init__(self, course):
         self.walk = load_trial(course_file("walking.c3d")).markers
         self.static = load_trial(course_file("subcali.c3d")).markers
         self.segments = {side: segment_rotations(self.walk, side) for side in "LR"}
         self.static_segments = {side: segment_rotations(self.static, side) for side in "LR"}
         self.course = {side: joint_rotations(self.segments[side]) for side in "LR"}
         self.static_joints = {side: static_joint_rotations(self.static_segments[side]) for side in "LR"}
+        rng = np.random.default_rng(course.public_seed_of("synthetic-subject"))
+        self.synthetic_walk, self.synthetic_static = synthetic_subject.subject(rng, SYNTHETIC_FRAMES)
+        self.synthetic = {side: segment_rotations(self.synthetic_walk, side) for side in "LR"}
+        self.synthetic_static_segments = {side: segment_rotations(self.synthetic_static, side) for side in "LR"}
+        self.synthetic_joints = {side: joint_rotations(self.synthetic[side]) for side in "LR"}
+        self.synthetic_static_joints = {side: static_joint_rotations(self.synthetic_static_segments[side])
+                                        for side in "LR"}
 
     # -- RotFormula
     def formula(self, rng, sequences, hidden=False):
@@ -162,30 +132,24 @@ class Builder:
         return [formula_call(s, points, (f"hidden · '{s}'" if hidden else None)) for s in sequences]
 
     # -- Ang2Rot and the angles -> matrices directions
-    def a2m(self, theta, sequences, label=""):
-        return [Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": Ang2Rot(theta, s)},
-                     variants=matrix_variants(theta, s)) for s in sequences]
+    def a2m(self, theta, sequences, label="", degrees=True):
+        kwargs = {} if degrees else {"degrees": False}
+        return [Call([theta, s], kwargs, f"{label}'{s}'", "matrices",
+                     data={"expected": Ang2Rot(theta, s, degrees=degrees)}) for s in sequences]
 
     def fix_a2m(self, theta, sequences, label=""):
-        calls = []
-        for s in sequences:
-            variants = {"fixed-vs-euler": [Ang2Rot(theta, s)], "column-order": [Ang2Rot(theta, s[::-1])],
-                        "radians": [quiet(RotAngConvFix, theta, s, degrees=False)]}
-            expected = quiet(RotAngConvFix, theta, s)  # a [3, 3] input is three frames (the warning says so)
-            calls.append(Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": expected},
-                              variants=variants))
-        return calls
+        # a [3, 3] input is three frames (the warning says so)
+        return [Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": quiet(RotAngConvFix, theta, s)})
+                for s in sequences]
 
     # -- Rot2Ang and the matrices -> angles directions
-    def m2a(self, R, sequences, label="", judge="angles", fixed=False):
+    def m2a(self, R, sequences, label="", judge="angles", fixed=False, **kwargs):
         calls = []
         for s in sequences:
-            if fixed:  # the Euler angles of the same sequence instead of the fixed ones
-                variants = {"fixed-vs-euler": [quiet(Rot2Ang, R, s, solution=k) for k in (1, 2)],
-                            "quadrant": quadrant_variants(quiet(RotAngConvFix, R, s))}
-            else:
-                variants = euler_angle_variants(R, s)
-            calls.append(Call([R, s], {}, f"{label}'{s}'", judge, data=angle_data(R, s, fixed), variants=variants))
+            data = angle_data(R, s, fixed)
+            if kwargs.get("degrees") is False:
+                data["unit"] = np.array("rad")  # the judge reads the result in degrees
+            calls.append(Call([R, s], dict(kwargs), f"{label}'{s}'", judge, data=data))
         return calls
 
     def near_lock(self, rng, sequence, n=7):
@@ -228,8 +192,8 @@ class Builder:
         return Call([markers, side], {}, label, "frames", output="frames", data={"expected": R, "origin": V},
                     error_tag="nan-frames" if gaps else None)
 
-    def walking_frames(self, frames):
-        return {name: m[frames] for name, m in self.walk.items()}
+    def synthetic_frames(self, frames):
+        return {name: m[frames] for name, m in self.synthetic_walk.items()}
 
     def moved_frames(self, rng, n=12):
         """Held-back frames: walking.c3d frames, each moved by its own random rigid motion."""
@@ -240,63 +204,31 @@ class Builder:
 
     def coord_g2l(self, rng, n=25, label=""):
         R, V, P = random_rotations(rng, n), rng.uniform(-2000, 2000, (n, 3)), rng.uniform(-2000, 2000, (n, 3))
-        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordG2L(R, V, P)},
-                     variants={"transposed": [np.einsum("fij,fj->fi", R, P - V)],
-                               "origin": [np.einsum("fji,fj->fi", R, P) - V, np.einsum("fji,fj->fi", R, P + V)]})]
+        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordG2L(R, V, P)})]
 
     def coord_l2g(self, rng, n=25, label=""):
         R, V, P = random_rotations(rng, n), rng.uniform(-2000, 2000, (n, 3)), rng.uniform(-500, 500, (n, 3))
-        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordL2G(R, V, P)},
-                     variants={"transposed": [np.einsum("fji,fj->fi", R, P) + V],
-                               "origin": [np.einsum("fij,fj->fi", R, P + V), np.einsum("fij,fj->fi", R, P) - V]})]
+        return [Call([R, V, P], {}, label + f"[{n}, 3] points", "points", data={"expected": CoordL2G(R, V, P)})]
 
     # -- joints
-    @staticmethod
-    def joint_variants(Rg2: dict, joint: str, reduce=None) -> dict:
-        """A joint matrix with the usual mistakes: the proximal matrix not transposed, the relative rotation
-        in global coordinates, another pair of segments (``reduce``: what makes one static matrix of a stack)."""
-        def rel(a, b, ta=True, tb=False):
-            A = np.swapaxes(Rg2[a], -1, -2) if ta else Rg2[a]
-            B = np.swapaxes(Rg2[b], -1, -2) if tb else Rg2[b]
-            out = A @ B
-            return reduce(out) if reduce else out
-
-        p, d = JOINTS[joint]
-        pairs = [(a, b) for a in SEGMENTS for b in SEGMENTS if a != b and {a, b} != {p, d}]
-        return {"missing-transpose": [rel(p, d, ta=False)],
-                "global-relative": [rel(d, p, ta=False, tb=True), rel(p, d, ta=False, tb=True)],
-                "segment-pair": [rel(a, b) for a, b in pairs]}
-
     def joints_calls(self, Rg2: dict, label: str, gaps: bool = False) -> list[Call]:
         expected = joint_rotations(Rg2)
         return [Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"joint:{joint}",
-                     data={"expected": expected[joint]}, variants=self.joint_variants(Rg2, joint),
-                     error_tag="nan-frames" if gaps else None) for joint in JOINTS]
+                     data={"expected": expected[joint]}, error_tag="nan-frames" if gaps else None) for joint in JOINTS]
 
     def static_calls(self, Rg2: dict, label: str, gaps: bool = False) -> list[Call]:
         expected = static_joint_rotations(Rg2)
+        return [Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"static:{joint}",
+                     data={"expected": expected[joint][np.newaxis]}, error_tag="nan-frames" if gaps else None)
+                for joint in JOINTS]
 
-        def mean(R):
-            return quiet(mean_rotation, R)[np.newaxis]
-
-        def first(R):  # the first frame without NaN
-            return R[np.flatnonzero(~np.isnan(R).any(axis=(1, 2)))[:1]]
-
-        calls = []
-        for joint in JOINTS:
-            variants = self.joint_variants(Rg2, joint, reduce=mean)
-            variants["static-first-frame"] = [first(joint_rotations(Rg2)[joint])]
-            calls.append(Call([Rg2], {}, f"{label}, {joint}", "matrices", output=f"static:{joint}",
-                              data={"expected": expected[joint][np.newaxis]}, variants=variants,
-                              error_tag="nan-frames" if gaps else None))
-        return calls
-
-    def static_frames(self, rng, side: str, n: int, gaps, spread: float = 0.01) -> dict:
-        """A static trial of ``n`` frames from subcali.c3d's one: each frame seen in its own random global
-        orientation, each segment wobbling by about ``spread`` rad; the frames ``gaps`` NaN."""
+    def static_frames(self, rng, source: dict, side: str, n: int, gaps, spread: float = 0.01) -> dict:
+        """A static trial of ``n`` frames from a one-frame one (``source``: the segment matrices of the synthetic
+        subject's or subcali.c3d's): each frame seen in its own random global orientation, each segment wobbling
+        by about ``spread`` rad; the frames ``gaps`` NaN."""
         Q = random_rotations(rng, n)
         out = {}
-        for segment, R in self.static_segments[side].items():
+        for segment, R in source[side].items():
             wobble = Ang2Rot(np.rad2deg(rng.normal(0.0, spread, (n, 3))), "zxy")
             out[segment] = Q @ R[0] @ wobble
             out[segment][list(gaps)] = np.nan
@@ -329,23 +261,13 @@ class Builder:
     @staticmethod
     def largest_call(before, after, within, label) -> Call:
         k, d = largest_difference(before, after, within=within)
-        # |d| and -d coincide when d < 0: only a positive d proves a flipped sign, only a negative one |d|
-        variants = {"difference-sign" if d > 0 else "absolute-difference": [np.array([k, -d])],
-                    "one-based": [np.array([k + 1, d])]}
-        kwargs = {}
-        if within is not None:
-            kwargs = {"within": within}
-            variants["outside-window"] = [np.array(largest_difference(before, after))]
-            variants["window-index"] = [np.array([k - int(np.flatnonzero(within)[0]), d])]
-        return Call([before, after], kwargs, label, "largest", data={"expected": np.array([k, d])},
-                    variants=variants)
+        kwargs = {} if within is None else {"within": within}
+        return Call([before, after], kwargs, label, "largest", data={"expected": np.array([k, d])})
 
     def offset(self, Rs, Rd, method, label):
-        variants = {"offset-order": [Rd @ Rs.T if method == 1 else Rs.T @ Rd],
-                    "missing-transpose": [Rs @ Rd if method == 1 else Rd @ Rs]}
         kwargs = {"method": method} if method == 2 else {}
         expected = Rs.T @ Rd if method == 1 else Rd @ Rs.T
-        return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected}, variants=variants)
+        return Call([Rs, Rd], kwargs, label, "matrices", data={"expected": expected})
 
 
 
@@ -389,7 +311,49 @@ def _ang2rot(b, rng, hidden, h, check_id):
 def _ang2rot_gaps(b, rng, hidden, h, check_id):
     theta = b.with_gap(rng.uniform(-180, 180, (6, 3)))
     return [Call([theta, s], {}, f"'{s}', frame 2 NaN", "matrices", data={"expected": Ang2Rot(theta, s)},
-                 variants=matrix_variants(theta, s), error_tag="nan-frames") for s in ("zxy", "xzx")]
+                 error_tag="nan-frames") for s in ("zxy", "xzx")]
+
+
+@builds("ang2rot-one")
+def _ang2rot_one(b, rng, hidden, h, check_id):
+    theta = rng.uniform(-180, 180, (1, 3))
+    one, triple = ("xzy", "zyz") if hidden else ("zxy", "yxy")
+    return [Call([theta, one], {}, f"{h}[1, 3] '{one}'", "matrices", data={"expected": Ang2Rot(theta, one)}),
+            Call([theta[0], triple], {}, f"{h}[3] '{triple}'", "matrices",
+                 data={"expected": Ang2Rot(theta[0], triple), "single": np.array(True)})]
+
+
+@builds("ang2rot-radians")
+def _ang2rot_radians(b, rng, hidden, h, check_id):
+    return b.a2m(rng.uniform(-np.pi, np.pi, (20, 3)), ["yzx", "zyz"] if hidden else ["zxy", "xzx"], h, degrees=False)
+
+
+@builds("rot2ang-solution2")
+def _rot2ang_solution2(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 30), SEQUENCES, h, judge="branch2", solution=2)
+
+
+@builds("rot2ang-radians")
+def _rot2ang_radians(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 30), ["xyz", "zxz"] if hidden else ["zxy", "yzy"], h, degrees=False)
+
+
+@builds("rot2ang-one")
+def _rot2ang_one(b, rng, hidden, h, check_id):
+    R = random_rotations(rng, 1)
+    one, single = ("yxz", "xyx") if hidden else ("zxy", "xzx")
+    data = angle_data(R, single)
+    data = {k: v[0] if k in ("expected", "sol2") else v for k, v in data.items()} | {"single": np.array(True)}
+    return [Call([R, one], {}, f"{h}[1, 3, 3] '{one}'", "angles", data=angle_data(R, one)),
+            Call([R[0], single], {}, f"{h}[3, 3] '{single}'", "angles", data=data)]
+
+
+@builds("convert-one")
+def _convert_one(b, rng, hidden, h, check_id):
+    R, theta = random_rotations(rng, 1), rng.uniform(-180, 180, (1, 3))
+    seq = "yzx" if hidden else "zxy"
+    return [Call([R, seq], {}, f"{h}[1, 3, 3] '{seq}' -> angles", "angles", data=angle_data(R, seq)),
+            Call([theta, seq], {}, f"{h}[1, 3] '{seq}' -> matrices", "matrices", data={"expected": Ang2Rot(theta, seq)})]
 
 
 @builds("rot2ang-12")
@@ -419,16 +383,17 @@ def _rot2ang_lock(b, rng, hidden, h, check_id):
 
 @builds("rot2ang-course")
 def _rot2ang_course(b, rng, hidden, h, check_id):
-    side = "L" if hidden else "R"
-    R = np.concatenate([b.course[side][j] for j in ("hip", "knee", "ankle")])
-    return b.m2a(R, ["zxy", "yxz"] if hidden else ["zxy"], h)
+    if hidden:  # the course trial's left side
+        return b.m2a(np.concatenate([b.course["L"][j] for j in ("hip", "knee", "ankle")]), ["zxy", "yxz"], h)
+    return b.m2a(np.concatenate([b.synthetic_joints["R"][j] for j in ("hip", "knee", "ankle")]), ["zxy"],
+                 "synthetic subject, ")
 
 
 @builds("rot2ang-gaps")
 def _rot2ang_gaps(b, rng, hidden, h, check_id):
     R = b.with_gap(random_rotations(rng, 6))
-    return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s),
-                 variants=euler_angle_variants(R, s), error_tag="nan-frames") for s in ("zxy", "yxy")]
+    return [Call([R, s], {}, f"'{s}', frame 2 NaN", "angles", data=angle_data(R, s), error_tag="nan-frames")
+            for s in ("zxy", "yxy")]
 
 
 @builds("convert-m2a")
@@ -456,11 +421,10 @@ def _three(b, rng, hidden, h, check_id):
 
 @builds("convert-twice")
 def _convert_twice(b, rng, hidden, h, check_id):
-    side, label = ("L", "hidden · lRt2s") if hidden else ("R", "rRt2s")
-    R = b.course[side]["knee"]
+    R, label = (b.course["L"]["knee"], "hidden · lRt2s") if hidden else \
+        (b.synthetic_joints["R"]["knee"], "synthetic subject's rRt2s")
     # the first step is judged too: a function that hands its input back would pass the round trip alone
-    return [Call([R, "zxy"], {}, f"{label} -> angles", "angles", data=angle_data(R, "zxy"),
-                 variants=euler_angle_variants(R, "zxy")),
+    return [Call([R, "zxy"], {}, f"{label} -> angles", "angles", data=angle_data(R, "zxy")),
             Call([ResultOf(0), "zxy"], {}, f"{label} -> angles -> matrices", "matrices", data={"expected": R})]
 
 
@@ -481,14 +445,14 @@ def _joints(b, rng, hidden, h, check_id):
         calls = b.joints_calls(b.moved_segments(rng, "L"), "hidden · side L, moved frames")
         rand = {segment: random_rotations(rng, 15) for segment in SEGMENTS}
         return calls + b.joints_calls(rand, "hidden · random segment matrices")
-    return b.joints_calls({k: R[PUBLIC_JOINT_FRAMES] for k, R in b.segments["R"].items()}, "side R")
+    return b.joints_calls(b.synthetic["R"], "synthetic subject, side R")
 
 
 @builds("joints-gaps")
 def _joints_gaps(b, rng, hidden, h, check_id):
-    Rg2 = {k: R[:8].copy() for k, R in b.segments["R"].items()}
+    Rg2 = {k: R[:8].copy() for k, R in b.synthetic["R"].items()}
     Rg2["thigh"][2] = np.nan
-    return b.joints_calls(Rg2, "side R, thigh NaN in frame 2", gaps=True)
+    return b.joints_calls(Rg2, "synthetic subject, side R, thigh NaN in frame 2", gaps=True)
 
 
 @builds("static-course")
@@ -502,15 +466,17 @@ def _static(b, rng, hidden, h, check_id):
         return (b.static_calls({k: Q @ R for k, R in b.static_segments["L"].items()}, "hidden · side L, turned")
                 + b.static_calls({k: Q @ R[[frame]] for k, R in b.segments["L"].items()},
                                  "hidden · side L, one walking frame turned"))
-    return b.static_calls({k: Q @ R for k, R in b.static_segments["R"].items()}, "side R, subcali.c3d turned")
+    return b.static_calls({k: Q @ R for k, R in b.synthetic_static_segments["R"].items()},
+                          "synthetic subject's static trial, side R, turned")
 
 
 @builds("static-frames")
 def _static_frames(b, rng, hidden, h, check_id):
     if hidden:
-        return b.static_calls(b.static_frames(rng, "L", 8, gaps=(0, 5)), "hidden · side L, 8 frames, 0 and 5 NaN",
-                              gaps=True)
-    return b.static_calls(b.static_frames(rng, "R", 6, gaps=(3,)), "side R, 6 frames, frame 3 NaN", gaps=True)
+        return b.static_calls(b.static_frames(rng, b.static_segments, "L", 8, gaps=(0, 5)),
+                              "hidden · side L, 8 frames, 0 and 5 NaN", gaps=True)
+    return b.static_calls(b.static_frames(rng, b.synthetic_static_segments, "R", 6, gaps=(3,)),
+                          "synthetic subject, side R, 6 frames, frame 3 NaN", gaps=True)
 
 
 @builds("largest-diff")
@@ -527,14 +493,16 @@ def _largest(b, rng, hidden, h, check_id):
 @builds("offset-rc1", "offset-rc2")
 def _offset(b, rng, hidden, h, check_id):
     method = 1 if check_id == "offset-rc1" else 2
-    side, joint = ("L", "hip") if hidden else ("R", "knee")
-    return [b.offset(b.static_joints[side][joint], b.course[side][joint], method, f"{h}{side} {joint}")]
+    if hidden:  # the course trial's left hip
+        return [b.offset(b.static_joints["L"]["hip"], b.course["L"]["hip"], method, f"{h}L hip")]
+    return [b.offset(b.synthetic_static_joints["R"]["knee"], b.synthetic_joints["R"]["knee"], method,
+                     "synthetic subject, R knee")]
 
 
 @builds("offset-gaps")
 def _offset_gaps(b, rng, hidden, h, check_id):
-    Rd = b.with_gap(b.course["R"]["ankle"][:8])
-    call = b.offset(b.static_joints["R"]["ankle"], Rd, 1, "right ankle, frame 2 NaN")
+    Rd = b.with_gap(b.synthetic_joints["R"]["ankle"][:8])
+    call = b.offset(b.synthetic_static_joints["R"]["ankle"], Rd, 1, "synthetic subject, right ankle, frame 2 NaN")
     call.error_tag = "nan-frames"
     return [call]
 
@@ -546,15 +514,16 @@ def _segment(b, rng, hidden, h, check_id):
         markers = b.moved_frames(rng)
         calls = [b.frames_call(function, markers, s, f"hidden · side {s}, moved frames") for s in "LR"]
         return calls + [b.frames_call(function, b.static, s, f"hidden · side {s}, subcali.c3d") for s in "LR"]
-    markers = b.walking_frames(np.arange(0, 159, 8))
-    return [b.frames_call(function, markers, s, f"side {s}") for s in "LR"]
+    markers = b.synthetic_frames(np.arange(0, SYNTHETIC_FRAMES, 3))
+    return [b.frames_call(function, markers, s, f"synthetic subject, side {s}") for s in "LR"]
 
 
 @builds("thigh-gaps")
 def _thigh_gaps(b, rng, hidden, h, check_id):
-    markers = b.walking_frames(np.arange(0, 40, 8))
+    markers = b.synthetic_frames(np.arange(0, 40, 8))
     markers["LLFC"] = b.with_gap(markers["LLFC"])
-    return [b.frames_call("CoordThigh", markers, "L", "side L, LLFC missing in frame 2", gaps=True)]
+    return [b.frames_call("CoordThigh", markers, "L", "synthetic subject, side L, LLFC missing in frame 2",
+                          gaps=True)]
 
 
 @builds("g2l")
@@ -576,7 +545,7 @@ def build(hidden: bool = False, course=None, secret: str | None = None) -> list[
     check leaves every other check's data unchanged.  Points come from the course.
     """
     course = course or lib_course.current()
-    builder = Builder()
+    builder = Builder(course)
     checks = []
     for spec in lib_course.CHECKS:
         make = BUILDERS[spec.id]
@@ -588,10 +557,44 @@ def build(hidden: bool = False, course=None, secret: str | None = None) -> list[
                 call.args = [ResultOf(a.call + len(calls)) if isinstance(a, ResultOf) else a for a in call.args]
                 call.hidden = True
             calls += extra
-        for call in calls:  # a mistake is recognised from its first frames (see VARIANT_FRAMES)
-            call.variants = {tag: [v[:VARIANT_FRAMES] for v in vs] for tag, vs in call.variants.items()}
+        for k, call in enumerate(calls):  # the modelled mistakes: now for the public calls, when needed for hidden
+            if call.judge is None or any(isinstance(a, ResultOf) for a in call.args):
+                continue
+            seed = zlib.crc32(f"{spec.id}/{k}".encode())
+            if call.hidden:
+                call.model = (lambda f=spec.function, c=call, sd=seed: model_digests(f, c, sd))
+            else:
+                call.mistakes = model_digests(spec.function, call, seed)
         checks.append(Check(spec.id, spec.function, spec.exercise, course.points_of(spec.id), spec.what, calls))
     return checks
+
+
+def model_digests(function: str, call: Call, seed: int) -> mistakes.Digests | None:
+    """What the modelled mistakes of ``function`` (:mod:`error_model`) return on ``call``, as the self-check keeps
+    it (:class:`lib.given.mistakes.Digests`)."""
+    args, kwargs = list(call.args), dict(call.kwargs)
+    if call.output == "formula":  # the model evaluates RotFormula's matrices at the call's points itself
+        args = [call.args[0], call.data["points"]]
+
+    def normalize(result):
+        try:
+            if call.output == "formula":
+                n = len(call.args[0])
+                return {"symbols": [f"t{k + 1}" for k in range(n)], "shape": [3, 3], "values": np.asarray(result)}
+            return catalogue.normalize(result, call.output, call.data)
+        except (TypeError, ValueError):
+            return None
+
+    def same(a, b):
+        try:
+            ca, cb = mistakes.canonical(a, call.judge), mistakes.canonical(b, call.judge)
+        except (TypeError, ValueError, IndexError):
+            return False
+        return ca.shape == cb.shape and bool(np.allclose(ca, cb, rtol=0, atol=1e-9, equal_nan=True))
+
+    found = error_model.results(function, args, kwargs, normalize, same)
+    return mistakes.make(found, catalogue.expected_shape(call), lambda got: catalogue.wrong_frames(call, got),
+                         call.judge, seed, bool(call.data.get("single", False)))
 
 
 def main() -> None:
