@@ -129,7 +129,7 @@ def handout_answers(params=None) -> Answers:
     from lib.given.anatomy import COURSE_NAMES, JOINTS, SEGMENTS, clinical_signs
     from lib.given.events import cycle_percent, first_cycle
     from lib.given.limbs import segment_frames, segment_rotations
-    from lib.given.trials import trial_parameters
+    from lib.given.trials import NO_OFFSET, trial_parameters
     from lib.joints import joint_rotations, largest_difference, static_joint_rotations
     from lib.rotations import JointAngOffset, Rot2Ang
 
@@ -161,7 +161,8 @@ def handout_answers(params=None) -> Answers:
             answers.add_array(label, Rg2[segment])
             angle_versions(label, zxy(Rg2[segment]), None, side)  # handout (iii): the angles of rRg2t
         Rd = joint_rotations(Rg2)
-        Rs = static_joint_rotations(segment_rotations(static.markers, side))
+        # no standing posture (no static trial, no standing window): exercise 3 removes nothing, as the notebooks do
+        Rs = static_joint_rotations(segment_rotations(static.markers, side)) if static is not None else NO_OFFSET
         for joint, (proximal, distal) in JOINTS.items():
             name = COURSE_NAMES[side, joint]
             signs = clinical_signs(joint, side)

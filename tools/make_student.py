@@ -17,8 +17,11 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   are kept; all other outputs are cleared.  With the stubbed ``lib``: exactly the cells
   that fail are tagged ``raises-exception``, so a run never stops at an
   unfinished function; the build fails if a notebook's first error is anything
-  but ``NotImplementedError``.  Each answer cell's tag ``ex-<notebook>-<name>``
-  (``ex-04-q1a``) is how the grader collects every student's answer to it.
+  but ``NotImplementedError``; and a ``prose`` cell whose sentence is not the same
+  as with the reference ``lib`` (it states the student's results: the course
+  trial's are the homework's answers) ships without it (:func:`keep_given_prose`).
+  Each answer cell's tag ``ex-<notebook>-<name>`` (``ex-04-q1a``) is how the grader
+  collects every student's answer to it.
 * ``lib/given/checkdata/``: the public checks (inputs, expected results, the results
   of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
   checks (``tools/check_cases.py``) stay here.
@@ -61,6 +64,8 @@ INSTRUCTOR_ONLY = {"sphinx", "myst-nb", "sphinx-book-theme", "sphinx-copybutton"
 CHECK_PACKAGES = ("numpy", "sympy")
 #: the cells whose outputs the edition keeps (computed with the reference lib): figures, players, the trial's prose
 KEPT = {"illustration", "prose"}
+#: a prose cell's output in the edition when its sentence states the student's results (:func:`keep_given_prose`)
+PROSE_UNSHOWN = "*(▶ 這段話由你的結果寫成:完成上面的習題後,在 JupyterLab 執行這一格就會看到。)*"
 GITIGNORE = ".venv/\nbuild/\n*.egg-info/\n__pycache__/\n.ipynb_checkpoints/\n.jupyter/\n"
 #: a notebook is merged whole: nbgitpuller merges the instructor's update with ``-Xours``, and with this a notebook
 #: the student changed stays theirs, outputs and answers, while one they never touched takes the update (git's
@@ -212,11 +217,16 @@ def note_unshown_figures(nb: nbformat.NotebookNode) -> None:
             cell.source = cell.source.rstrip() + "\n\n" + UNSHOWN
 
 
-def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:
-    """Run ``nb`` against the student ``lib``; tag failing cells ``raises-exception``; return the first error name."""
+def run_student_lib(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> nbformat.NotebookNode:
+    """``nb`` executed against the student ``lib`` (its exercises unfinished): a copy with its outputs."""
     # the student lib shadows the installed one
-    ran = execute(nbformat.from_dict(nb), workdir, allow_errors=True,
-                  env={**os.environ, "PYTHONPATH": str(student_root)})
+    return execute(nbformat.from_dict(nb), workdir, allow_errors=True,
+                   env={**os.environ, "PYTHONPATH": str(student_root)})
+
+
+def tag_failing_cells(nb: nbformat.NotebookNode, ran: nbformat.NotebookNode) -> str | None:
+    """Tag the cells of ``nb`` that fail in ``ran`` (:func:`run_student_lib`) ``raises-exception``;
+    return the first error's name."""
     first = None
     for cell, done in zip(nb.cells, ran.cells):
         if cell.cell_type != "code":
@@ -228,6 +238,28 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
             if "raises-exception" not in tags:
                 tags.append("raises-exception")
     return first
+
+
+def _shown(outputs) -> list:
+    """What a cell's outputs show (their kinds, streams and data), without counts or metadata."""
+    return [(o.get("output_type"), o.get("name"), o.get("text"), o.get("data")) for o in outputs]
+
+
+def keep_given_prose(nb: nbformat.NotebookNode, ran: nbformat.NotebookNode) -> list[int]:
+    """A ``prose`` cell keeps the sentence the reference ``lib`` wrote only if the student's unfinished ``lib``
+    (``ran``: :func:`run_student_lib`) writes the same: then it depends on given data alone (the file, its
+    plates, its events). A sentence that changes, or a cell that fails, states what the student computes (it is
+    downstream of a graded function): the cell ships with :data:`PROSE_UNSHOWN`, and the student's own run
+    writes the sentence from their results. Returns the indices of the cells so emptied."""
+    emptied = []
+    for k, (cell, done) in enumerate(zip(nb.cells, ran.cells)):
+        if cell.cell_type != "code" or "prose" not in cell.metadata.get("tags", []):
+            continue
+        if _shown(cell.outputs) != _shown(done.outputs):
+            cell.outputs = [nbformat.v4.new_output("display_data", data={"text/markdown": PROSE_UNSHOWN,
+                                                                          "text/plain": PROSE_UNSHOWN})]
+            emptied.append(k)
+    return emptied
 
 
 @functools.lru_cache(maxsize=1)
@@ -336,8 +368,10 @@ def build(out: Path) -> None:
             if cell.cell_type == "code":
                 cell.outputs, cell.execution_count = [], None
         keep_illustrations(nb, out / "notebooks")
+        ran = run_student_lib(nb, out / "notebooks", out)
+        first_error = tag_failing_cells(nb, ran)
+        emptied = keep_given_prose(nb, ran)
         note_unshown_figures(nb)
-        first_error = tag_failing_cells(nb, out / "notebooks", out)
         if first_error not in (None, "NotImplementedError"):
             raise SystemExit(f"{source.name}: the student notebook first fails with {first_error}, "
                              "not at an unfinished exercise")
@@ -346,7 +380,7 @@ def build(out: Path) -> None:
         jupytext.write(nb, out / "notebooks" / source.name, fmt="py:percent")
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
         print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
-              f"(first error: {first_error})")
+              f"(first error: {first_error}); {len(emptied)} prose cell(s) left for the student's run")
     answers = answer_scan.handout_answers()
     files = answer_scan.refuse_answers(out, answers)  # SystemExit naming each answer found: nothing is zipped
     print(f"answer scan: {files} files of the edition, none holds an answer of the homework ({answers.trial})")
