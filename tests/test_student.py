@@ -132,6 +132,58 @@ def test_notebooks_hold_no_solution_source(edition):
         assert [c.source.strip() for c in pair.cells] == [c.source.strip() for c in nb.cells]
 
 
+def _prose(cells) -> list[tuple[list, str]]:
+    """(tags, the Markdown shown) of each ``prose`` cell the edition has (instructor-only ones are not in it)."""
+    return [(c.metadata.get("tags", []), "".join(o.get("data", {}).get("text/markdown", "") for o in c.get("outputs", [])))
+            for c in cells if c.cell_type == "code" and "prose" in c.metadata.get("tags", [])
+            and "instructor-only" not in c.metadata.get("tags", [])]
+
+
+def test_prose_that_states_the_students_results_is_theirs_to_write(edition, tmp_path):
+    """A prose cell keeps the instructor's sentence only when it needs no graded function (it ran on the unfinished
+    lib: given data alone); one that states what the student computes (the course trial's are the homework's
+    answers) shows the note, and the student's own run writes it: with the solution in, the instructor's sentence."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from make_student import PROSE_UNSHOWN
+
+    kept, left = [], []
+    for stem, cells in _student_cells(edition):
+        instructor = nbformat.read(ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
+        for (tags, shown), (_, theirs) in zip(_prose(cells), _prose(instructor.cells), strict=True):
+            if shown == PROSE_UNSHOWN:
+                left.append((stem, theirs))
+            else:
+                assert "raises-exception" not in tags and shown == theirs, (stem, shown[:200])
+                kept.append((stem, shown))
+    said = " ".join(text for stem, text in left if stem.startswith("02"))
+    assert "膝屈曲到約" in said and "索引" in said  # the knee's peaks; the gait cycle (from the student's CoordPelvis)
+    assert any("力板" in text for stem, text in kept if stem.startswith("02"))  # the plates: given data
+    work = _working_copy(edition, tmp_path)
+    path = work / "notebooks" / "02_joint_angles.ipynb"
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, kernel_name="python3", timeout=600, resources={"metadata": {"path": str(path.parent)}}).execute(
+        env={**os.environ, "PYTHONPATH": str(work)})
+    assert [shown for _, shown in _prose(nb.cells)] == \
+        [shown for _, shown in _prose(nbformat.read(ROOT / "notebooks" / path.name, as_version=4).cells)]
+
+
+def test_a_prose_cell_whose_sentence_changes_without_the_solution_is_emptied():
+    sys.path.insert(0, str(ROOT / "tools"))
+    from make_student import PROSE_UNSHOWN, keep_given_prose
+
+    def notebook(*texts):
+        cells = [nbformat.v4.new_code_cell("say(...)", metadata={"tags": ["prose"]}) for _ in texts]
+        for cell, text in zip(cells, texts):
+            cell.outputs = [nbformat.v4.new_output("display_data", data={"text/markdown": text})] if text else \
+                [nbformat.v4.new_output("error", ename="NameError", evalue="x", traceback=[])]
+        return nbformat.v4.new_notebook(cells=cells)
+
+    nb = notebook("2 plates", "knee 68 deg", "cycle 0-110")
+    assert keep_given_prose(nb, notebook("2 plates", "knee nan deg", None)) == [1, 2]
+    assert nb.cells[0].outputs[0].data["text/markdown"] == "2 plates"
+    assert [c.outputs[0].data["text/markdown"] for c in nb.cells[1:]] == [PROSE_UNSHOWN] * 2
+
+
 def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(edition, tmp_path):
     """Run the student notebooks with the reference lib: no output of a solution cell or region of the
     instructor's stored run appears, and every notebook runs without an error (no scaffolding needs an answer)."""
@@ -387,9 +439,10 @@ def test_no_hidden_check_is_in_the_edition(edition):
             hidden_arrays.append(np.asarray(call.data.get("expected", [])))
     assert len(hidden_arrays) > 50
     with np.load(edition / "lib" / "given" / "checkdata" / "public.npz") as npz:
-        stored = [npz[k] for k in npz.files]
+        stored = [npz[k] for k in npz.files if npz[k].dtype.kind in "biuf"]  # not the names ('rad', 'deg')
     # random values of the hidden inputs and results (round ones such as 90.0 or 1.0 are everywhere)
-    samples = {float(v) for a in hidden_arrays for v in np.ravel(a)[:2] if np.isfinite(v) and v != round(v, 4)}
+    samples = {float(v) for a in hidden_arrays if a.dtype.kind in "biuf"
+               for v in np.ravel(a)[:2] if np.isfinite(v) and v != round(v, 4)}
     stored_values = {float(v) for a in stored for v in np.ravel(a)}
     assert not samples & stored_values
 
