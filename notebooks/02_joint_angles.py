@@ -6,7 +6,7 @@
 #     name: python3
 # ---
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 from lib.given.prose import course_header
 
 course_header()
@@ -76,7 +76,7 @@ print(f"{complete.sum()} of {walk.n_frames} frames have every marker")
 if params.is_course_trial:
     assert complete.all()  # the course trial has no gaps
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 who = "受試者 A(見 `data/README.md`)平地行走" if params.is_course_trial else "這份試驗"
 plates_said = f"{len(walk.plates)} 塊力板(類比訊號 {walk.analog_rate:g} Hz)" if walk.plates else "沒有力板"
 say(f"`{walk.name}`:{who},{walk.n_frames} 幀、以 {walk.point_rate:g} Hz 取樣;{len(walk.points)} 個點,{plates_said};"
@@ -298,7 +298,7 @@ axis = int(np.argmax(np.abs(heading[:2])))
 direction = ("-" if heading[axis] < 0 else "+") + "xy"[axis]
 print(f"the pelvis moves along {direction} of the lab")
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 if plate_of:
     order = sorted(plate_of.items(), key=lambda item: item[1].first)
     feet = listing(f"{SIDE_ZH[side]}腳踩第 {c.plate} 塊" for side, c in order)
@@ -336,7 +336,7 @@ print(f"{SIDE_NAMES[cycle_side]} gait cycle: frames {start} -> {end} ({(end - st
       f"{SIDE_NAMES[other]} strike at {percent[first_strike[other]]:.1f}% of it; "
       f"the trial's {walk.n_frames} frames are {walk.n_frames / (end - start):.2f} cycles")
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 if lead:
     low, high = min(lead.values()), max(lead.values())
     early = "早" if low >= 0 else ("晚" if high <= 0 else "早或晚")
@@ -377,7 +377,7 @@ subject = SubjectView(walk.markers, walk.point_rate, cycle=(start, end), plates=
 subject.update(first_strike[other])
 show(subject.fig, subject.alt_text)
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 say(f"這一幀是{SIDE_ZH[other]}腳著地(索引 {first_strike[other]},{SIDE_ZH[cycle_side]}腳週期的約 {strike_at:.0f}%)。")
 
 # %% [markdown]
@@ -428,7 +428,7 @@ ankle_k = int(np.nanargmin(np.where(in_cycle, clinical[cycle_side, "ankle"][:, 0
 print(f"{cycle_side} hip: largest extension at {percent[hip_k]:.0f}%; {cycle_side} ankle: largest plantarflexion at "
       f"{percent[ankle_k]:.0f}% of the cycle")
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 def span(values) -> str:
     """``59–68`` (rounded), or one number when they round alike."""
     values = list(values)

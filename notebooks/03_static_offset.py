@@ -6,7 +6,7 @@
 #     name: python3
 # ---
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 from lib.given.prose import course_header
 
 course_header()
@@ -88,7 +88,7 @@ for side in SIDES:
 # %%
 check("static_joint_rotations")
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 MOTIONS = {"hip": ("屈曲", "內收", "內旋"), "knee": ("屈曲", "內翻", "內旋"), "ankle": ("背屈", "內翻", "內旋")}
 OPPOSITE = {"屈曲": "伸展", "內收": "外展", "內翻": "外翻", "內旋": "外旋", "背屈": "蹠屈"}
 ranked = sorted(((abs(v), side, joint, k, v) for (side, joint), angles in standing_angles.items() for k, v in enumerate(angles)),
@@ -212,7 +212,7 @@ for side in SIDES:
 # 差最多的是大幅屈曲的關節(膝)的 X、Y 角:擺盪期屈曲最大時,$R_{c1}$ 的 X 角出現一個「外展」,而角度相減的結果沒有
 # (見上面的表與圖;第 4 節算出它從哪裡來)。
 
-# %% tags=["instructor-only", "prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["instructor-only", "prose", "remove-input"]
 (gap_side, gap_joint), gap_axis = max(((key, k) for key in gaps for k in range(3)), key=lambda kk: gaps[kk[0]][kk[1]])
 if gaps[gap_side, gap_joint][gap_axis] < 0.05:
     say("這份資料沒有站立的姿勢可用 ($R_s = I$):用矩陣扣除與角度相減都不改變任何角度。")
@@ -278,7 +278,7 @@ if params.is_course_trial:
 #
 # 兩者的關係是 $R_{c2} = R_d\, R_{c1}\, R_d^{T}$:同樣大小的旋轉、不同的旋轉軸(`04_questions` 有完整的驗證)。
 
-# %% tags=["instructor-only", "prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["instructor-only", "prose", "remove-input"]
 ankles = [v for (side, joint), v in by_joint.items() if joint == "ankle"]
 others = {key: v for key, v in by_joint.items() if key[1] != "ankle"}
 knee_x = {s: tuple(f(a[s, "knee"][in_cycle, 1]) for a in (after1, after2) for f in (np.nanmin, np.nanmax))

@@ -6,7 +6,7 @@
 #     name: python3
 # ---
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 from lib.given.prose import course_header
 
 course_header()

@@ -6,7 +6,7 @@
 #     name: python3
 # ---
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 from lib.given.prose import course_header
 
 course_header()
@@ -183,7 +183,7 @@ show(plot_angle_sets(percent, sets, "knee", "R", title="right knee: four Cardan 
 # 而且差最多的時候,正是大的角度最大的時候。所以不同研究的內收/外展、旋轉曲線,只有在旋轉順序(與軸的定義)相同時才能比較。
 # 先繞 $z$ 並不夠:`zyx` 也先繞 $z$,屈曲卻與 `zxy` 有差(上表)。
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 zyx_flexion = max(largest[s, j, "zyx"][0] for s in "LR" for j in JOINTS)
 say(f"在這份資料上:屈曲最多差 {flexion:.1f}°(`zyx` 的屈曲最多差 {zyx_flexion:.1f}°),內收/外展或旋轉最多差 "
     f"{frontal_transverse:.1f}°(膝 {knee_ft:.1f}°)。")

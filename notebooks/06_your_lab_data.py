@@ -6,7 +6,7 @@
 #     name: python3
 # ---
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 from lib.given.prose import course_header
 
 course_header()
@@ -155,7 +155,7 @@ for suffix in ours_axes:
                               step=scale, title=f"{trial.name} ({labdata.model_name(suffix)}): "
                                                 "ZXY on the model's axes minus its angles"))
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 def zh_model(suffix):
     return f"`{suffix}`" if suffix else "沒有字尾的模型"
 
@@ -191,7 +191,7 @@ if scale:
 else:
     print(f"{trial.name} is stored as floats: no step to measure")
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 if truncated:
     say(f"這個檔案的值是朝 0 截斷的;扣掉半階後剩下的約 ${scale / np.sqrt(12):.3f}^\\circ$ 就是捨入本身,沒有任何隨屈曲變大的差:")
 elif scale:
@@ -228,7 +228,7 @@ for suffix, names in models.items():
         print(f"  {name:<20} RMS {np.round(row['rms_deg'], 2).tolist()}, mean {np.round(row['mean_deg'], 2).tolist()}")
 rows = {key: marker_rows[name] for key, name in models[first].items()}  # the first model's, for the text below
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 cycle_side, start, end = first_cycle(trial.markers)
 percent = cycle_percent(trial.n_frames, start, end)
 in_cycle = (percent >= 0) & (percent <= 100)
@@ -286,7 +286,7 @@ for side in SIDES:
           f"asin(tan(alpha) y_shank . y_foot) gives it to {np.nanmax(np.abs(predicted - inversion)):.1e} deg")
     assert np.nanmax(np.abs(predicted - inversion)) < 1e-6  # by construction, whatever the trial
 
-# %% tags=["prose", "remove-input"] jupyter={"source_hidden": true}
+# %% jupyter={"source_hidden": true} tags=["prose", "remove-input"]
 hips = [max(rows[f"{s}Hip"]["rms_deg"]) for s in SIDES if f"{s}Hip" in rows]
 torsion = {s: rows[f"{s}Knee"]["mean_deg"][2] for s in SIDES if f"{s}Knee" in rows}
 parts = [f"{zh_model(first)}與工作簿的座標系統:"]

@@ -30,6 +30,18 @@ def test_pair_has_same_cells(ipynb):
 
 
 @pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
+def test_the_pair_opens_in_jupyterlab(ipynb):
+    """JupyterLab's jupytext refuses a notebook newer than its .py (make notebooks writes it last) whose text, written
+    with jupytext.toml's filters, differs from the .py: the .py must be exactly that text (the cells' metadata kept,
+    in jupytext's order)."""
+    from jupytext.config import load_jupytext_config
+
+    config = load_jupytext_config(str(ipynb.parent))
+    text = jupytext.writes(jupytext.read(ipynb), fmt="py:percent", config=config)
+    assert text == ipynb.with_suffix(".py").read_text(encoding="utf-8"), f"{ipynb.name}: jupytext --diff it"
+
+
+@pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
 def test_outputs_stored_without_noise(ipynb):
     nb = json.loads(ipynb.read_text(encoding="utf-8"))
     code = [c for c in nb["cells"] if c["cell_type"] == "code"]
