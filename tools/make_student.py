@@ -12,12 +12,16 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   boxes and starter cells, ``instructor-only`` cells go.  Each notebook is then
   executed twice.  With the reference ``lib``: it must run without an error
   (no scaffolding depends on an answer), and the outputs of its
-  ``illustration`` cells (figures and players that give nothing away) are kept;
-  all other outputs are cleared.  With the stubbed ``lib``: exactly the cells
+  ``illustration`` cells (figures and players that give nothing away) and of its
+  ``prose`` cells (sentences formatted from the trial's results, ``lib.given.prose``)
+  are kept; all other outputs are cleared.  With the stubbed ``lib``: exactly the cells
   that fail are tagged ``raises-exception``, so a run never stops at an
   unfinished function; the build fails if a notebook's first error is anything
-  but ``NotImplementedError``.  Each answer cell's tag ``ex-<notebook>-<name>``
-  (``ex-04-q1a``) is how the grader collects every student's answer to it.
+  but ``NotImplementedError``; and a ``prose`` cell whose sentence is not the same
+  as with the reference ``lib`` (it states the student's results: the course
+  trial's are the homework's answers) ships without it (:func:`keep_given_prose`).
+  Each answer cell's tag ``ex-<notebook>-<name>`` (``ex-04-q1a``) is how the grader
+  collects every student's answer to it.
 * ``lib/given/checkdata/``: the public checks (inputs, expected results, the results
   of the usual mistakes) that ``check(...)`` and ``make check`` run; the hidden
   checks (``tools/check_cases.py``) stay here.
@@ -62,7 +66,16 @@ INSTRUCTOR_ONLY = {"sphinx", "myst-nb", "sphinx-book-theme", "sphinx-copybutton"
                    "playwright", "axe-playwright-python", "pytest-xdist", "pyyaml", "nbval"}
 #: what ``make check`` imports (the self-check and the student's three files): the edition's first, small install
 CHECK_PACKAGES = ("numpy", "sympy")
+#: the cells whose outputs the edition keeps (computed with the reference lib): figures, players, the trial's prose
+KEPT = {"illustration", "prose"}
+#: a prose cell's output in the edition when its sentence states the student's results (:func:`keep_given_prose`)
+PROSE_UNSHOWN = "*(▶ 這段話由你的結果寫成:完成上面的習題後,在 JupyterLab 執行這一格就會看到。)*"
 GITIGNORE = ".venv/\nbuild/\n*.egg-info/\n__pycache__/\n.ipynb_checkpoints/\n.jupyter/\n"
+#: a notebook is merged whole: nbgitpuller merges the instructor's update with ``-Xours``, and with this a notebook
+#: the student changed stays theirs, outputs and answers, while one they never touched takes the update (git's
+#: line merge would splice the instructor's JSON lines into the student's notebook)
+GITATTRIBUTES = ("# A notebook is merged whole (nbgitpuller: git merge -Xours): yours if you changed it, else the update.\n"
+                 "*.ipynb merge=binary\n")
 
 
 def _package(line: str) -> str | None:
@@ -190,8 +203,22 @@ def student_notebook(source: Path) -> nbformat.NotebookNode:
     return nb
 
 
+def stable_ids(nb: nbformat.NotebookNode) -> None:
+    """Give each cell an id made from its type and text (``-2``, ``-3`` … for repeats), not a random one.
+
+    An unchanged notebook then comes out byte for byte the same, so a rebuild of the edition changes only
+    what changed (a small history; nbgitpuller leaves a student's copy of an unchanged notebook alone)."""
+    import hashlib
+
+    seen: dict[str, int] = {}
+    for cell in nb.cells:
+        digest = hashlib.sha256(f"{cell.cell_type}\0{cell.source}".encode()).hexdigest()[:12]
+        seen[digest] = seen.get(digest, 0) + 1
+        cell["id"] = digest if seen[digest] == 1 else f"{digest}-{seen[digest]}"
+
+
 def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
-    """Run ``nb`` with the reference ``lib``; keep the outputs of its ``illustration`` cells only.
+    """Run ``nb`` with the reference ``lib``; keep the outputs of its ``illustration`` and ``prose`` cells only.
 
     Refuses (SystemExit) a notebook that raises: its scaffolding would depend on an answer.
     """
@@ -203,7 +230,7 @@ def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
         if errors:
             raise SystemExit(f"{workdir.name}: with the reference lib, student cell {k} raises {errors[0].ename}: "
                              "scaffolding must not depend on an answer\n" + cell.source[:300])
-        if "illustration" in cell.metadata.get("tags", []):
+        if KEPT & set(cell.metadata.get("tags", [])):
             cell.outputs, cell.execution_count = done.outputs, None
             for out in cell.outputs:
                 if out.get("output_type") == "execute_result":
@@ -227,11 +254,16 @@ def note_unshown_figures(nb: nbformat.NotebookNode) -> None:
             cell.source = cell.source.rstrip() + "\n\n" + UNSHOWN
 
 
-def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> str | None:
-    """Run ``nb`` against the student ``lib``; tag failing cells ``raises-exception``; return the first error name."""
+def run_student_lib(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> nbformat.NotebookNode:
+    """``nb`` executed against the student ``lib`` (its exercises unfinished): a copy with its outputs."""
     # the student lib shadows the installed one
-    ran = execute(nbformat.from_dict(nb), workdir, allow_errors=True,
-                  env={**os.environ, "PYTHONPATH": str(student_root)})
+    return execute(nbformat.from_dict(nb), workdir, allow_errors=True,
+                   env={**os.environ, "PYTHONPATH": str(student_root)})
+
+
+def tag_failing_cells(nb: nbformat.NotebookNode, ran: nbformat.NotebookNode) -> str | None:
+    """Tag the cells of ``nb`` that fail in ``ran`` (:func:`run_student_lib`) ``raises-exception``;
+    return the first error's name."""
     first = None
     for cell, done in zip(nb.cells, ran.cells):
         if cell.cell_type != "code":
@@ -243,6 +275,28 @@ def tag_failing_cells(nb: nbformat.NotebookNode, workdir: Path, student_root: Pa
             if "raises-exception" not in tags:
                 tags.append("raises-exception")
     return first
+
+
+def _shown(outputs) -> list:
+    """What a cell's outputs show (their kinds, streams and data), without counts or metadata."""
+    return [(o.get("output_type"), o.get("name"), o.get("text"), o.get("data")) for o in outputs]
+
+
+def keep_given_prose(nb: nbformat.NotebookNode, ran: nbformat.NotebookNode) -> list[int]:
+    """A ``prose`` cell keeps the sentence the reference ``lib`` wrote only if the student's unfinished ``lib``
+    (``ran``: :func:`run_student_lib`) writes the same: then it depends on given data alone (the file, its
+    plates, its events). A sentence that changes, or a cell that fails, states what the student computes (it is
+    downstream of a graded function): the cell ships with :data:`PROSE_UNSHOWN`, and the student's own run
+    writes the sentence from their results. Returns the indices of the cells so emptied."""
+    emptied = []
+    for k, (cell, done) in enumerate(zip(nb.cells, ran.cells)):
+        if cell.cell_type != "code" or "prose" not in cell.metadata.get("tags", []):
+            continue
+        if _shown(cell.outputs) != _shown(done.outputs):
+            cell.outputs = [nbformat.v4.new_output("display_data", data={"text/markdown": PROSE_UNSHOWN,
+                                                                          "text/plain": PROSE_UNSHOWN})]
+            emptied.append(k)
+    return emptied
 
 
 @functools.lru_cache(maxsize=1)
@@ -333,6 +387,7 @@ def build(out: Path) -> None:
     (out / "requirements-check.txt").write_text(
         check_requirements((ROOT / "requirements.txt").read_text(encoding="utf-8")), encoding="utf-8")
     (out / ".gitignore").write_text(GITIGNORE, encoding="utf-8")
+    (out / ".gitattributes").write_text(GITATTRIBUTES, encoding="utf-8")
     for template in TEMPLATES.iterdir():
         if template.suffix == ".md":  # the course's facts (points, notebooks, limits) from course.toml
             (out / template.name).write_text(course_docs.render(template.read_text(encoding="utf-8")),
@@ -355,16 +410,19 @@ def build(out: Path) -> None:
             if cell.cell_type == "code":
                 cell.outputs, cell.execution_count = [], None
         keep_illustrations(nb, out / "notebooks")
+        ran = run_student_lib(nb, out / "notebooks", out)
+        first_error = tag_failing_cells(nb, ran)
+        emptied = keep_given_prose(nb, ran)
         note_unshown_figures(nb)
-        first_error = tag_failing_cells(nb, out / "notebooks", out)
         if first_error not in (None, "NotImplementedError"):
             raise SystemExit(f"{source.name}: the student notebook first fails with {first_error}, "
                              "not at an unfinished exercise")
+        stable_ids(nb)
         nbformat.write(nb, out / "notebooks" / f"{source.stem}.ipynb")
         jupytext.write(nb, out / "notebooks" / source.name, fmt="py:percent")
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
         print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
-              f"(first error: {first_error})")
+              f"(first error: {first_error}); {len(emptied)} prose cell(s) left for the student's run")
     stale = sorted(set(course.current().written) - written)
     if stale:
         raise SystemExit(f"course.toml [written] names no ✏️ exercise of the notebooks: {', '.join(stale)}")
@@ -374,6 +432,8 @@ def build(out: Path) -> None:
     archive = shutil.make_archive(str(out.parent / out.name), "zip", root_dir=out.parent, base_dir=out.name)
     print(f"student edition: {out}; for an LMS: {archive} ({Path(archive).stat().st_size / 2**20:.1f} MiB)")
     commit_edition(out, history)  # a repository ready to push (GitHub Classroom, a hub's nbgitpuller)
+    if course_docs.stale(ROOT / "README.md"):  # the workbook's README is tracked: said, never rewritten here
+        print("note: README.md's course blocks differ from course.toml: run make readme to refresh them")
 
 
 def main() -> None:
