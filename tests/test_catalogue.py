@@ -426,3 +426,23 @@ def test_each_modelled_mistake_as_the_function_is_diagnosed_as_itself(function, 
         if error_model.tag_of(flags) not in tags:
             missed.append((flags, sorted(tags)[:4]))
     assert not missed, missed
+
+
+def test_a_callee_that_passes_its_own_checks_is_not_blamed():
+    """``Rot2Ang:column-order`` on RotAngConvFix says Rot2Ang is wrong: kept only while Rot2Ang fails a check."""
+    from lib.given.catalogue import Outcome, note_upstream
+
+    def failed(tags):
+        return Outcome("convfix", "RotAngConvFix", "習題二", 1, "what", False, "max difference", tags[0], tags=tags,
+                       reproduced="matrices")
+
+    blamed = failed(["Rot2Ang:column-order", "columns-not-reversed"])
+    note_upstream([blamed], {"Rot2Ang": 0, "Ang2Rot": 0})
+    assert (blamed.tags, blamed.tag, blamed.reproduced, blamed.upstream) == (
+        ["columns-not-reversed"], "columns-not-reversed", "matrices", {})
+    only = failed(["Rot2Ang:column-order+Ang2Rot:transposed"])
+    note_upstream([only], {"Rot2Ang": 0, "Ang2Rot": 3})
+    assert (only.tags, only.tag, only.reproduced, only.upstream) == ([], None, "", {"Ang2Rot": 3})
+    fails = failed(["Rot2Ang:column-order"])
+    note_upstream([fails], {"Rot2Ang": 2})
+    assert (fails.tags, fails.upstream) == (["Rot2Ang:column-order"], {"Rot2Ang": 2})

@@ -905,11 +905,20 @@ class CheckRun:
 
 def note_upstream(outcomes: list[Outcome], failing: dict) -> None:
     """Each failing outcome of a function that may call another graded function (``course.CALLS``) says how many
-    of that function's checks fail (``failing``: function -> that number), so that it is fixed first."""
+    of that function's checks fail (``failing``: function -> that number), so that it is fixed first.
+
+    A diagnosis that blames a callee (``Ang2Rot:transposed``: the result is what that mistake in Ang2Rot would
+    give) is kept only while that callee fails a check of its own: a callee that passes all of them is not the
+    one to fix, and the outcome keeps its other diagnoses, or else its first observation."""
     for o in outcomes:
         if not o.passed:
-            o.upstream = {callee: failing[callee] for callee in course.CALLS.get(o.function, ())
-                          if failing.get(callee)}
+            callees = course.CALLS.get(o.function, ())
+            o.upstream = {callee: failing[callee] for callee in callees if failing.get(callee)}
+            kept = [t for t in o.tags if not any(part.split(":", 1)[0] in callees and ":" in part
+                                                 and not failing.get(part.split(":", 1)[0]) for part in t.split("+"))]
+            if kept != o.tags:
+                o.tags, o.tag = kept, kept[0] if kept else None
+                o.reproduced = o.reproduced if kept else ""
 
 
 def diagnose_together(runs: list[CheckRun]) -> list[Outcome]:
