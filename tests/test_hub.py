@@ -88,10 +88,14 @@ def _run_all_and_save(page, saved: Path) -> nbformat.NotebookNode:
     page.locator(".jp-Notebook").first.click(position={"x": 5, "y": 5})
     page.keyboard.press("Control+s")
     deadline = time.monotonic() + 30
-    while saved.stat().st_mtime_ns == before and time.monotonic() < deadline:
+    while True:  # the save has begun when the file's time moves, and is done when the file reads as a notebook
+        if saved.stat().st_mtime_ns != before:
+            try:
+                return nbformat.read(saved, as_version=4)
+            except nbformat.reader.NotJSONError:  # still being written (seen once: an empty file)
+                pass
+        assert time.monotonic() < deadline, f"{saved} was not saved"
         time.sleep(0.2)
-    assert saved.stat().st_mtime_ns != before, f"{saved} was not saved"
-    return nbformat.read(saved, as_version=4)
 
 
 def _checks(nb) -> dict[str, tuple[int, int]]:
