@@ -31,14 +31,11 @@ def test_pair_has_same_cells(ipynb):
 
 @pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
 def test_the_pair_opens_in_jupyterlab(ipynb):
-    """JupyterLab's jupytext refuses a notebook newer than its .py (make notebooks writes it last) whose text, written
-    with jupytext.toml's filters, differs from the .py: the .py must be exactly that text (the cells' metadata kept,
-    in jupytext's order)."""
-    from jupytext.config import load_jupytext_config
+    """make notebooks writes the .ipynb after the .py: JupyterLab's jupytext then opens it only when both hold the
+    same inputs under jupytext.toml's filters (else a File Load Error)."""
+    from tests.jupytext_pairs import load_error
 
-    config = load_jupytext_config(str(ipynb.parent))
-    text = jupytext.writes(jupytext.read(ipynb), fmt="py:percent", config=config)
-    assert text == ipynb.with_suffix(".py").read_text(encoding="utf-8"), f"{ipynb.name}: jupytext --diff it"
+    assert load_error(ipynb.parents[1], ipynb) is None
 
 
 @pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)

@@ -573,14 +573,12 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
 
 
 def test_every_student_notebook_opens_in_jupyterlab(edition):
-    """The edition's pairs as JupyterLab's jupytext checks them (tests/test_notebooks.py): a notebook newer than
-    its .py opens only when its text, written with the edition's jupytext.toml, is the .py."""
-    from jupytext.config import load_jupytext_config
+    """The edition's pairs as JupyterLab's jupytext reads them when a notebook is newer than its .py (a clone's
+    times are arbitrary): no File Load Error."""
+    from tests.jupytext_pairs import load_error
 
-    config = load_jupytext_config(str(edition / "notebooks"))
     for path in sorted((edition / "notebooks").glob("*.ipynb")):
-        text = jupytext.writes(jupytext.read(path), fmt="py:percent", config=config)
-        assert text == path.with_suffix(".py").read_text(encoding="utf-8"), path.name
+        assert load_error(edition, path) is None, path.name
 
 
 def test_every_student_notebook_is_valid_nbformat(edition):
