@@ -429,20 +429,19 @@ def test_each_modelled_mistake_as_the_function_is_diagnosed_as_itself(function, 
 
 
 def test_a_callee_that_passes_its_own_checks_is_not_blamed():
-    """``Rot2Ang:column-order`` on RotAngConvFix says Rot2Ang is wrong: kept only while Rot2Ang fails a check."""
+    """``Rot2Ang:column-order`` on RotAngConvFix describes the result in Rot2Ang's terms; where Rot2Ang passes all
+    of its own checks the hint says the mistake is in RotAngConvFix, not in Rot2Ang."""
     from lib.given.catalogue import Outcome, note_upstream
 
     def failed(tags):
         return Outcome("convfix", "RotAngConvFix", "習題二", 1, "what", False, "max difference", tags[0], tags=tags,
                        reproduced="matrices")
 
-    blamed = failed(["Rot2Ang:column-order", "columns-not-reversed"])
+    sound = "Rot2Ang 自己的檢查都通過了:錯在 RotAngConvFix 怎麼用它,不在 Rot2Ang 裡。"
+    blamed = failed(["Rot2Ang:column-order"])
     note_upstream([blamed], {"Rot2Ang": 0, "Ang2Rot": 0})
-    assert (blamed.tags, blamed.tag, blamed.reproduced, blamed.upstream) == (
-        ["columns-not-reversed"], "columns-not-reversed", "matrices", {})
-    only = failed(["Rot2Ang:column-order+Ang2Rot:transposed"])
-    note_upstream([only], {"Rot2Ang": 0, "Ang2Rot": 3})
-    assert (only.tags, only.tag, only.reproduced, only.upstream) == ([], None, "", {"Ang2Rot": 3})
+    assert (blamed.tags, blamed.upstream, blamed.sound) == (["Rot2Ang:column-order"], {}, ("Rot2Ang", "Ang2Rot"))
+    assert sound in blamed.hint and "Ang2Rot 自己" not in blamed.hint  # only the callee the diagnosis names
     fails = failed(["Rot2Ang:column-order"])
-    note_upstream([fails], {"Rot2Ang": 2})
-    assert (fails.tags, fails.upstream) == (["Rot2Ang:column-order"], {"Rot2Ang": 2})
+    note_upstream([fails], {"Rot2Ang": 2, "Ang2Rot": 0})
+    assert fails.upstream == {"Rot2Ang": 2} and sound not in fails.hint and "先修好它" in fails.hint

@@ -787,6 +787,7 @@ class Outcome:
     tags: list = field(default_factory=list)  # every diagnosis that explains the failure (``tag`` is the first)
     reproduced: str = ""  # the case on which a modelled mistake reproduced the result
     upstream: dict = field(default_factory=dict)  # a graded function it may call -> how many of its checks fail
+    sound: tuple = ()  # the graded functions it may call that pass all of their own checks
 
     @property
     def hint(self) -> str | None:
@@ -798,7 +799,10 @@ class Outcome:
         if not tags:
             return first or None
         said = ";或是:".join(f"{sentence(self.function, t)} [{t}]" for t in tags[:2])
-        return first + said + (f"(在「{self.reproduced}」上重現了你的結果)" if self.reproduced else "")
+        named = {part.split(":", 1)[0] for t in tags[:2] for part in t.split("+") if ":" in part}
+        sound = "".join(f"({callee} 自己的檢查都通過了:錯在 {self.function} 怎麼用它,不在 {callee} 裡。)"
+                        for callee in self.sound if callee in named)
+        return first + said + (f"(在「{self.reproduced}」上重現了你的結果)" if self.reproduced else "") + sound
 
     @property
     def case(self) -> str:
@@ -907,18 +911,14 @@ def note_upstream(outcomes: list[Outcome], failing: dict) -> None:
     """Each failing outcome of a function that may call another graded function (``course.CALLS``) says how many
     of that function's checks fail (``failing``: function -> that number), so that it is fixed first.
 
-    A diagnosis that blames a callee (``Ang2Rot:transposed``: the result is what that mistake in Ang2Rot would
-    give) is kept only while that callee fails a check of its own: a callee that passes all of them is not the
-    one to fix, and the outcome keeps its other diagnoses, or else its first observation."""
+    A diagnosis in a callee's terms (``Ang2Rot:transposed``: the result is what that mistake in Ang2Rot would
+    give) where that callee passes all of its own checks says so (:attr:`Outcome.sound`): the mistake is then in
+    how this function uses it, not in the callee."""
     for o in outcomes:
         if not o.passed:
             callees = course.CALLS.get(o.function, ())
             o.upstream = {callee: failing[callee] for callee in callees if failing.get(callee)}
-            kept = [t for t in o.tags if not any(part.split(":", 1)[0] in callees and ":" in part
-                                                 and not failing.get(part.split(":", 1)[0]) for part in t.split("+"))]
-            if kept != o.tags:
-                o.tags, o.tag = kept, kept[0] if kept else None
-                o.reproduced = o.reproduced if kept else ""
+            o.sound = tuple(callee for callee in callees if callee in failing and not failing[callee])
 
 
 def diagnose_together(runs: list[CheckRun]) -> list[Outcome]:
