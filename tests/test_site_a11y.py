@@ -32,6 +32,39 @@ FOCUS_STOP = """() => { const e = document.activeElement, r = e.getBoundingClien
             x: r.left, y: r.top, w: r.width, h: r.height}; }"""
 
 
+def ring_on_four_sides(changed, width, height):
+    """Whether the changed pixels (a [rows, columns] mask around a box of `width` x `height` px) form a ring: their
+    extent spans the box, and each of its four edges (a strip a quarter of the box deep)
+    changes along 80 % of its length."""
+    import numpy as np
+
+    rows, cols = np.flatnonzero(changed.any(axis=1)), np.flatnonzero(changed.any(axis=0))
+    if not len(rows):
+        return False
+    r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    if r1 - r0 < 0.9 * min(height, changed.shape[0]) or c1 - c0 < 0.9 * min(width, changed.shape[1]):
+        return False
+    dr, dc = max(3, (r1 - r0) // 4), max(3, (c1 - c0) // 4)  # a rounded corner bends into the quarter
+    edges = [changed[r0:r0 + dr, c0:c1].any(axis=0), changed[r1 - dr:r1, c0:c1].any(axis=0),
+             changed[r0:r1, c0:c0 + dc].any(axis=1), changed[r0:r1, c1 - dc:c1].any(axis=1)]
+    return all(edge.mean() > 0.8 for edge in edges)
+
+
+def test_a_ring_is_told_from_an_underline_and_a_side_bar():
+    import numpy as np
+
+    ring = np.zeros((38, 100), bool)
+    ring[6:9, 6:94] = ring[29:32, 6:94] = ring[6:32, 6:9] = ring[6:32, 91:94] = True
+    assert ring_on_four_sides(ring, 88, 26)
+    underline = np.zeros_like(ring)
+    underline[29:32, 6:94] = True
+    side = np.zeros_like(ring)
+    side[6:32, 6:9] = True
+    open_top = ring.copy()
+    open_top[6:9, 30:94] = False
+    assert not any(ring_on_four_sides(m, 88, 26) for m in (underline, side, open_top, np.zeros_like(ring)))
+
+
 @needs_chromium
 def test_every_tab_stop_shows_a_ring_that_can_be_seen(site):
     """Tab through page 01 (links, buttons, toggles, code and formula boxes, figures, players): each stop,
@@ -58,8 +91,8 @@ def test_every_tab_stop_shows_a_ring_that_can_be_seen(site):
             if stop["y"] < 0 or stop["y"] + stop["h"] > 900:  # still sliding in (the skip link): let it settle
                 page.wait_for_timeout(500)
                 stop = page.evaluate(FOCUS_STOP)
-            if stop["y"] < 0 or stop["y"] + stop["h"] > 900 or stop["x"] < 0 or stop["x"] + stop["w"] > 1280:
-                continue  # not wholly on screen
+            if stop["y"] < 6 or stop["y"] + stop["h"] > 894 or stop["x"] < 6 or stop["x"] + stop["w"] > 1274:
+                continue  # not wholly on screen with the ring around it
             x0, y0 = max(stop["x"] - 6, 0), max(stop["y"] - 6, 0)
             x1, y1 = min(stop["x"] + stop["w"] + 6, 1280), min(stop["y"] + stop["h"] + 6, 900)
             if x1 - x0 < 4 or y1 - y0 < 4:
@@ -74,7 +107,7 @@ def test_every_tab_stop_shows_a_ring_that_can_be_seen(site):
             changed = np.abs(focused - plain).sum(axis=2) > 90  # a clear change of colour
             outline = 2 * (clip["width"] + clip["height"])
             assert changed.sum() >= 1.2 * outline, (stop, int(changed.sum()), outline)
-            assert changed.any(axis=1).mean() > 0.8 and changed.any(axis=0).mean() > 0.8, stop  # all four sides
+            assert ring_on_four_sides(changed, stop["w"], stop["h"]), stop
             kinds.add(stop["tag"])
         assert {"A", "BUTTON", "SUMMARY"} <= kinds, kinds
 
