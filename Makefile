@@ -6,11 +6,9 @@
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
 include env.mk
-# JupyterLab at this folder (lib/, data/ in the file browser) with notebook 01 open
-LAB_URL := /lab/tree/notebooks/01_rotation_formulas.ipynb?file-browser-path=/
 .DEFAULT_GOAL := help
 
-.PHONY: help test test-fast unit nbval book lab check check-data readme-twin bench notebooks student hub grade grade-all lock clean
+.PHONY: help test test-fast unit nbval book lab check check-data readme readme-twin bench notebooks student hub grade grade-all lock clean
 
 help:
 	@echo "make book       execute the notebooks and build the course site in build/html/ (main job)"
@@ -19,6 +17,7 @@ help:
 	@echo "make lab        open the workbook in JupyterLab (root: this folder, notebook 01 open)"
 	@echo "make check      run the public checks of the homework's functions (as students do)"
 	@echo "make check-data rewrite lib/given/checkdata/ (the public checks) from tools/check_cases.py"
+	@echo "make readme     refresh README.md's course blocks (title, points) after an edit of course.toml"
 	@echo "make notebooks  re-execute notebooks from their .py sources and store the outputs"
 	@echo "make student    the student edition: build/student/ (a git repository), build/student.zip, its site build/student-site/"
 	@echo "make hub        a class on JupyterHub on this machine: students log in, an nbgitpuller link gives each a copy"
@@ -50,12 +49,14 @@ nbval: $(STAMP)
 book: $(STAMP)
 	$(BIN)/python tools/build_book.py --out build/html notebooks/*.ipynb
 
+# JupyterLab at this folder (lib/, data/, notebooks/ in the file browser), notebook 01 open, and one link that
+# works on this machine, in a container or over SSH (lib/given/lab.py); after the notebooks and their .py agree.
 # as root (a container, a VM's only user) JupyterLab refuses to start without --allow-root: said, then allowed
 ROOT_FLAG = $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
 lab: $(STAMP)
 	@$(if $(ROOT_FLAG),echo "make lab: running as root (a container?): JupyterLab starts with --allow-root")
-	$(BIN)/jupyter lab --ServerApp.root_dir=. "--LabApp.default_url=$(LAB_URL)" $(ROOT_FLAG)
+	@$(BIN)/python -m lib.given.lab $(ROOT_FLAG)
 
 check: $(STAMP)
 	@$(BIN)/python -m lib.given.selfcheck
@@ -63,14 +64,18 @@ check: $(STAMP)
 check-data: $(STAMP)
 	$(BIN)/python tools/check_cases.py
 
+# README.md's course blocks (title, points) from course.toml; tests/test_course_docs.py fails until it is run
+readme: $(STAMP)
+	$(BIN)/python tools/course_docs.py --write README.md
+
 readme-twin: $(STAMP)
 	$(BIN)/python -m tests.readme_twin
 
 notebooks: $(STAMP)
 	$(BIN)/python tools/execute_notebooks.py notebooks/*.py
 
+# everything it writes is under build/ (the workbook's README.md is make readme's)
 student: $(STAMP)
-	$(BIN)/python tools/course_docs.py --write README.md
 	$(BIN)/python tools/make_student.py --out build/student
 	$(BIN)/python tools/build_book.py --out build/student-site --no-execute --edition student build/student/notebooks/*.ipynb
 
@@ -86,7 +91,7 @@ grade: $(STAMP)
 
 grade-all: $(STAMP)
 	@test -n "$(DIR)" || { echo "usage: make grade-all DIR=folder-or-LMS-download [ROSTER=roster.csv] [MARKS=marks.csv] [EXTENSIONS=extensions.csv]"; exit 2; }
-	$(BIN)/python tools/grade.py --all "$(DIR)" $(if $(ROSTER),--roster "$(ROSTER)") $(if $(MARKS),--marks "$(MARKS)") $(if $(EXTENSIONS),--extensions "$(EXTENSIONS)")
+	$(BIN)/python tools/grade.py --all "$(DIR)" $(if $(ROSTER),--roster "$(ROSTER)") $(if $(MARKS),--marks "$(MARKS)") $(if $(EXTENSIONS),--extensions "$(EXTENSIONS)") $(if $(GRADED_AT),--graded-at "$(GRADED_AT)")
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rotations.py

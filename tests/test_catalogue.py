@@ -178,10 +178,7 @@ def test_hidden_parts_add_calls_with_other_inputs(built, built_hidden):
     hidden = {c.id: c for c in built_hidden}
     for check in built:
         extra = hidden[check.id].calls[len(check.calls):]
-        if check.points == 0:
-            assert not extra, f"{check.id}: advisory checks have no hidden part"
-            continue
-        assert extra, f"{check.id} has no hidden calls"
+        assert extra, f"{check.id} has no hidden calls"  # the 0-point checks too: their data follow the secret
         assert all(c.label.startswith("hidden") for c in extra)
 
 
@@ -282,7 +279,7 @@ def test_make_check_summary_line(capsys):
     lines = capsys.readouterr().out.splitlines()
     total = sum(len(v) for v in selfcheck.public_checks().values())
     assert f"public checks: {total}/{total}" in lines
-    assert lines[0] == "RotFormula: 4/4"
+    assert lines[0] == "RotFormula: 4/4 public checks pass"  # the header check("RotFormula") prints too
 
 
 def test_angle_metric_is_the_rebuild_error_to_a_factor_of_two():
@@ -436,3 +433,22 @@ def test_each_modelled_mistake_as_the_function_is_diagnosed_as_itself(function, 
         if error_model.tag_of(flags) not in tags:
             missed.append((flags, sorted(tags)[:4]))
     assert not missed, missed
+
+
+def test_a_callee_that_passes_its_own_checks_is_not_blamed():
+    """``Rot2Ang:column-order`` on RotAngConvFix describes the result in Rot2Ang's terms; where Rot2Ang passes all
+    of its own checks the hint says the mistake is in RotAngConvFix, not in Rot2Ang."""
+    from lib.given.catalogue import Outcome, note_upstream
+
+    def failed(tags):
+        return Outcome("convfix", "RotAngConvFix", "習題二", 1, "what", False, "max difference", tags[0], tags=tags,
+                       reproduced="matrices")
+
+    sound = "Rot2Ang 自己的檢查都通過了:錯在 RotAngConvFix 怎麼用它,不在 Rot2Ang 裡。"
+    blamed = failed(["Rot2Ang:column-order"])
+    note_upstream([blamed], {"Rot2Ang": 0, "Ang2Rot": 0})
+    assert (blamed.tags, blamed.upstream, blamed.sound) == (["Rot2Ang:column-order"], {}, ("Rot2Ang", "Ang2Rot"))
+    assert sound in blamed.hint and "Ang2Rot 自己" not in blamed.hint  # only the callee the diagnosis names
+    fails = failed(["Rot2Ang:column-order"])
+    note_upstream([fails], {"Rot2Ang": 2, "Ang2Rot": 0})
+    assert fails.upstream == {"Rot2Ang": 2} and sound not in fails.hint and "先修好它" in fails.hint

@@ -37,6 +37,15 @@ def test_pair_has_same_cells(ipynb):
 
 
 @pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
+def test_the_pair_opens_in_jupyterlab(ipynb):
+    """make notebooks writes the .ipynb after the .py: JupyterLab's jupytext then opens it only when both hold the
+    same inputs under jupytext.toml's filters (else a File Load Error)."""
+    from tests.jupytext_pairs import load_error
+
+    assert load_error(ipynb.parents[1], ipynb) is None
+
+
+@pytest.mark.parametrize("ipynb", NOTEBOOKS, ids=lambda p: p.name)
 def test_outputs_stored_without_noise(ipynb):
     nb = json.loads(ipynb.read_text(encoding="utf-8"))
     code = [c for c in nb["cells"] if c["cell_type"] == "code"]

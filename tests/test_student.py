@@ -170,9 +170,57 @@ def test_notebooks_hold_no_solution_source(edition):
         lines = {ln.strip() for c in nb.cells for ln in c.source.splitlines()}
         assert not secret & lines, (source.name, sorted(secret & lines)[:5])
         assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"
-                   and "illustration" not in c.metadata.get("tags", [])), "outputs beyond the illustrations"
+                   and not {"illustration", "prose"} & set(c.metadata.get("tags", []))), "outputs beyond the illustrations"
         pair = jupytext.read(edition / "notebooks" / source.name)
         assert [c.source.strip() for c in pair.cells] == [c.source.strip() for c in nb.cells]
+
+
+def _prose(cells) -> list[tuple[list, str]]:
+    """(tags, the Markdown shown) of each ``prose`` cell the edition has (instructor-only ones are not in it)."""
+    return [(c.metadata.get("tags", []), "".join(o.get("data", {}).get("text/markdown", "") for o in c.get("outputs", [])))
+            for c in cells if c.cell_type == "code" and "prose" in c.metadata.get("tags", [])
+            and "instructor-only" not in c.metadata.get("tags", [])]
+
+
+def test_prose_that_states_the_students_results_is_theirs_to_write(edition, solution_run):
+    """A prose cell keeps the instructor's sentence only when it needs no graded function (it ran on the unfinished
+    lib: given data alone); one that states what the student computes (the course trial's are the homework's
+    answers) shows the note, and the student's own run writes it: with the solution in, the instructor's sentence."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from make_student import PROSE_UNSHOWN
+
+    kept, left = [], []
+    for stem, cells in _student_cells(edition):
+        instructor = nbformat.read(ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
+        for (tags, shown), (_, theirs) in zip(_prose(cells), _prose(instructor.cells), strict=True):
+            if shown == PROSE_UNSHOWN:
+                left.append((stem, theirs))
+            else:
+                assert "raises-exception" not in tags and shown == theirs, (stem, shown[:200])
+                kept.append((stem, shown))
+    said = " ".join(text for stem, text in left if stem.startswith("02"))
+    assert "膝屈曲到約" in said and "索引" in said  # the knee's peaks; the gait cycle (from the student's CoordPelvis)
+    assert any("力板" in text for stem, text in kept if stem.startswith("02"))  # the plates: given data
+    nb = nbformat.read(solution_run / "work" / "notebooks" / "02_joint_angles.out.ipynb", as_version=4)
+    assert [shown for _, shown in _prose(nb.cells)] == \
+        [shown for _, shown in _prose(nbformat.read(ROOT / "notebooks" / "02_joint_angles.ipynb", as_version=4).cells)]
+
+
+def test_a_prose_cell_whose_sentence_changes_without_the_solution_is_emptied():
+    sys.path.insert(0, str(ROOT / "tools"))
+    from make_student import PROSE_UNSHOWN, keep_given_prose
+
+    def notebook(*texts):
+        cells = [nbformat.v4.new_code_cell("say(...)", metadata={"tags": ["prose"]}) for _ in texts]
+        for cell, text in zip(cells, texts):
+            cell.outputs = [nbformat.v4.new_output("display_data", data={"text/markdown": text})] if text else \
+                [nbformat.v4.new_output("error", ename="NameError", evalue="x", traceback=[])]
+        return nbformat.v4.new_notebook(cells=cells)
+
+    nb = notebook("2 plates", "knee 68 deg", "cycle 0-110")
+    assert keep_given_prose(nb, notebook("2 plates", "knee nan deg", None)) == [1, 2]
+    assert nb.cells[0].outputs[0].data["text/markdown"] == "2 plates"
+    assert [c.outputs[0].data["text/markdown"] for c in nb.cells[1:]] == [PROSE_UNSHOWN] * 2
 
 
 def test_no_answer_reaches_the_student_edition_even_run_with_the_solution(solution_run):
@@ -431,9 +479,10 @@ def test_no_hidden_check_is_in_the_edition(edition):
             hidden_arrays.append(np.asarray(call.data.get("expected", [])))
     assert len(hidden_arrays) > 50
     with np.load(edition / "lib" / "given" / "checkdata" / "public.npz") as npz:
-        stored = [npz[k] for k in npz.files]
+        stored = [npz[k] for k in npz.files if npz[k].dtype.kind in "biuf"]  # not the names ('rad', 'deg')
     # random values of the hidden inputs and results (round ones such as 90.0 or 1.0 are everywhere)
-    samples = {float(v) for a in hidden_arrays for v in np.ravel(a)[:2] if np.isfinite(v) and v != round(v, 4)}
+    samples = {float(v) for a in hidden_arrays if a.dtype.kind in "biuf"
+               for v in np.ravel(a)[:2] if np.isfinite(v) and v != round(v, 4)}
     stored_values = {float(v) for a in stored for v in np.ravel(a)}
     assert not samples & stored_values
 
@@ -476,6 +525,9 @@ def test_the_stub_edition_checks_say_not_implemented(edition):
     out = _selfcheck(edition)
     assert re.search(r"^public checks: 0/\d+$", out, flags=re.M)
     assert out.count("[not-implemented]") >= 20
+    # the README's example starts with the line make check prints (and check(...) too: one header)
+    example = re.search(r"```text\n\s*(.+)\n", (edition / "README.md").read_text(encoding="utf-8")).group(1)
+    assert example in out.splitlines(), example
 
 
 def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
@@ -485,11 +537,19 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     for cell in (c for c in nb.cells if "exercise" in c.metadata.get("tags", [])):
         cell.source = "Rc1 與 Rc2 不同:旋轉軸不同。" if cell.cell_type == "markdown" else "print('my answer')"
     nbformat.write(nb, answered)
+    as_saved = answered.read_text(encoding="utf-8")
     broken = work / "notebooks" / "04_questions.ipynb"  # an answer that raises
     nb = nbformat.read(broken, as_version=4)
     next(c for c in nb.cells if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code").source = \
         "raise RuntimeError('unfinished answer')"
     nbformat.write(nb, broken)
+    typed = work / "notebooks" / "01_rotation_formulas.py"  # answers typed in the .py only, as in an editor
+    text = typed.read_text(encoding="utf-8")
+    box = "# **✏️ 你的答案**:(在這裡寫下你的推導、說明與結論,可以用 $\\LaTeX$)"
+    assert text.count(box) >= 2, "the answer boxes of 01 as the .py writes them"
+    typed.write_text(text.replace(box, "# 在 .py 裡寫的答案 (typed in the .py)"), encoding="utf-8")
+    later = (work / "notebooks" / "01_rotation_formulas.ipynb").stat().st_mtime + 5
+    os.utime(typed, (later, later))
     run = subprocess.run([sys.executable, "-m", "lib.given.submission"], cwd=work, capture_output=True, text=True,
                          timeout=900, env={**os.environ, "PYTHONPATH": str(work), "STUDENT_ID": "b12345678"})
     assert run.returncode == 0, run.stderr
@@ -498,6 +558,7 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
         names = set(zf.namelist())
         manifest = json.loads(zf.read("manifest.json"))
         executed = nbformat.reads(zf.read("notebooks/03_static_offset.ipynb").decode(), as_version=4)
+        packed_01 = nbformat.reads(zf.read("notebooks/01_rotation_formulas.ipynb").decode(), as_version=4)
     expected = {*FILES, "manifest.json"} | {
         f"notebooks/{n}.ipynb" for n in ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")}
     assert names == expected
@@ -507,11 +568,20 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
     assert manifest["public_checks"]["passed"] == manifest["public_checks"]["total"] > 20
     assert manifest["notebooks"]["01_rotation_formulas"]["ran"]  # its ✏️ cells as given run: nothing depends on them
     assert not manifest["notebooks"]["04_questions"]["ran"] and manifest["notebooks"]["04_questions"]["errors"]
-    assert "warning: 04_questions: raised in 1 cell(s)" in run.stdout and "left as given" in run.stdout
+    assert "warning: 04_questions: raised in 1 cell(s)(" in run.stdout and "作答格還是原樣" in run.stdout
+    # cells as JupyterLab numbers them (from 1), under the title of their exercise
+    nb04 = nbformat.read(broken, as_version=4)
+    first = next(k for k, c in enumerate(nb04.cells) if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code")
+    assert re.search(rf"warning: 04_questions: raised in 1 cell\(s\)\(✏️ [^:]+:第 {first + 1} 格\)", run.stdout), run.stdout
+    # the answers typed in 01's .py are in the zip, the .ipynb was brought in line first and kept as it was
+    assert sum("在 .py 裡寫的答案" in c.source for c in packed_01.cells) == text.count(box)
+    assert "同步筆記本:notebooks/01_rotation_formulas.py 比 notebooks/01_rotation_formulas.ipynb 新" in run.stdout
+    assert list((work / "build" / "sync-backup").glob("*/01_rotation_formulas.ipynb"))
+    assert len(manifest["notebooks"]["01_rotation_formulas"]["untouched_answers"]) < len(
+        [c for c in packed_01.cells if "exercise" in c.metadata.get("tags", [])])
     assert manifest["notebooks"]["03_static_offset"]["untouched_answers"] == []
     assert any(c.get("outputs") for c in executed.cells if c.cell_type == "code")  # the executed copy
-    assert all(not c.get("outputs") for c in nbformat.read(answered, as_version=4).cells
-               if c.cell_type == "code")  # the student's own notebook is untouched
+    assert answered.read_text(encoding="utf-8") == as_saved  # the student's own notebook is untouched
 
 
 def test_submit_refuses_a_bad_id(edition, tmp_path):
@@ -531,7 +601,7 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
     work = tmp_path / "edition"
     shutil.copytree(edition, work)
     setup = next(c.source for c in nbformat.read(work / "notebooks" / "03_static_offset.ipynb", as_version=4).cells
-                 if c.cell_type == "code")
+                 if c.cell_type == "code" and "prose" not in c.metadata.get("tags", []))  # after the course's header
     assert setup.startswith("%load_ext autoreload\n%autoreload 2\n")
     km, kc = start_new_kernel(kernel_name="python3", cwd=str(work / "notebooks"),
                               env={**os.environ, "PYTHONPATH": str(work)})
@@ -561,6 +631,15 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
     finally:
         kc.stop_channels()
         km.shutdown_kernel(now=True)
+
+
+def test_every_student_notebook_opens_in_jupyterlab(edition):
+    """The edition's pairs as JupyterLab's jupytext reads them when a notebook is newer than its .py (a clone's
+    times are arbitrary): no File Load Error."""
+    from tests.jupytext_pairs import load_error
+
+    for path in sorted((edition / "notebooks").glob("*.ipynb")):
+        assert load_error(edition, path) is None, path.name
 
 
 def test_every_student_notebook_is_valid_nbformat(edition):

@@ -30,64 +30,9 @@ import similarity
 from lib.given import course as lib_course
 from lib.given.course import FILES
 from make_student import ROOT, stub_module, student_notebook
-from submissions import name_of, special
 from untrusted import SafeWriter
 
 PASS, FAIL = "✅ PASS", "❌ FAIL"
-
-
-# --------------------------------------------------------------------------- which submissions
-
-
-def submissions_in(folder: Path) -> dict[str, Path]:
-    """name -> path of every submission in ``folder``.
-
-    Each ``*.zip`` (``hw2-<id>.zip`` is named ``<id>``) and ``*.py``; a symbolic link or special file is
-    listed too, never followed (grading refuses it, naming it); each subfolder
-    that is an unpacked submission (it has ``lib/`` or ``manifest.json``), or that
-    holds one zip, or one ``.py`` (else its ``rotations.py`` or ``Function.py``).
-    """
-    found = {}
-    for path in sorted(folder.iterdir()):
-        if path.name.startswith("."):
-            continue
-        if special(path) is not None:  # a link or a FIFO is listed, to be refused with its name: never followed
-            found[name_of(path)] = path
-            continue
-        if path.is_file() and path.suffix.lower() == ".zip":
-            found[name_of(path)] = path
-        elif path.is_file() and path.suffix == ".py":
-            found[path.stem] = path
-        elif path.is_dir():
-            inside = [p for p in sorted(path.iterdir()) if p.suffix.lower() in (".zip", ".py")]
-            odd = [p for p in inside if special(p) is not None]
-            if odd:
-                found[name_of(path)] = odd[0]
-                continue
-            zips = [p for p in inside if p.suffix.lower() == ".zip"]
-            files = [p for p in inside if p.suffix == ".py"]
-            if (path / "lib").is_dir() or (path / "manifest.json").is_file():
-                found[name_of(path)] = path
-            elif len(zips) == 1:
-                found[name_of(path)] = zips[0]
-            elif len(files) == 1:
-                found[name_of(path)] = files[0]
-            elif files:
-                preferred = [f for f in files if f.name in ("rotations.py", "Function.py")]
-                if preferred:
-                    found[name_of(path)] = preferred[0]
-    return found
-
-
-def unique_names(pairs) -> dict:
-    """``(name, report)`` pairs as a dict, a repeated name made unique with ``-2``, ``-3``, ..."""
-    named = {}
-    for name, report in pairs:
-        key, k = name, 2
-        while key in named:
-            key, k = f"{name}-{k}", k + 1
-        named[key] = report
-    return named
 
 
 # --------------------------------------------------------------------------- feedback
@@ -95,7 +40,8 @@ def unique_names(pairs) -> dict:
 
 def feedback(report, name: str, extra: list | None = None) -> str:
     """The student's feedback (zh-TW Markdown); ``extra``: the class run's lines (total, written marks, lateness)."""
-    lines = [f"# 作業二評分回饋:{name}", ""]
+    spec = lib_course.current()  # the course's own assignment and term head the feedback
+    lines = [f"# {spec.assignment}評分回饋:{name}", "", f"{spec.header()}", ""]
     if report.error:
         lines += [f"**這份繳交無法評分:** {report.error}", "",
                   "請用學生版的 `make submit` 重新打包(它會寫出 `build/hw2-<學號>.zip`),再上傳那個 zip。", ""]
@@ -158,29 +104,21 @@ def written_text(report, exercise: str) -> str:
     parts = [a["source"] for a in report.answers if a.get("cell_type") == "markdown" and not a.get("blank")
              and (a["id"] == exercise or a["id"].startswith(exercise + "-"))]
     text = unicodedata.normalize("NFKC", "\n".join(parts)).lower()
-    return "".join(ch for ch in text if ch.isalnum() or ch in "+-*/=^_()[]{}<>|")
+    return re.sub(r"[^\w+\-*/=^()\[\]{}<>|]", "", text)  # letters, digits and math symbols (\w: and "_")
 
 
-#: written answers this alike (difflib's ratio of the normalised texts) are listed; shorter ones never
-WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.9, 30
+#: written answers this alike (the Jaccard index of their normalised texts' 5-grams) are listed; shorter never
+WRITTEN_SIMILAR, WRITTEN_MIN_CHARS = 0.8, 30
 
 
 def similar_written(named: dict) -> list[tuple]:
-    """``(exercise, ratio, a, b)`` of written answers that are (nearly) the same text."""
-    import difflib
-
+    """``(exercise, similarity, a, b)`` of written answers that are (nearly) the same text (linear in each
+    answer's length, bounded per pair: :mod:`similarity`)."""
     pairs = []
     for exercise in lib_course.current().written:
         texts = {n: t for n, r in named.items() if len(t := written_text(r, exercise)) >= WRITTEN_MIN_CHARS}
-        names = sorted(texts)
-        for i, a in enumerate(names):
-            for b in names[i + 1:]:
-                matcher = difflib.SequenceMatcher(None, texts[a], texts[b], autojunk=False)
-                if matcher.real_quick_ratio() < WRITTEN_SIMILAR or matcher.quick_ratio() < WRITTEN_SIMILAR:
-                    continue
-                ratio = matcher.ratio()
-                if ratio >= WRITTEN_SIMILAR:
-                    pairs.append((exercise, ratio, a, b))
+        pairs += [(exercise, score, a, b) for score, a, b in
+                  similarity.similar_pairs(texts, threshold=WRITTEN_SIMILAR, fingerprint=similarity.text_fingerprints)]
     return sorted(pairs, key=lambda p: -p[1])
 
 
@@ -266,7 +204,7 @@ def _write_clusters(groups: list, shared: dict, path: Path) -> None:
                             + "".join(f"<tr><td><pre>{i}: {html.escape(ln)}</pre></td><td><pre>{j}: {html.escape(ln)}"
                                       "</pre></td></tr>" for i, j, ln in both) + "</tbody></table>")
         body.append("</section>")
-    path.write_text(page("HW2 similar submissions", body, lang="en", math=False,
+    path.write_text(page(f"{lib_course.current().short} similar submissions", body, lang="en", math=False,
                          style="table{border-collapse:collapse;width:100%}td{border:1px solid #ccc;"
                                "vertical-align:top;width:50%}td pre{margin:0}"), encoding="utf-8")
 
@@ -363,7 +301,8 @@ def write_answers(named: dict, out: Path) -> Path:
     extra = sorted({a for answers in by_id.values() for a in answers} - known)  # cells a student added a tag to
     qs += [{"id": i, "notebook": "", "title": i, "prompt": "", "cell_type": ""} for i in extra]
     students = list(named)
-    body = ['<h1>作業二:每一題的所有作答</h1>',
+    spec = lib_course.current()
+    body = [f'<h1>{html.escape(spec.assignment)}:每一題的所有作答</h1>', f"<p>{html.escape(spec.header())}</p>",
             f"<p>{len(students)} submissions, {len(qs)} ✏️ cells. Answers as each student's notebook computed "
             "them when the grader ran it.</p>",
             '<nav id="by-question"><b>By question:</b> ' + " · ".join(
@@ -402,11 +341,25 @@ def write_answers(named: dict, out: Path) -> Path:
     body.append("</section>")
     local_mathjax.copy_safe_into(out)
     path = out / "answers.html"
-    path.write_text(page("HW2 answers", body), encoding="utf-8")
+    path.write_text(page(f"{spec.short} answers", body), encoding="utf-8")
     return path
 
 
 MARKING_JS = Path(__file__).resolve().parent / "marking.js"
+
+
+def _within(cells: list, md, budget: int = ANSWERS_PER_STUDENT) -> str:
+    """The cells' HTML, whole cells only, up to ``budget`` bytes; then a note that the rest was cut."""
+    parts = []
+    for cell in cells:
+        part = _answer_html(cell, md)
+        if len(part) > budget:
+            parts.append(f'<p class="cut">(cut: past {ANSWERS_PER_STUDENT // 2**20} MiB of this answer; the notebook '
+                         "in the submission holds it all)</p>")
+            break
+        parts.append(part)
+        budget -= len(part)
+    return "\n".join(parts)
 
 
 def write_marking(named: dict, rows: list, out: Path) -> Path:
@@ -419,7 +372,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
     by_q = {ex: next((q for q in qs if q["id"] == ex or q["id"].startswith(ex + "-")), None) for ex in spec.written}
     written = {r.key: r.written for r in rows}
     students = list(named)
-    body = ['<h1>作業二:問答評分 (marking)</h1>',
+    body = [f'<h1>{html.escape(spec.assignment)}:問答評分 (marking)</h1>', f"<p>{html.escape(spec.header())}</p>",
             "<p>One written exercise at a time, every student's answer in turn. Enter the points and a comment, then "
             "<b>Save marks.csv</b> and keep the file: <code>make grade-all … MARKS=marks.csv</code> adds the points "
             "to the totals, the gradebooks and each student's feedback (grading again keeps them). "
@@ -438,7 +391,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
             body.append(f'<div class="prompt">{md.render(q["prompt"])}</div>')
         for s in students:
             cells = [a for a in named[s].answers if a["id"] == ex or a["id"].startswith(ex + "-")]
-            shown = "\n".join(_answer_html(a, md) for a in cells)[:ANSWERS_PER_STUDENT] or "<p>(no such cell)</p>"
+            shown = _within(cells, md) or "<p>(no such cell)</p>"
             blank = bool(cells) and all(a.get("blank") for a in cells)
             points, comment = written.get(s, {}).get(ex, ("", ""))
             ident = html.escape(f"{s}--{ex}")
@@ -455,7 +408,7 @@ def write_marking(named: dict, rows: list, out: Path) -> Path:
     local_mathjax.copy_safe_into(out)
     (out / MARKING_JS.name).write_text(MARKING_JS.read_text(encoding="utf-8"), encoding="utf-8")
     path = out / "marking.html"
-    path.write_text(page("HW2 marking", body, scripts=(MARKING_JS.name,),
+    path.write_text(page(f"{spec.short} marking", body, scripts=(MARKING_JS.name,),
                          style=".bar{position:sticky;top:0;background:#fff;padding:.5em 0;border-bottom:1px solid #ccc}"
                                ".mark{background:#fffbe6;padding:.4em;margin:.5em 0}.mark textarea{width:100%}"
                                "input[aria-invalid=true]{outline:3px solid #c00}"), encoding="utf-8")

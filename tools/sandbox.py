@@ -14,10 +14,15 @@ each notebook with its kernel (``sandbox_notebook.py``) -- runs through
   environment's site-packages at ``/opt/site-packages`` with the editable
   install's files masked -- no path leads to the workbook, its ``tools/``, its
   reference ``lib/`` or the hidden checks;
-* ``/box``, a size-capped tmpfs, as the only writable place (with ``/tmp``,
-  another capped tmpfs), into which the grader binds, read-only, exactly the
-  folders it gives (:attr:`Box.ro`): the student edition's ``lib`` with the
-  student's modules, the inputs, the data;
+* ``/box``, a size-capped tmpfs, as the only writable place (with ``/tmp``
+  and ``/dev/shm``, capped tmpfs too: the sandbox's root, its ``/dev`` and its
+  masks are remounted read-only), into which the grader binds, read-only,
+  exactly the folders it gives (:attr:`Box.ro`): the student edition's ``lib``
+  with the student's modules, the inputs, the data;
+* cgroups of its own (:class:`boxtime.Meter`, joined before ``bwrap`` runs):
+  the same CPU share as every other box, at most one CPU, a process count;
+  and every time limit judged on the box's own time (:mod:`boxtime`), never on
+  the wall clock of a box a neighbour starved;
 * a user id of its own per concurrent submission (``61000 + slot`` when the
   grader is root; the grader's own id otherwise), so a process-count limit of
   one submission is not shared with another;
@@ -50,9 +55,10 @@ import stat
 import subprocess
 import sys
 import sysconfig
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import boxtime
 
 BOX = "/box"
 SITE = "/opt/site-packages"
@@ -74,6 +80,7 @@ class Limits:
     open_files: int = 512
     processes: int = 256  # processes and threads of the sandbox's user id
     box_size: int = 256 * 2**20  # the writable tmpfs /box (and as much again for /tmp)
+    shm_size: int = 16 * 2**20  # the writable tmpfs /dev/shm (POSIX shared memory, semaphores)
 
     def apply(self, processes: int) -> None:
         """Set the rlimits in this process (called between fork and exec: inherited by everything after)."""
@@ -244,6 +251,56 @@ class _Slots:
 SLOTS = _Slots()
 
 
+class View:
+    """What a ``bwrap`` sandbox sees: its mount arguments, built in order, each destination's missing parent
+    folders made first (0755, in the sandbox's own root).  Used by :class:`Box` and by the class hub's
+    spawner (``tools/hub/class_spawner.py``)."""
+
+    def __init__(self):
+        self.args: list[str] = []
+        self.made: set[str] = {"/"}
+
+    def parents(self, dest: str) -> None:
+        for parent in reversed(Path(dest).parents):
+            p = str(parent)
+            if p not in self.made and p != "/usr" and not p.startswith("/usr/"):
+                self.args += ["--perms", "0755", "--dir", p]
+                self.made.add(p)
+
+    def bind(self, source, dest=None, writable: bool = False) -> None:
+        """``source`` at ``dest`` (default: the same path), read-only unless ``writable``."""
+        dest = str(dest or source)
+        self.parents(dest)
+        self.args += ["--bind" if writable else "--ro-bind", str(source), dest]
+        self.made.add(dest)
+
+    def system(self, prefix: str | None = None) -> None:
+        """``/usr``, the ``/bin``, ``/lib``, ``/lib64``, ``/sbin`` links (or folders) and the interpreter's prefix
+        (``sys.base_prefix``: the base interpreter, without its site-packages' contents), read-only."""
+        self.args += ["--ro-bind", "/usr", "/usr"]
+        for name in ("bin", "lib", "lib64", "sbin"):
+            if Path(f"/{name}").is_symlink():
+                self.args += ["--symlink", os.readlink(f"/{name}"), f"/{name}"]
+            elif Path(f"/{name}").is_dir():
+                self.args += ["--ro-bind", f"/{name}", f"/{name}"]
+        prefix = str(Path(prefix or sys.base_prefix).resolve())
+        if not prefix.startswith("/usr"):
+            self.bind(prefix)
+
+    def devices(self, shm_size: int) -> None:
+        """``/dev`` (bwrap's device nodes) with a ``/dev/shm`` of ``shm_size`` bytes, and a fresh ``/proc`` with
+        the kernel's key listings masked (keys are not namespaced: their names stay unseen).  Call
+        :meth:`read_only` with ``/dev`` once every mount is made."""
+        self.args += ["--dev", "/dev", "--perms", "1777", "--size", str(shm_size), "--tmpfs", "/dev/shm",
+                      "--proc", "/proc"]
+        for listing in ("/proc/keys", "/proc/key-users"):
+            if Path(listing).exists():
+                self.args += ["--ro-bind", "/dev/null", listing]
+
+    def read_only(self, *mounts: str) -> None:
+        self.args += [a for m in mounts for a in ("--remount-ro", m)]
+
+
 @dataclass
 class Box:
     """How the processes of one submission are run: the read-only folders they see, their limits.
@@ -303,47 +360,27 @@ class Box:
             cmd += ["--unshare-user"]
         else:  # bwrap binds as root, then setpriv drops to the slot's own user id before anything else runs
             cmd += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
-        made: set[str] = {"/"}
-
-        def parents(dest: str):
-            for parent in reversed(Path(dest).parents):
-                p = str(parent)
-                if p not in made and p not in ("/usr",) and not p.startswith("/usr/"):
-                    cmd.extend(["--perms", "0755", "--dir", p])
-                    made.add(p)
-
-        cmd += ["--ro-bind", "/usr", "/usr"]
-        for name in ("bin", "lib", "lib64", "sbin"):
-            if Path(f"/{name}").is_symlink():
-                cmd += ["--symlink", os.readlink(f"/{name}"), f"/{name}"]
-            elif Path(f"/{name}").is_dir():
-                cmd += ["--ro-bind", f"/{name}", f"/{name}"]
-        prefix = str(Path(sys.base_prefix).resolve())
-        if not prefix.startswith("/usr"):
-            parents(prefix)
-            cmd += ["--ro-bind", prefix, prefix]
-        for hidden in _base_site_packages():
-            cmd += ["--tmpfs", hidden]
-        parents(SITE)
+        view = View()
+        view.system()
+        masks = list(_base_site_packages())
+        for hidden in masks:  # empty, read-only (remounted below), a page at most
+            view.args += ["--perms", "0555", "--size", "4096", "--tmpfs", hidden]
         purelib = _purelib()
-        cmd += ["--ro-bind", str(purelib), SITE]
+        view.bind(purelib, SITE)
         for editable in sorted(purelib.glob("__editable__*")):  # the workbook's editable install: masked
-            cmd += ["--ro-bind", "/dev/null", f"{SITE}/{editable.name}"]
-        cmd += ["--dev", "/dev", "--proc", "/proc"]
-        for listing in ("/proc/keys", "/proc/key-users"):  # keys are not namespaced: their names stay unseen
-            if Path(listing).exists():
-                cmd += ["--ro-bind", "/dev/null", listing]
-        cmd += [
-                "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", "/tmp",
-                "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", BOX]
+            view.args += ["--ro-bind", "/dev/null", f"{SITE}/{editable.name}"]
+        view.devices(self.limits.shm_size)
+        view.args += ["--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", "/tmp",
+                      "--size", str(self.limits.box_size), "--perms", "1777", "--tmpfs", BOX]
+        view.made.add(BOX)
         for name in ("work", "home"):
-            cmd += ["--perms", "1777", "--dir", f"{BOX}/{name}"]
+            view.args += ["--perms", "1777", "--dir", f"{BOX}/{name}"]
         for name, host in sorted(self.ro.items()):
-            for parent in reversed(Path(name).parents[:-1]):
-                if f"{BOX}/{parent}" not in made:
-                    cmd += ["--perms", "0755", "--dir", f"{BOX}/{parent}"]
-                    made.add(f"{BOX}/{parent}")
-            cmd += ["--ro-bind", str(Path(host).resolve()), f"{BOX}/{name}"]
+            view.bind(Path(host).resolve(), f"{BOX}/{name}")
+        # nothing else is writable: the sandbox's root and its /dev are tmpfs that bwrap made (owned by the grader's
+        # user when it is not root), remounted read-only once every mount point in them exists
+        view.read_only("/dev", *masks, "/")
+        cmd += view.args
         for key, value in self.environment().items():
             cmd += ["--setenv", key, value]
         cmd += ["--chdir", f"{BOX}/work"]
@@ -364,9 +401,13 @@ class Box:
 
         The returned process has ``sandbox_pid``: the command, the init of the
         sandbox's PID namespace (as seen here); :func:`stop` ends it, and with it
-        every process in the namespace, before the ``bwrap`` process returns.
+        every process in the namespace, before the ``bwrap`` process returns.  It
+        also has ``meter`` (:class:`boxtime.Meter`): the box's own cgroups (its CPU
+        share and quota, its process count), joined before ``bwrap`` runs, and what
+        the box has used -- :class:`Reader` judges time limits on it.
         """
         processes = self._processes()
+        meter = boxtime.Meter(processes=self.limits.processes)  # the box's CPU share, and what it uses
         info_read, info_write = os.pipe()
         passed = [info_write]
         if self.sandboxed:
@@ -381,6 +422,7 @@ class Box:
             cmd, env, cwd = list(argv), self.environment(), self.path("work")
 
         def before_exec():
+            meter.join()
             join_fresh_session_keyring()
             self.limits.apply(processes)
 
@@ -388,9 +430,14 @@ class Box:
             proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                     env=env, cwd=cwd, start_new_session=True, pass_fds=tuple(passed),
                                     preexec_fn=before_exec)
+        except BaseException:
+            meter.close()
+            raise
         finally:
             for fd in passed:
                 os.close(fd)
+        meter.root = proc.pid
+        proc.meter = meter
         with os.fdopen(info_read, "rb") as info:  # bwrap writes it, then closes it, before the command starts
             text = info.read(4096) if self.sandboxed else b""
         try:
@@ -434,31 +481,46 @@ def stop(proc: subprocess.Popen, grace: float = 0.0) -> None:
                 os.kill(pid, 9)
             else:
                 os.killpg(proc.pid, 9)
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        proc.wait(timeout=30)
+    meter = getattr(proc, "meter", None)
+    try:
+        proc.wait(timeout=30)  # bwrap reaps the namespace's init, then returns
+    except subprocess.TimeoutExpired:
+        if meter is not None:
+            meter.kill()  # bwrap too: only when it did not return
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=30)
+    if meter is not None:
+        meter.close()  # what is left in the box's groups (unsandboxed: what left the process group), then them
     with contextlib.suppress(OSError):
         if proc.stdout is not None:
             proc.stdout.close()
 
 
+def stopwatch(proc: subprocess.Popen) -> boxtime.Stopwatch:
+    """The box's own time from now on (:class:`boxtime.Stopwatch` of the process's meter)."""
+    return boxtime.Stopwatch(proc.meter)
+
+
 class Reader:
-    """Lines from a box's standard output, each within a deadline and :data:`MAX_REPLY` bytes."""
+    """Lines from a box's standard output, each within a limit of the box's own time and :data:`MAX_REPLY` bytes."""
 
     def __init__(self, proc: subprocess.Popen, max_bytes: int = MAX_REPLY):
         self.proc, self.fd, self.max_bytes = proc, proc.stdout.fileno(), max_bytes
         self.buffer = b""
         os.set_blocking(self.fd, False)
 
-    def line(self, limit: float) -> tuple[bytes | None, str | None]:
-        """``(line, None)``, or ``(None, why)``: ``"timeout"``, ``"closed"`` (the process ended) or ``"too long"``."""
-        deadline = time.monotonic() + limit
+    def line(self, limit: float, watch: boxtime.Stopwatch | None = None) -> tuple[bytes | None, str | None]:
+        """``(line, None)``, or ``(None, why)``: ``"timeout"``, ``"closed"`` (the process ended) or ``"too long"``.
+
+        ``limit`` is seconds of the box's own time (:mod:`boxtime`: its CPU, or the wall time it did not spend
+        waiting for a CPU), counted by ``watch`` (default: from now)."""
+        watch = watch or stopwatch(self.proc)
         while b"\n" not in self.buffer:
             if len(self.buffer) > self.max_bytes:
                 return None, "too long"
-            left = deadline - time.monotonic()
-            if left <= 0:
+            if watch.over(limit):
                 return None, "timeout"
-            ready, _, _ = select.select([self.fd], [], [], min(left, 0.5))
+            ready, _, _ = select.select([self.fd], [], [], 0.1)
             if ready:
                 try:
                     chunk = os.read(self.fd, 1 << 20)
@@ -482,7 +544,10 @@ def unavailable() -> str | None:
     box = Box()
     try:
         proc = box.popen([python(), "-c", "print('ok')"])
-        out, _ = proc.communicate(timeout=60)
+        try:
+            out, _ = proc.communicate(timeout=60)
+        finally:
+            stop(proc)
     except (OSError, subprocess.TimeoutExpired, SandboxUnavailable) as exc:
         return f"bubblewrap could not start a sandbox ({exc})"
     if proc.returncode != 0 or out.strip() != b"ok":
