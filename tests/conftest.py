@@ -1,23 +1,17 @@
 """Shared fixtures: one seeded generator, passed in explicitly to every test that draws; one student edition.
 
 And the run's tiers (``tests/tiers.py``): each test's marker from the fixtures it uses, ``--fast`` (``make
-test-fast``) for the fast tier alone, guarded; and the run's CPU time printed at its end.
+test-fast``) for the fast tier alone, guarded; and the run's CPU time printed at its end.  The student edition's
+``tests/conftest.py`` is this file down to :data:`EDITION_CUT` (``tools/make_student.py``): the seeded generator
+and the ``checks`` marker, none of the instructor's fixtures.
 """
 
 from __future__ import annotations
 
-import resource
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from tests import tiers
-
 SEED = 20261214
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def pytest_configure(config):
@@ -28,6 +22,18 @@ def pytest_configure(config):
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(SEED)
+
+
+# --------------------------------------------------------------------------- the instructor's (not in the edition)
+
+import resource  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from tests import tiers  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="session")

@@ -59,6 +59,8 @@ ROOT = Path(__file__).resolve().parents[1]
 COPIED = ["data", "course.toml", "requirements.txt", "constraints.txt", "environment.yml", "pyproject.toml", "jupytext.toml", "env.mk"]
 #: the edition's tests: of each test_*.py only the tests of what the checks judge (tools/contract.py)
 STUDENT_TESTS = ["__init__.py", "conftest.py", "helpers.py", "test_rotations.py", "test_segments.py"]
+#: where the workbook's ``tests/conftest.py`` stops being the edition's (what follows needs the workbook's tools)
+EDITION_CUT = "# --------------------------------------------------------------------------- the instructor's"
 TEMPLATES = Path(__file__).resolve().parent / "student_template"
 #: what only the instructor runs (the sites, the browser tests, tests on two cores, nbval): not in the edition's
 #: environment, which holds what students run (JupyterLab, the notebooks' packages, pytest and scipy for lib's tests)
@@ -381,6 +383,8 @@ def build(out: Path) -> None:
         source = (ROOT / "tests" / name).read_text(encoding="utf-8")
         if name.startswith("test_"):
             source = contract.graded_tests(source, name)
+        elif name == "conftest.py":  # the seeded generator and the checks marker, not the instructor's fixtures
+            source = source[:source.index(EDITION_CUT)].rstrip() + "\n"
         (out / "tests" / name).write_text(source, encoding="utf-8")
     for name in ("requirements.txt", "environment.yml"):  # what students run, no more
         (out / name).write_text(student_requirements((ROOT / name).read_text(encoding="utf-8")), encoding="utf-8")
