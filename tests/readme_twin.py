@@ -30,6 +30,7 @@ import zipfile
 from pathlib import Path
 
 from lib.given.course import FILES
+from lib.given.messages import read
 from tests.browser import jupyter_lab
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,10 +76,10 @@ def run_readme(folder: Path, tmp: Path) -> None:
                 raise AssertionError(f"{' '.join(command)}: exit {run.returncode}\n{run.stdout[-3000:]}{run.stderr[-3000:]}")
             note = (run.stdout.strip().splitlines() or [""])[-1][:100]
             if "lib.given.selfcheck" in command and len(command) == 3:
-                score = re.findall(r"^public checks: (\d+)/(\d+)$", run.stdout, flags=re.M)
-                if not score or score[-1][0] != score[-1][1]:
+                score = read("selfcheck.summary", run.stdout)  # its last line, in the edition's language
+                if not score or score["passed"] != score["total"]:
                     raise AssertionError(f"self-check: {score}\n{run.stdout[-3000:]}")
-                note = f"public checks: {score[-1][0]}/{score[-1][1]}"
+                note = f"public checks: {score['passed']}/{score['total']}"
             if "lib.given.submission" in command:
                 student_id = command[command.index("--id") + 1]
                 with zipfile.ZipFile(folder / "build" / f"hw2-{student_id}.zip") as zf:

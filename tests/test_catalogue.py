@@ -12,11 +12,22 @@ import numpy as np
 import pytest
 
 import lib.rotations as rotations
+from lib.given import messages
 import lib.joints as joints
 import lib.segments as segments
 from lib.given import catalogue, course, selfcheck
 from lib.given.rotation_tools import SEQUENCES
 from lib.rotations import Ang2Rot
+
+#: How the check lines name a difference and its units, in the edition's language (lib/given/messages)
+DIFFERENCE = messages.t("judge.difference").split("{")[0].strip()  # "max difference", "最大差異"
+UNITS = (messages.t("unit.mm"), messages.t("unit.deg"),
+         messages.t("judge.difference_entries").rsplit("}", 1)[1].strip(" ()()"))  # "matrix entries"
+
+
+def says_its_unit(why: str) -> bool:
+    """Every difference a check line states is followed by its unit before the next clause."""
+    return all(any(unit in re.split("[;;]", part)[0] for unit in UNITS) for part in why.split(DIFFERENCE)[1:])
 from tests.mistakes_own import OWN_MISTAKES
 from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
 
@@ -188,8 +199,7 @@ def test_a_planted_mistake_is_named(tag, function, path, source, monkeypatch):
     # the sentence is this mistake's, and true of it; every difference says its unit
     hints = {o.hint for o in failed if o.tag == tag}
     assert all(SAYS[tag, function] in h for h in hints), hints
-    assert all(re.search(r"max difference \S+( > \S+)? (deg|mm|\(matrix entries\))", o.why) or "max difference" not in o.why
-               for o in failed), [o.why for o in failed]
+    assert all(says_its_unit(o.why) for o in failed), [o.why for o in failed]
 
 
 def test_every_planted_mistake_has_its_sentence():
@@ -246,24 +256,25 @@ def test_not_implemented_and_crashes(monkeypatch):
     outcomes = selfcheck.run("Rot2Ang")
     assert all("ZeroDivisionError" in o.why and not o.passed for o in outcomes)
     monkeypatch.setattr(rotations, "Rot2Ang", lambda R, seq, **kwargs: "angles")
-    assert all("numeric array" in o.why for o in selfcheck.run("Rot2Ang"))
+    assert all(messages.say("normalize.numeric", kind="str", dtype="<U6") in o.why for o in selfcheck.run("Rot2Ang"))
 
 
 def test_check_prints_one_line_per_check_and_the_public_caveat(capsys, monkeypatch):
     selfcheck.check("JointAngOffset")
     out = capsys.readouterr().out.splitlines()
-    assert out[0] == "JointAngOffset: 3/3 public checks pass"
-    assert [line.split()[0] for line in out[1:4]] == ["PASS"] * 3
-    assert "max difference" in out[1] and "hidden checks" in out[4] and "不代表滿分" in out[4]
+    assert out[0] == selfcheck.header("JointAngOffset", selfcheck.run("JointAngOffset"))
+    assert messages.read("selfcheck.header", out[0]) == {"name": "JointAngOffset", "passed": "3", "total": "3"}
+    assert [line.split()[0] for line in out[1:4]] == [messages.t("selfcheck.pass")] * 3
+    assert DIFFERENCE in out[1] and out[4] == messages.t("selfcheck.function_passed") and "不代表滿分" in out[4]
     monkeypatch.setattr(rotations, "JointAngOffset", lambda Rs, Rd, method=1: Rd @ Rs.T if method == 1 else Rs.T @ Rd)
     selfcheck.check("JointAngOffset")
     out = capsys.readouterr().out
-    assert "FAIL  Rc1 = Rs.T @ Rd" in out and "[offset-order]" in out and "不代表滿分" not in out
+    assert f"  {messages.t('selfcheck.fail')}  Rc1 = Rs.T @ Rd" in out and "[offset-order]" in out and "不代表滿分" not in out
     for check in catalogue.load_checks():  # the expected answer is never printed: no number of it appears
         for call in check.calls:
             assert not any(str(v) in out for v in np.ravel(call.data.get("expected", []))[:3]
                            if isinstance(v, float) and abs(v) > 1e-3)
-    with pytest.raises(ValueError, match="expected one of RotFormula"):
+    with pytest.raises(ValueError, match="RotFormula.*'rot2ang'"):  # what it expects, what it got
         selfcheck.check("rot2ang")
 
 
@@ -271,8 +282,10 @@ def test_make_check_summary_line(capsys):
     assert selfcheck.main([]) == 0
     lines = capsys.readouterr().out.splitlines()
     total = sum(len(v) for v in selfcheck.public_checks().values())
-    assert f"public checks: {total}/{total}" in lines
-    assert lines[0] == "RotFormula: 4/4 public checks pass"  # the header check("RotFormula") prints too
+    assert messages.say("selfcheck.summary", passed=total, total=total) in lines
+    assert messages.read("selfcheck.summary", "\n".join(lines)) == {"passed": str(total), "total": str(total)}
+    # the header check("RotFormula") prints too
+    assert messages.read("selfcheck.header", lines[0]) == {"name": "RotFormula", "passed": "4", "total": "4"}
 
 
 def test_angle_metric_is_the_rebuild_error_to_a_factor_of_two():
@@ -336,8 +349,8 @@ def test_more_mistakes_are_named_or_their_first_frame_is(tag, function, path, so
         assert tag in tags, [(o.what, o.why, o.tag) for o in failed]
         assert all(MORE_SAYS[tag] in o.hint for o in failed if o.tag == tag)
     for o in failed:
-        if o.tag is None and "max difference" in o.why:
-            assert re.search(r"first at frame \d+ \(\d+ of \d+ frames wrong\)", o.why), o.why
+        if o.tag is None and DIFFERENCE in o.why:  # where the first wrong frame is, and how many are wrong
+            assert messages.pattern("judge.first_frame", whole=False).search(o.why), o.why
         assert "§5" not in (o.hint or "")  # notebook 01 §5 is not in the student edition
 
 

@@ -31,10 +31,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 import hub  # noqa: E402 - tools/ is not a package
 
+from lib.given import messages  # noqa: E402
+
 needs_npm = pytest.mark.skipif(shutil.which("npm") is None,
                                reason="JupyterHub's proxy (configurable-http-proxy) comes from npm: install Node.js")
 NOTEBOOK = hub.FIRST_NOTEBOOK
-CHECKED = re.compile(r"^(RotFormula|Ang2Rot|Rot2Ang): (\d+)/(\d+) public checks pass", flags=re.M)
+CHECKED = messages.pattern("selfcheck.header")  # "Rot2Ang: 3/9 public checks pass", in the edition's language
 
 
 SERVICE_TOKEN = secrets.token_hex(16)  # the test's own view of the hub (admin:servers), as bench/bench_hub.py has
@@ -100,7 +102,7 @@ def _run_all_and_save(page, saved: Path) -> nbformat.NotebookNode:
 
 def _checks(nb) -> dict[str, tuple[int, int]]:
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    return {m[1]: (int(m[2]), int(m[3])) for m in CHECKED.finditer(text)}
+    return {m["name"]: (int(m["passed"]), int(m["total"])) for m in CHECKED.finditer(text)}
 
 
 @needs_root

@@ -27,7 +27,8 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   checks (``tools/check_cases.py``) stay here.
 * ``data/``, the environment files, the tests of what the checks judge (``tools/contract.py``: the handout
   functions' docstrings also get a ``Graded`` section there), a student Makefile and README (zh-TW) are
-  copied or written beside them.  Every prompt ends with its points (``course.toml``).
+  copied or written beside them; the Makefile's and env.mk's lines (``make help``, the install notes) come from
+  the message catalogue of the course's language (:func:`lib.given.messages.render`).  Every prompt ends with its points (``course.toml``).
 * The answer scan (``tools/answer_scan.py``) then reads every file of the edition for
   the homework's answers, computed with the reference solution on the notebooks'
   trial; one found stops the build before anything is zipped or committed.
@@ -47,7 +48,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 
-from lib.given import course
+from lib.given import course, messages
 from lib.given.catalogue import DATA_DIR
 from lib.given.nbrun import execute
 import answer_scan
@@ -392,8 +393,8 @@ def build(out: Path) -> None:
         if template.suffix == ".md":  # the course's facts (points, notebooks, limits) from course.toml
             (out / template.name).write_text(course_docs.render(template.read_text(encoding="utf-8")),
                                              encoding="utf-8")
-        else:
-            shutil.copy2(template, out / template.name)
+        else:  # the Makefile, env.mk: each {{ id }} from the edition's message catalogue (make help, install lines)
+            (out / template.name).write_text(messages.render(template.read_text(encoding="utf-8")), encoding="utf-8")
     (out / "notebooks").mkdir()
     shutil.copytree(ROOT / "notebooks" / "lib", out / "notebooks" / "lib")  # ``import lib`` there, nothing installed
     prompts, written = {}, set()

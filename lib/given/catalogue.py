@@ -50,6 +50,7 @@ import numpy as np
 
 from lib.given import course, mistakes
 from lib.given.checks import rotation_defects
+from lib.given.messages import label as case_label, say, t
 from lib.given.mistakes import Digests
 
 #: Largest accepted difference: matrix entries, or angles as the matrix they rebuild (radians).
@@ -348,7 +349,7 @@ def save_checks(checks: list[Check], stem: Path) -> None:
                 "mistakes": _encode_digests(call.mistakes, prefix, arrays, names),
             })
         entries.append({"id": check.id, "function": check.function, "exercise": check.exercise,
-                        "what": check.what, "calls": calls})  # points: course.toml's, when read
+                        "what": t(f"check.{check.id}", "en", check.what), "calls": calls})  # points: course.toml's
     stem.parent.mkdir(parents=True, exist_ok=True)
     meta = {"atol": ATOL, "mistakes": list(names), "checks": entries}
     stem.with_suffix(".json").write_text(json.dumps(meta, indent=1, ensure_ascii=False)
@@ -374,7 +375,7 @@ def load_checks(stem: Path = PUBLIC, spec: "course.Course | None" = None) -> lis
                       mistakes=_decode_digests(c["mistakes"], arrays, meta["mistakes"]))
                  for c in entry["calls"]]
         checks.append(Check(entry["id"], entry["function"], entry["exercise"], spec.points_of(entry["id"]),
-                            entry["what"], calls))
+                            t(f"check.{entry['id']}", default=entry["what"]), calls))  # in the edition's language
     return checks
 
 
@@ -415,7 +416,7 @@ def normalize(result, output: str, data: dict):
         import sympy as sp
 
         if not isinstance(result, sp.MatrixBase):
-            raise TypeError(f"expected a sympy Matrix, got {type(result).__name__}")
+            raise TypeError(say("normalize.sympy", kind=type(result).__name__))
         symbols = formula_symbols(result)
         names = [s.name for s in symbols]
         points = np.asarray(data["points"], dtype=float)
@@ -432,18 +433,18 @@ def normalize(result, output: str, data: dict):
     if output.startswith(("joint:", "static:")):
         kind, key = output.split(":", 1)
         if not isinstance(result, Mapping):
-            raise TypeError(f"expected a dict of joint matrices ('hip', 'knee', 'ankle'), got {type(result).__name__}")
+            raise TypeError(say("normalize.joints", kind=type(result).__name__))
         if key not in result:
-            raise TypeError(f"the dict has no {key!r} (its keys: {', '.join(map(repr, result)) or 'none'})")
+            raise TypeError(say("normalize.no_key", key=repr(key), keys=", ".join(map(repr, result)) or t("normalize.no_keys")))
         array = _as_array(result[key])
         if kind == "static":
             if array.shape != (3, 3):
-                raise TypeError(f"{key!r}: expected one matrix of shape (3, 3), got shape {list(array.shape)}")
+                raise TypeError(say("normalize.static_shape", key=repr(key), shape=list(array.shape)))
             array = array[np.newaxis]
         return array
     if output == "frames":
         if not isinstance(result, (tuple, list)) or len(result) < 2:
-            raise TypeError(f"expected a tuple (Rg2x, Vg2x, ...), got {type(result).__name__}")
+            raise TypeError(say("normalize.frames", kind=type(result).__name__))
         return tuple(_as_array(part) for part in result[:2])
     return _as_array(result)
 
@@ -451,7 +452,7 @@ def normalize(result, output: str, data: dict):
 def _as_array(value) -> np.ndarray:
     array = np.asarray(value)
     if array.dtype.kind not in "biuf":
-        raise TypeError(f"expected a numeric array, got {type(value).__name__} of {array.dtype}")
+        raise TypeError(say("normalize.numeric", kind=type(value).__name__, dtype=array.dtype))
     return array.astype(float)
 
 
@@ -528,11 +529,11 @@ def _first_frame(bad: np.ndarray) -> str:
     if not bad.any():
         return ""
     k = int(np.flatnonzero(bad)[0])
-    return f"; first at frame {k} ({int(bad.sum())} of {bad.size} frames wrong)"
+    return say("judge.first_frame", frame=k, wrong=int(bad.sum()), frames=bad.size)
 
 
 def _shape_note(got: np.ndarray, want: np.ndarray) -> str:
-    return f"shape {list(got.shape)}, expected {list(want.shape)}"
+    return say("judge.shape", got=list(got.shape), want=list(want.shape))
 
 
 def _is_rotation_stack(R: np.ndarray) -> bool:
@@ -547,13 +548,15 @@ def _is_rotation_stack(R: np.ndarray) -> bool:
 
 #: How a difference is printed: every number says what it measures.
 ENTRIES, MM, DEG = "(matrix entries)", "mm", "deg"
+UNITS = {MM: "unit.mm", DEG: "unit.deg"}  # as printed, in the edition's language (lib/given/messages)
 
 
 def _difference(worst: float, unit: str, tol: float | None = None) -> str:
     """``max difference 3.1e+00 mm > 1e-06 mm``; matrix entries have no unit and say so once, at the end."""
+    over = "" if tol is None else "_over"
     if unit == ENTRIES:
-        return f"max difference {worst:.1e}" + (f" > {tol:g}" if tol is not None else "") + f" {ENTRIES}"
-    return f"max difference {worst:.1e} {unit}" + (f" > {tol:.1e} {unit}" if tol is not None else "")
+        return say("judge.difference_entries" + over, worst=worst, tol=tol)
+    return say("judge.difference" + over, worst=worst, tol=tol, unit=t(UNITS.get(unit, unit), default=unit))
 
 
 def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = ENTRIES) -> tuple:
@@ -564,11 +567,11 @@ def _compare(got: np.ndarray, want: np.ndarray, tol: float, unit: str = ENTRIES)
     """
     worst = _max_abs(got, want)
     if not _gaps_kept(got, want):
-        return Verdict(False, worst, "a NaN frame of the input did not give a NaN frame", "nan-frames"), worst, ""
+        return Verdict(False, worst, say("judge.nan_frame"), "nan-frames"), worst, ""
     if worst <= tol:
         return Verdict(True, worst, _difference(worst, unit), unit=unit), worst, ""
     if np.isinf(worst) and _gap_rows(want).any():
-        return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames"), worst, ""
+        return Verdict(False, worst, say("judge.nan_elsewhere"), "nan-frames"), worst, ""
     return None, worst, _difference(worst, unit, tol)
 
 
@@ -580,13 +583,13 @@ def _judge_matrices(got, call: Call) -> Verdict:
     if decided:
         return decided
     if call.error_tag == "nan-frames" and (_gap_rows(got) & ~_gap_rows(want)).any():  # an input's NaN frame
-        return Verdict(False, worst, "NaN in the result: an input's NaN frame was not left out", "nan-frames")
+        return Verdict(False, worst, say("judge.nan_not_left_out"), "nan-frames")
     bad = _matrix_errors(got, want)
     why += _first_frame(bad)
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
         i, j = np.unravel_index(int(np.nanargmax(np.abs(got[k] - want[k]))), want.shape[1:])
-        why += f", element ({i}, {j})"
+        why += say("judge.element", i=i, j=j)
     if got.ndim == 3 and got.shape[1:] == (3, 3) and not _is_rotation_stack(got):
         return Verdict(False, worst, why, "not-a-rotation")
     return Verdict(False, worst, why)
@@ -618,13 +621,13 @@ def _judge_angles(got, call: Call, branch: str = "") -> Verdict:
     err = _angles_error(got, data, branch)
     worst = _frames_worst(err, want)
     if not _gaps_kept(got, want):
-        return Verdict(False, worst, "a NaN frame of the input did not give NaN angles", "nan-frames")
+        return Verdict(False, worst, say("judge.nan_angles"), "nan-frames")
     shown = float(np.rad2deg(worst))  # printed in degrees: the rotation the angles rebuild, to first order
     if worst <= ATOL:
-        return Verdict(True, shown, _difference(shown, DEG) + " (as the rotation they rebuild)", unit=DEG)
-    why = _difference(shown, DEG, float(np.rad2deg(ATOL))) + " (as the rotation they rebuild)"
+        return Verdict(True, shown, _difference(shown, DEG) + say("judge.as_rotation"), unit=DEG)
+    why = _difference(shown, DEG, float(np.rad2deg(ATOL))) + say("judge.as_rotation")
     if np.isinf(worst) and _gap_rows(want).any():
-        return Verdict(False, worst, "NaN in frames that have no gap", "nan-frames")
+        return Verdict(False, worst, say("judge.nan_elsewhere"), "nan-frames")
     return Verdict(False, worst, why + _first_frame(~(err <= ATOL) & ~_gap_rows(want)))
 
 
@@ -632,15 +635,15 @@ def _judge_formula(got: dict, call: Call) -> Verdict:
     n = int(call.data["nsym"])
     names = [f"t{k + 1}" for k in range(n)]
     if got["shape"] != [3, 3]:
-        return Verdict(False, None, f"a matrix of shape {got['shape']}, expected [3, 3]")
+        return Verdict(False, None, say("judge.formula_shape", got=got["shape"]))
     if got["symbols"] != names:
         wrong = [s for s in got["symbols"] if not re.fullmatch(r"t\d+", s)]
-        return Verdict(False, None, f"symbols {got['symbols']}, expected {names}", "symbol-names" if wrong else None)
+        return Verdict(False, None, say("judge.symbols", got=got["symbols"], want=names), "symbol-names" if wrong else None)
     values, want = got["values"], call.data["expected"]
     worst = _max_abs(values, want)
     if worst <= ATOL:
-        return Verdict(True, worst, _difference(worst, ENTRIES) + f" at {len(want)} points", unit=ENTRIES)
-    return Verdict(False, worst, _difference(worst, ENTRIES, ATOL) + f" at {len(want)} points")
+        return Verdict(True, worst, _difference(worst, ENTRIES) + say("judge.at_points", n=len(want)), unit=ENTRIES)
+    return Verdict(False, worst, _difference(worst, ENTRIES, ATOL) + say("judge.at_points", n=len(want)))
 
 
 def _frame_errors(got: tuple, call: Call) -> np.ndarray:
@@ -656,11 +659,11 @@ def _judge_frames(got: tuple, call: Call) -> Verdict:
         return Verdict(False, None, "Rg2x " + _shape_note(R, want_R))
     worst = _max_abs(R, want_R)
     if not _gaps_kept(R, want_R):
-        return Verdict(False, worst, "a frame with a missing marker did not give a NaN frame", "nan-frames")
+        return Verdict(False, worst, say("judge.marker_nan"), "nan-frames")
     if worst > ATOL:
         why = "Rg2x: " + _difference(worst, ENTRIES, ATOL) + _first_frame(_matrix_errors(R, want_R))
         if np.isinf(worst) and _gap_rows(want_R).any():
-            return Verdict(False, worst, "Rg2x: NaN in frames where no marker is missing", "nan-frames")
+            return Verdict(False, worst, say("judge.marker_elsewhere"), "nan-frames")
         if not _is_rotation_stack(R):
             return Verdict(False, worst, why, "not-a-rotation")
         return Verdict(False, worst, why)
@@ -669,7 +672,7 @@ def _judge_frames(got: tuple, call: Call) -> Verdict:
     worst_V = _max_abs(V, want_V)
     if worst_V > ATOL_MM:
         return Verdict(False, worst_V, "Vg2x: " + _difference(worst_V, MM, ATOL_MM), "origin-only", unit=MM)
-    return Verdict(True, worst, f"max difference {worst:.1e} (Rg2x entries), {worst_V:.1e} mm (Vg2x)", unit=ENTRIES)
+    return Verdict(True, worst, say("judge.frames_pass", rot=worst, origin=worst_V), unit=ENTRIES)
 
 
 def _judge_points(got, call: Call) -> Verdict:
@@ -691,15 +694,15 @@ def _judge_largest(got, call: Call) -> Verdict:
     """``(frame, difference)`` of :func:`lib.joints.largest_difference`: the frame exactly, the difference to 1e-9."""
     want = call.data["expected"]
     if got.shape != (2,):
-        return Verdict(False, None, f"a result of shape {list(got.shape)}, expected (frame, difference)")
+        return Verdict(False, None, say("judge.largest_shape", got=list(got.shape)))
     frame, diff = got
     if np.isnan(got).any():
-        return Verdict(False, None, f"frame {frame:g}, difference {diff:g}: NaN frames must not count", "nan-frames")
+        return Verdict(False, None, say("judge.largest_nan", frame=frame, diff=diff), "nan-frames")
     worst = abs(float(diff - want[1]))
     if not _largest_errors(got, call)[0]:
-        return Verdict(True, worst, _difference(worst, DEG) + " (difference), frame exact", unit=DEG)
-    return Verdict(False, worst, f"frame {frame:g} with difference {diff:+.6g} deg; expected frame {int(want[0])} "
-                                 f"with {want[1]:+.6g} deg")
+        return Verdict(True, worst, _difference(worst, DEG) + say("judge.largest_pass"), unit=DEG)
+    return Verdict(False, worst, say("judge.largest_wrong", frame=frame, diff=diff, want_frame=int(want[0]),
+                                     want_diff=want[1]))
 
 
 JUDGES = {
@@ -764,8 +767,9 @@ def error_verdict(call: Call, kind: str, message: str) -> Verdict:
     """The verdict of a call that raised ``kind`` (an exception's class name) or, with ``kind=""``, whose
     result was unusable (then ``call.error_tag``, the diagnosis of a call that *raises*, does not apply)."""
     if kind == "NotImplementedError":
-        return Verdict(False, None, "raised NotImplementedError", "not-implemented")
-    return Verdict(False, None, f"raised {kind}: {message}" if kind else message, call.error_tag if kind else None)
+        return Verdict(False, None, say("judge.not_implemented"), "not-implemented")
+    return Verdict(False, None, say("judge.raised", kind=kind, error=message) if kind else message,
+                   call.error_tag if kind else None)
 
 
 # --------------------------------------------------------------------------- results
@@ -802,7 +806,7 @@ class Outcome:
         named = {part.split(":", 1)[0] for t in tags[:2] for part in t.split("+") if ":" in part}
         sound = "".join(f"({callee} 自己的檢查都通過了:錯在 {self.function} 怎麼用它,不在 {callee} 裡。)"
                         for callee in self.sound if callee in named)
-        return first + said + (f"(在「{self.reproduced}」上重現了你的結果)" if self.reproduced else "") + sound
+        return first + said + (f"(在「{case_label(self.reproduced)}」上重現了你的結果)" if self.reproduced else "") + sound
 
     @property
     def case(self) -> str:
@@ -855,7 +859,7 @@ class CheckRun:
         try:
             verdict = judge(call, got)
         except Exception as exc:  # noqa: BLE001 - a malformed result is a failed check
-            verdict = Verdict(False, None, f"unusable result ({type(exc).__name__}: {str(exc)[:200]})")
+            verdict = Verdict(False, None, say("judge.unusable", kind=type(exc).__name__, error=str(exc)[:200]))
         if _independent(call):
             self.observed.append((call, None if verdict.passed else got))
         return self._add(call, self.judged(call, verdict))
@@ -942,16 +946,16 @@ def outcome(check: Check, verdicts: list[tuple[Call, Verdict]], diagnosis: list 
     mistakes that reproduce it (:meth:`CheckRun.diagnosis`); without one, the first failure's observation."""
     for call, verdict in verdicts:
         if not verdict.passed:
-            where = f"{call.label}: " if call.label else ""
+            where = say("judge.where", label=case_label(call.label)) if call.label else ""
             tags = list(diagnosis or []) or ([verdict.tag] if verdict.tag else [])
             return Outcome(check.id, check.function, check.exercise, check.points, check.what, False,
                            where + verdict.why, tags[0] if tags else None, tags=tags,
                            reproduced=call.label if diagnosis else "")
     worst = max((v.worst for _, v in verdicts if v.worst is not None), default=0.0)
     unit = next((v.unit for _, v in verdicts if v.unit), ENTRIES)
-    cases = f"{len(verdicts)} case{'s' if len(verdicts) != 1 else ''}"
-    return Outcome(check.id, check.function, check.exercise, check.points, check.what, True,
-                   f"{cases}, {_difference(worst, unit)}")
+    cases = say("judge.one_case" if len(verdicts) == 1 else "judge.cases", n=len(verdicts),
+                difference=_difference(worst, unit))
+    return Outcome(check.id, check.function, check.exercise, check.points, check.what, True, cases)
 
 
 def run_check(check: Check, function) -> Outcome:

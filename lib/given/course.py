@@ -59,61 +59,59 @@ class CheckSpec:
     id: str
     function: str
     exercise: str
-    what: str
     advisory: bool = False  # a workbook convention: reported, never scored
 
+    @property
+    def what(self) -> str:
+        """What it checks, in the edition's language: the message ``check.<id>`` (:mod:`lib.given.messages`)."""
+        from lib.given.messages import t
 
-#: Every check, in the order of every report.  Its points come from ``course.toml`` (:meth:`Course.points_of`).
+        return t(f"check.{self.id}")
+
+
+#: Every check, in the order of every report.  Its points come from ``course.toml`` (:meth:`Course.points_of`), what
+#: it checks from the message catalogues (``check.<id>`` in ``lib/given/messages/*.toml``).
 CHECKS = (
-    CheckSpec("formula-zxy", "RotFormula", "習題一", "'zxy' as in the handout"),
-    CheckSpec("formula-yxy", "RotFormula", "習題一", "'yxy' as in the handout"),
-    CheckSpec("formula-12", "RotFormula", "習題一", "all 12 sequences"),
-    CheckSpec("formula-any", "RotFormula", "習題一", "any-length strings 'xyzx', 'zz', 'x'"),
-    CheckSpec("ang2rot-12", "Ang2Rot", "習題二", "12 sequences, [40, 3] degrees -> [40, 3, 3]"),
-    CheckSpec("ang2rot-gaps", "Ang2Rot", "習題二", "a NaN frame gives a NaN matrix, the other frames untouched",
-              advisory=True),
-    CheckSpec("ang2rot-one", "Ang2Rot", "習題二", "one frame: [1, 3] gives [1, 3, 3]; one triple [3] gives [3, 3]"),
-    CheckSpec("ang2rot-radians", "Ang2Rot", "習題二", "degrees=False: the angles in radians"),
-    CheckSpec("rot2ang-12", "Rot2Ang", "習題二", "12 sequences, random rotations [60, 3, 3]"),
-    CheckSpec("rot2ang-branch", "Rot2Ang", "習題二", "solution 1 is the handout's branch (cos t2 > 0, sin t2 > 0)",
-              advisory=True),
-    CheckSpec("rot2ang-near", "Rot2Ang", "習題二", "zxy within 1e-7 to 0.1 deg of gimbal lock"),
-    CheckSpec("rot2ang-lock", "Rot2Ang", "習題二", "zxy at gimbal lock (t2 = +-90 deg)"),
-    CheckSpec("rot2ang-course", "Rot2Ang", "習題二", "synthetic subject: right hip, knee, ankle in zxy"),
-    CheckSpec("rot2ang-gaps", "Rot2Ang", "習題二", "a NaN frame gives NaN angles, the other frames untouched",
-              advisory=True),
-    CheckSpec("rot2ang-solution2", "Rot2Ang", "習題二", "solution=2: the other branch (cos t2 < 0, sin t2 < 0)"),
-    CheckSpec("rot2ang-radians", "Rot2Ang", "習題二", "degrees=False: the angles in radians"),
-    CheckSpec("rot2ang-one", "Rot2Ang", "習題二", "one frame: [1, 3, 3] gives [1, 3]; one matrix [3, 3] gives [3]"),
-    CheckSpec("convert-m2a", "RotAngConvert", "習題二", "matrices [30, 3, 3] -> angles (rebuilt)"),
-    CheckSpec("convert-a2m", "RotAngConvert", "習題二", "angles [40, 3] -> matrices"),
-    CheckSpec("convert-three", "RotAngConvert", "習題二", "three frames of angles [3, 3] are angles, not a matrix"),
-    CheckSpec("convert-one", "RotAngConvert", "習題二", "one frame: [1, 3, 3] gives [1, 3]; [1, 3] gives [1, 3, 3]"),
-    CheckSpec("convert-twice", "RotAngConvert", "習題二",
-              "handout (i): convert twice gives rRt2s back (synthetic subject)"),
-    CheckSpec("fix-a2m", "RotAngConvFix", "習題二", "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)"),
-    CheckSpec("fix-m2a", "RotAngConvFix", "習題二", "12 sequences, matrices -> fixed angles (rebuilt)"),
-    CheckSpec("fix-three", "RotAngConvFix", "習題二", "three frames of fixed angles [3, 3] are angles"),
-    CheckSpec("joints-course", "joint_rotations", "習題二", "synthetic subject: hip, knee, ankle of side R (R_p2d)"),
-    CheckSpec("joints-gaps", "joint_rotations", "習題二", "a NaN frame of the thigh gives NaN hip and knee frames, "
-              "the ankle untouched", advisory=True),
-    CheckSpec("static-course", "static_joint_rotations", "習題三",
-              "synthetic subject, static (one frame): Rs of hip, knee, ankle"),
-    CheckSpec("static-frames", "static_joint_rotations", "習題三",
-              "six static frames (synthetic), one NaN: the mean of the others, a rotation"),
-    CheckSpec("largest-diff", "largest_difference", "習題三",
-              "the frame of the largest |after - before| within the cycle (NaN frames never count), signed"),
-    CheckSpec("offset-rc1", "JointAngOffset", "習題三", "Rc1 = Rs.T @ Rd (default), right knee of the synthetic subject"),
-    CheckSpec("offset-rc2", "JointAngOffset", "習題三", "Rc2 = Rd @ Rs.T (method=2), right knee of the synthetic subject"),
-    CheckSpec("offset-gaps", "JointAngOffset", "習題三", "a NaN frame of Rd stays NaN", advisory=True),
-    CheckSpec("pelvis", "CoordPelvis", "作業一座標系統", "both sides, 20 frames of the synthetic subject"),
-    CheckSpec("thigh", "CoordThigh", "作業一座標系統", "both sides, 20 frames of the synthetic subject"),
-    CheckSpec("thigh-gaps", "CoordThigh", "作業一座標系統", "a frame with a missing marker gives a NaN frame",
-              advisory=True),
-    CheckSpec("shank", "CoordShank", "作業一座標系統", "both sides, 20 frames of the synthetic subject"),
-    CheckSpec("foot", "CoordFoot", "作業一座標系統", "both sides, 20 frames of the synthetic subject"),
-    CheckSpec("g2l", "CoordG2L", "作業一座標系統", "global -> local, [25, 3] points in 25 frames"),
-    CheckSpec("l2g", "CoordL2G", "作業一座標系統", "local -> global, [25, 3] points in 25 frames"),
+    CheckSpec("formula-zxy", "RotFormula", "習題一"),
+    CheckSpec("formula-yxy", "RotFormula", "習題一"),
+    CheckSpec("formula-12", "RotFormula", "習題一"),
+    CheckSpec("formula-any", "RotFormula", "習題一"),
+    CheckSpec("ang2rot-12", "Ang2Rot", "習題二"),
+    CheckSpec("ang2rot-gaps", "Ang2Rot", "習題二", advisory=True),
+    CheckSpec("ang2rot-one", "Ang2Rot", "習題二"),
+    CheckSpec("ang2rot-radians", "Ang2Rot", "習題二"),
+    CheckSpec("rot2ang-12", "Rot2Ang", "習題二"),
+    CheckSpec("rot2ang-branch", "Rot2Ang", "習題二", advisory=True),
+    CheckSpec("rot2ang-near", "Rot2Ang", "習題二"),
+    CheckSpec("rot2ang-lock", "Rot2Ang", "習題二"),
+    CheckSpec("rot2ang-course", "Rot2Ang", "習題二"),
+    CheckSpec("rot2ang-gaps", "Rot2Ang", "習題二", advisory=True),
+    CheckSpec("rot2ang-solution2", "Rot2Ang", "習題二"),
+    CheckSpec("rot2ang-radians", "Rot2Ang", "習題二"),
+    CheckSpec("rot2ang-one", "Rot2Ang", "習題二"),
+    CheckSpec("convert-m2a", "RotAngConvert", "習題二"),
+    CheckSpec("convert-a2m", "RotAngConvert", "習題二"),
+    CheckSpec("convert-three", "RotAngConvert", "習題二"),
+    CheckSpec("convert-one", "RotAngConvert", "習題二"),
+    CheckSpec("convert-twice", "RotAngConvert", "習題二"),
+    CheckSpec("fix-a2m", "RotAngConvFix", "習題二"),
+    CheckSpec("fix-m2a", "RotAngConvFix", "習題二"),
+    CheckSpec("fix-three", "RotAngConvFix", "習題二"),
+    CheckSpec("joints-course", "joint_rotations", "習題二"),
+    CheckSpec("joints-gaps", "joint_rotations", "習題二", advisory=True),
+    CheckSpec("static-course", "static_joint_rotations", "習題三"),
+    CheckSpec("static-frames", "static_joint_rotations", "習題三"),
+    CheckSpec("largest-diff", "largest_difference", "習題三"),
+    CheckSpec("offset-rc1", "JointAngOffset", "習題三"),
+    CheckSpec("offset-rc2", "JointAngOffset", "習題三"),
+    CheckSpec("offset-gaps", "JointAngOffset", "習題三", advisory=True),
+    CheckSpec("pelvis", "CoordPelvis", "作業一座標系統"),
+    CheckSpec("thigh", "CoordThigh", "作業一座標系統"),
+    CheckSpec("thigh-gaps", "CoordThigh", "作業一座標系統", advisory=True),
+    CheckSpec("shank", "CoordShank", "作業一座標系統"),
+    CheckSpec("foot", "CoordFoot", "作業一座標系統"),
+    CheckSpec("g2l", "CoordG2L", "作業一座標系統"),
+    CheckSpec("l2g", "CoordL2G", "作業一座標系統"),
 )
 CHECK_IDS = tuple(c.id for c in CHECKS)
 

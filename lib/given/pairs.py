@@ -27,6 +27,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from lib.given.messages import say
+
 FOLDER = "notebooks"
 BACKUP = Path("build") / "sync-backup"
 #: seconds by which a ``.py`` must be newer than its ``.ipynb`` to be named when the cells cannot be compared
@@ -45,13 +47,14 @@ class Change:
 
     def line(self, root: Path) -> str:
         src, dst = self.source.relative_to(root).as_posix(), self.target.relative_to(root).as_posix()
-        kept = (f"原本的 {self.target.name} 保存在 {self.backup.relative_to(root).as_posix()}" if self.backup
-                else f"{self.target.name} 原本不存在")
-        return f"同步筆記本:{src} 比 {dst} 新,而且兩者的格子不同:已用 {self.source.name} 更新 {self.target.name}({kept})。"
+        kept = (say("pairs.kept", name=self.target.name, backup=self.backup.relative_to(root).as_posix())
+                if self.backup else say("pairs.was_missing", name=self.target.name))
+        return say("pairs.synced", source=src, target=dst, source_name=self.source.name, target_name=self.target.name,
+                   kept=kept)
 
 
 class PairError(ValueError):
-    """A file of a pair that cannot be read (the message, in zh-TW, names it and says what to do)."""
+    """A file of a pair that cannot be read (the message, in the edition's language, names it and says what to do)."""
 
 
 def pairs(root: Path) -> list[tuple[Path, Path]]:
@@ -70,9 +73,9 @@ def _read(path: Path, reader):
     try:
         return reader(path)
     except Exception as exc:  # noqa: BLE001 - a file the student broke: say which, and stop
-        raise PairError(f"無法讀取 {path.name}({type(exc).__name__}: {str(exc)[:200]}):請修好它,"
-                        f"或刪掉它,用另一個檔案 ({path.with_suffix('.py' if path.suffix == '.ipynb' else '.ipynb').name}) "
-                        "重新產生") from None
+        other = path.with_suffix(".py" if path.suffix == ".ipynb" else ".ipynb").name
+        raise PairError(say("pairs.unreadable", name=path.name, kind=type(exc).__name__, error=str(exc)[:200],
+                            other=other)) from None
 
 
 def _backup(root: Path, path: Path, stamp: str) -> Path | None:
@@ -127,8 +130,7 @@ def sync(root: Path | str = ".", log=print) -> list[Change]:
     except ImportError:
         for ipynb, py in pairs(root):
             if py.exists() and ipynb.exists() and py.stat().st_mtime > ipynb.stat().st_mtime + MARGIN:
-                log(f"注意:{FOLDER}/{py.name} 比 {ipynb.name} 新;make submit(或 make lab)會先同步兩者,"
-                    "把 .py 裡的答案寫進 .ipynb。")
+                log(say("pairs.py_newer", folder=FOLDER, py=py.name, ipynb=ipynb.name))
         return []
     stamp = time.strftime("%Y%m%d-%H%M%S")
     changes = []
@@ -144,11 +146,11 @@ def main(argv=None) -> int:
     """``python -m lib.given.pairs``: sync the pairs of this folder; a file that cannot be read stops it (exit 1)."""
     import argparse
 
-    argparse.ArgumentParser(description="Sync each notebook with its py:percent twin (the newer wins).").parse_args(argv)
+    argparse.ArgumentParser(description=say("pairs.description")).parse_args(argv)
     try:
         sync(Path.cwd())
     except PairError as exc:
-        raise SystemExit(f"同步筆記本失敗:{exc}") from None
+        raise SystemExit(say("pairs.failed", error=exc)) from None
     return 0
 
 

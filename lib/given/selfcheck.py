@@ -4,13 +4,15 @@ In a notebook, right after an exercise::
 
     check("Rot2Ang")
 
-prints one line per public check (PASS/FAIL, what was checked, the worst
+prints one line per public check (passed or failed, what was checked, the worst
 difference) and, under each failure, what the mistake most likely is (one zh-TW
-sentence and a tag such as ``[transposed]``).  The function is looked up in
+sentence and a tag such as ``[transposed]``).  Every line is in the edition's language
+(:mod:`lib.given.messages`: ``selfcheck.*``, ``judge.*`` and ``check.<id>``).  The function is looked up in
 ``lib.rotations``, ``lib.segments`` or ``lib.joints`` each time, so a saved change is checked at
 once (the notebooks also load ``autoreload``).  From a terminal, ``make check``
 (or ``python -m lib.given.selfcheck [FUNCTION ...]``) runs every public check, grouped
-by function, and ends with ``public checks: X/Y``.
+by function, and ends with ``selfcheck.summary`` (``public checks: X/Y``; zh-TW
+``公開檢查 (public checks):X/Y``; :func:`lib.given.messages.read` reads it back).
 
 The checks and their expected results are the catalogue's public data
 (:mod:`lib.given.catalogue`); the instructor's grading runs these and hidden ones.
@@ -25,10 +27,8 @@ from collections import defaultdict
 
 from lib.given.catalogue import FUNCTIONS, Outcome, diagnose_together, load_checks, note_upstream, running
 from lib.given.course import CALLS
+from lib.given.messages import pad, say, width
 
-ALL_PASSED = ("所有公開檢查 (public checks) 都通過了。助教評分時還會執行更多不公開的檢查 (hidden checks),"
-              "所以這不代表滿分:也請確認筆記本由上到下都能執行。")
-FUNCTION_PASSED = "→ 公開檢查全部通過;評分時還有更多不公開的檢查 (hidden checks),所以這還不代表滿分。"
 _checks_by_function = None
 
 
@@ -47,31 +47,32 @@ def _function(name: str):
     module = importlib.import_module(FUNCTIONS[name])
     func = getattr(module, name, None)
     if not callable(func):
-        raise ValueError(f"{module.__name__} defines no function {name}: keep the handout's name")
+        raise ValueError(say("selfcheck.no_function", module=module.__name__, name=name))
     return func
 
 
 def format_outcomes(outcomes: list[Outcome]) -> list[str]:
     """One line per check (verdict, what, why; 0-point checks marked), and the diagnosis under a failure."""
-    width = max((len(o.what) for o in outcomes), default=0)
+    columns = max((width(o.what) for o in outcomes), default=0)  # a CJK character takes two columns
     lines = []
     for o in outcomes:
-        advisory = "  (0 points: a workbook convention)" if o.points == 0 else ""
-        lines.append(f"  {'PASS' if o.passed else 'FAIL'}  {o.what:<{width}}  {o.why}{advisory}")
+        lines.append(say("selfcheck.line", verdict=say("selfcheck.pass" if o.passed else "selfcheck.fail"),
+                         what=pad(o.what, columns), why=o.why,
+                         advisory=say("selfcheck.advisory") if o.points == 0 else ""))
         if not o.passed and o.hint:
-            lines.append(f"        → {o.hint}")
+            lines.append(say("selfcheck.hint", hint=o.hint))
     return lines
 
 
 def header(name: str, outcomes: list[Outcome]) -> str:
     """The first line of a function's checks, the same in ``check(name)`` and ``make check``."""
-    return f"{name}: {sum(o.passed for o in outcomes)}/{len(outcomes)} public checks pass"
+    return say("selfcheck.header", name=name, passed=sum(o.passed for o in outcomes), total=len(outcomes))
 
 
 def run(name: str) -> list[Outcome]:
     """The outcomes of the public checks of one function (nothing printed)."""
     if name not in FUNCTIONS:
-        raise ValueError(f"check: expected one of {', '.join(FUNCTIONS)}, got {name!r}")
+        raise ValueError(say("selfcheck.unknown", names=", ".join(FUNCTIONS), got=repr(name)))
     func = _function(name)
     outcomes = diagnose_together([running(check, func) for check in public_checks().get(name, [])])
     if any(not o.passed for o in outcomes):  # a failure may come from a function it calls: say so
@@ -94,24 +95,25 @@ def check(name: str) -> None:
     print(header(name, outcomes))
     print("\n".join(format_outcomes(outcomes)))
     if passed == len(outcomes):
-        print(FUNCTION_PASSED)
+        print(say("selfcheck.function_passed"))
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description="Run the public checks of the homework's functions.")
-    parser.add_argument("functions", nargs="*", metavar="FUNCTION", help=f"any of {', '.join(FUNCTIONS)} (default: all)")
-    parser.add_argument("--strict", action="store_true", help="exit with status 1 unless every check passes")
+    parser = argparse.ArgumentParser(description=say("selfcheck.description"))
+    parser.add_argument("functions", nargs="*", metavar="FUNCTION", help=say("selfcheck.help_functions",
+                                                                            names=", ".join(FUNCTIONS)))
+    parser.add_argument("--strict", action="store_true", help=say("selfcheck.help_strict"))
     args = parser.parse_args(argv)
     names = args.functions or list(FUNCTIONS)
     unknown = [n for n in names if n not in FUNCTIONS]
     if unknown:
-        parser.error(f"unknown function(s) {', '.join(unknown)}; expected some of {', '.join(FUNCTIONS)}")
+        parser.error(say("selfcheck.unknown_cli", unknown=", ".join(unknown), names=", ".join(FUNCTIONS)))
     total = passed = 0
     for name in names:
         try:
             outcomes = run(name)
         except Exception as exc:  # noqa: BLE001 - e.g. the module does not import: say so, go on
-            print(f"{name}: cannot run its checks ({type(exc).__name__}: {exc})\n")
+            print(say("selfcheck.cannot_run", name=name, kind=type(exc).__name__, error=exc) + "\n")
             total += len(public_checks().get(name, []))
             continue
         ok = sum(o.passed for o in outcomes)
@@ -119,9 +121,9 @@ def main(argv=None) -> int:
         print("\n".join(format_outcomes(outcomes)))
         print()
         total, passed = total + len(outcomes), passed + ok
-    print(f"public checks: {passed}/{total}")
+    print(say("selfcheck.summary", passed=passed, total=total))
     if passed == total:
-        print(ALL_PASSED)
+        print(say("selfcheck.all_passed"))
     return 1 if args.strict and passed != total else 0
 
 

@@ -36,6 +36,7 @@ from pathlib import Path
 import nbformat
 
 from lib.given import course
+from lib.given.messages import read, say, t
 
 FILES, NOTEBOOKS, MANIFEST = course.FILES, course.NOTEBOOKS, course.MANIFEST  # the spec's (lib/given/course.py)
 NOTEBOOK_LIMIT = course.current().limits.notebook_seconds  # the grader's too: course.toml's [limits]
@@ -77,7 +78,8 @@ def exercise_titles(nb: nbformat.NotebookNode) -> dict[str, str]:
 
 def where(nb: nbformat.NotebookNode, indices: list[int]) -> str:
     """Cells (0-based indices) as a student finds them in JupyterLab: numbered from 1, grouped under the title of
-    their ✏️ exercise, e.g. ``✏️ 問題一 (a):第 8 格;✏️ 問題一 (b):第 10、11 格``."""
+    their ✏️ exercise, e.g. ``✏️ 問題一 (a):第 8 格;✏️ 問題一 (b):第 10、11 格`` (``submit.cells`` and
+    ``submit.group`` of the edition's language)."""
     titles = exercise_titles(nb)
     groups: dict[str, list[int]] = {}
     for k in indices:
@@ -87,8 +89,12 @@ def where(nb: nbformat.NotebookNode, indices: list[int]) -> str:
         if exercise is None:  # a further cell of an exercise: ex-04-q1b-2
             exercise = next((titles[b] for i in ids if (b := re.sub(r"-\d+$", "", i)) in titles), "")
         groups.setdefault(exercise, []).append(k + 1)
-    return ";".join((f"{title}:" if title else "") + "第 " + "、".join(map(str, numbers)) + " 格"
-                    for title, numbers in groups.items())
+    def cells(numbers: list[int]) -> str:
+        return say("submit.cells" if len(numbers) == 1 else "submit.cells_many",
+                   numbers=t("submit.cell_sep").join(map(str, numbers)))
+
+    return t("submit.group_sep").join(say("submit.group", title=title, cells=cells(numbers)) if title else cells(numbers)
+                                      for title, numbers in groups.items())
 
 
 def error_cells(nb: nbformat.NotebookNode) -> list[int]:
@@ -125,7 +131,7 @@ def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env:
     except CellTimeoutError:
         timed_out = True
     except DeadKernelError as exc:
-        failure = f"the kernel died ({exc})"
+        failure = say("submit.kernel_died", error=exc)
     errors = error_cells(nb)
     status = {"ran": not (errors or timed_out or failure), "errors": errors, "timed_out": timed_out,
               "seconds": round(time.monotonic() - start, 1)}
@@ -135,17 +141,18 @@ def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env:
 
 
 def public_score(root: Path, limit: float = CHECK_LIMIT) -> dict:
-    """Run ``python -m lib.given.selfcheck`` in ``root``; its last ``public checks: X/Y`` line as numbers."""
+    """Run ``python -m lib.given.selfcheck`` in ``root``; its last ``public checks: X/Y`` line (``selfcheck.summary``,
+    in any language) as numbers."""
     try:
         run = subprocess.run([sys.executable, "-m", "lib.given.selfcheck"], cwd=root, capture_output=True, text=True,
                              timeout=limit, env={**os.environ, "PYTHONPATH": str(root)})
     except subprocess.TimeoutExpired:
-        return {"passed": 0, "total": None, "error": f"the public checks did not finish within {limit:g} s"}
-    found = re.findall(r"^public checks: (\d+)/(\d+)$", run.stdout, flags=re.M)
-    if not found:
-        tail = (run.stderr or run.stdout).strip().splitlines()[-1:] or ["no output"]
-        return {"passed": 0, "total": None, "error": f"the public checks did not run: {tail[0]}"}
-    passed, total = map(int, found[-1])
+        return {"passed": 0, "total": None, "error": say("submit.checks_timeout", limit=limit)}
+    found = read("selfcheck.summary", run.stdout)
+    if not found or not (found["passed"].isdigit() and found["total"].isdigit()):
+        tail = (run.stderr or run.stdout).strip().splitlines()[-1:] or [t("submit.no_output")]
+        return {"passed": 0, "total": None, "error": say("submit.checks_failed", tail=tail[0])}
+    passed, total = int(found["passed"]), int(found["total"])
     return {"passed": passed, "total": total}
 
 
@@ -156,11 +163,11 @@ def sha256(data: bytes) -> str:
 def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) -> Path:
     """Check, execute and pack the homework in ``root``; returns the zip's path (see the module docstring)."""
     if not STUDENT_ID.match(student_id):
-        raise ValueError(f"student id: expected letters and digits such as b12345678, got {student_id!r}")
+        raise ValueError(say("submit.bad_id", got=repr(student_id)))
     missing = [f for f in FILES if not (root / f).is_file()]
     missing += [f"notebooks/{n}.ipynb" for n in NOTEBOOKS if not (root / "notebooks" / f"{n}.ipynb").is_file()]
     if missing:
-        raise ValueError(f"{root}: missing {', '.join(missing)} (run make submit in the workbook's folder)")
+        raise ValueError(say("submit.missing", root=root, files=", ".join(missing)))
 
     from lib.given.pairs import PairError, sync
 
@@ -168,26 +175,28 @@ def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) 
         sync(root, log=log)  # an answer typed in a notebook's .py reaches the zip too
     except PairError as exc:
         raise ValueError(str(exc)) from None
-    log("1/3 public checks ...")
+    log(t("submit.step_checks"))
     score = public_score(root)
-    log(f"    public checks: {score['passed']}/{score['total']}" + (f" ({score['error']})" if "error" in score else ""))
+    log(say("submit.score", passed=score["passed"], total=score["total"] if score["total"] is not None else "?")
+        + (say("submit.score_note", error=score["error"]) if "error" in score else ""))
     contents: dict[str, bytes] = {f: (root / f).read_bytes() for f in FILES}
     notebooks, warnings = {}, []
-    log("2/3 notebooks, each in a fresh kernel ...")
+    log(t("submit.step_notebooks"))
     for name in NOTEBOOKS:
         nb, status = run_notebook(root / "notebooks" / f"{name}.ipynb", root, limit)
         status["untouched_answers"] = untouched(nb)
         notebooks[name] = status
         contents[f"notebooks/{name}.ipynb"] = nbformat.writes(nb).encode("utf-8")
-        state = "ran top to bottom" if status["ran"] else (
-            f"stopped after {limit:g} s" if status["timed_out"] else
-            status.get("failure") or f"raised in {len(status['errors'])} cell(s)")
-        log(f"    {name}: {state} ({status['seconds']:g} s)")
+        state = t("submit.ran") if status["ran"] else (
+            say("submit.timed_out", limit=limit) if status["timed_out"] else
+            status.get("failure") or say("submit.raised", n=len(status["errors"])))
+        log(say("submit.notebook", name=name, state=state, seconds=status["seconds"]))
         if not status["ran"]:
-            warnings.append(f"{name}: {state}" + (f"({where(nb, status['errors'])})" if status["errors"] else ""))
+            warnings.append(say("submit.stopped", name=name, state=state)
+                            + (say("submit.where_note", where=where(nb, status["errors"])) if status["errors"] else ""))
         if status["untouched_answers"]:
-            warnings.append(f"{name}: {len(status['untouched_answers'])} 個 ✏️ 作答格還是原樣"
-                            f"({where(nb, status['untouched_answers'])})")
+            warnings.append(say("submit.untouched", name=name, n=len(status["untouched_answers"]),
+                                where=where(nb, status["untouched_answers"])))
     manifest = {
         "student_id": student_id,
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -201,13 +210,13 @@ def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) 
     with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as zf:
         for name, data in contents.items():
             zf.writestr(name, data)
-    log(f"3/3 wrote {out}:")
+    log(say("submit.wrote", path=out))
     for name, data in contents.items():
-        log(f"    {name} ({len(data) / 1024:.0f} KiB)")
+        log(say("submit.file", name=name, kib=len(data) / 1024))
     for w in warnings:
-        log(f"warning: {w}")
+        log(say("submit.warning", text=w))
     if warnings:
-        log("The zip was written anyway: fix what you can and run make submit again (it overwrites the zip).")
+        log(t("submit.anyway"))
     return out
 
 
@@ -216,19 +225,19 @@ def _ask_id() -> str:
     if value:
         return value
     if not sys.stdin.isatty():
-        raise ValueError("no student id: run STUDENT_ID=b12345678 make submit (or python -m lib.given.submission --id ...)")
-    return input("學號 student id (e.g. b12345678): ").strip()
+        raise ValueError(t("submit.no_id"))
+    return input(t("submit.ask_id")).strip()
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description="Check, execute and pack the homework into build/hw2-<ID>.zip.")
-    parser.add_argument("--id", help="student id (default: $STUDENT_ID, else asked once)")
-    parser.add_argument("--limit", type=float, default=NOTEBOOK_LIMIT, help="seconds per notebook")
+    parser = argparse.ArgumentParser(description=t("submit.description"))
+    parser.add_argument("--id", help=t("submit.help_id"))
+    parser.add_argument("--limit", type=float, default=NOTEBOOK_LIMIT, help=t("submit.help_limit"))
     args = parser.parse_args(argv)
     try:
         pack(Path.cwd(), args.id or _ask_id(), args.limit)
     except ValueError as exc:
-        print(f"make submit: {exc}", file=sys.stderr)
+        print(say("submit.error", error=exc), file=sys.stderr)
         return 2
     return 0
 

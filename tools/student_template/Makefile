@@ -1,4 +1,5 @@
 # Student edition of the HMA HW2 workbook (the README says the same without make, for Windows).
+# make student fills in each {{ id }} from the edition's message catalogue (lib/given/messages/).
 #   make lab      JupyterLab at the workbook's folder, notebook 01 open (creates .venv on first use)
 #   make check    the public checks of every function, with a diagnosis per failure
 #   make submit   sync each notebook with its .py, check, run the four notebooks, pack build/hw2-<STUDENT_ID>.zip
@@ -9,10 +10,10 @@ include env.mk
 .PHONY: help lab check submit test
 
 help:
-	@echo "make lab                         open the workbook in JupyterLab"
-	@echo "make check                       run the public checks (public checks: X/Y)"
-	@echo "STUDENT_ID=b12345678 make submit  pack build/hw2-b12345678.zip to hand in"
-	@echo "make test                        run the unit tests of lib/"
+	@echo "{{ make.help_lab }}"
+	@echo "{{ make.help_check }}"
+	@echo "{{ make.help_submit }}"
+	@echo "{{ make.help_test }}"
 
 # JupyterLab at this folder (lib/, data/, notebooks/ in the file browser), notebook 01 open, and one link that
 # works on this machine, in a container or over SSH (lib/given/lab.py); after the notebooks and their .py agree.
@@ -20,7 +21,7 @@ help:
 ROOT_FLAG = $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-root)
 
 lab: $(STAMP)
-	@$(if $(ROOT_FLAG),echo "make lab: running as root (a container?): JupyterLab starts with --allow-root")
+	@$(if $(ROOT_FLAG),echo "{{ make.root }}")
 	@$(BIN)/python -m lib.given.lab $(ROOT_FLAG)
 
 check: $(CHECK_STAMP)

@@ -14,12 +14,12 @@ env: $(STAMP)
 
 $(CHECK_STAMP): requirements-check.txt constraints.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	@echo "第一次執行:在 .venv 安裝 make check 需要的 numpy、sympy(固定版本,約一分鐘內)…"
+	@echo "{{ make.install_check }}"
 	$(PIP) install --quiet -r requirements-check.txt -c constraints.txt
 	@touch $@
 
 $(STAMP): requirements.txt constraints.txt pyproject.toml $(CHECK_STAMP)
-	@echo "第一次執行:在 .venv 安裝 JupyterLab 與筆記本用的套件(固定版本;只有這一次,視網路與電腦需要幾分鐘)…"
+	@echo "{{ make.install_all }}"
 	$(PIP) install --quiet -r requirements.txt -c constraints.txt
-	@echo "安裝完成:.venv 已經可以用了,之後的 make lab、make check、make submit 都不必再安裝。"
+	@echo "{{ make.installed }}"
 	@touch $@
