@@ -19,7 +19,9 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+from lib.given import messages
 from lib.given.course import FILES
+from lib.given.messages import read, say, t
 from tests.planted import PLANTED
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -468,7 +470,8 @@ def test_the_solution_passes_every_public_check_and_each_planted_mistake_is_name
     work = _working_copy(edition, tmp_path)
     out = _selfcheck(work)
     total = len(json.loads((edition / "lib/given/checkdata/public.json").read_text(encoding="utf-8"))["checks"])
-    assert out.splitlines()[-2] == f"public checks: {total}/{total}" and "hidden checks" in out.splitlines()[-1]
+    assert read("selfcheck.summary", out) == {"passed": str(total), "total": str(total)}
+    assert out.splitlines()[-1] == t("selfcheck.all_passed")  # and that the hidden checks are still to come
     for tag, function, path, source in PLANTED:
         module = work / path
         original = module.read_text(encoding="utf-8")
@@ -478,12 +481,13 @@ def test_the_solution_passes_every_public_check_and_each_planted_mistake_is_name
         finally:
             module.write_text(original, encoding="utf-8")
         assert f"[{tag}]" in out, (tag, function, out)
-        assert "public checks: " in out and f"public checks: {total}" not in out
+        score = read("selfcheck.summary", out)
+        assert score and score["passed"] != str(total), (tag, out)
 
 
 def test_the_stub_edition_checks_say_not_implemented(edition):
     out = _selfcheck(edition)
-    assert re.search(r"^public checks: 0/\d+$", out, flags=re.M)
+    assert read("selfcheck.summary", out)["passed"] == "0"
     assert out.count("[not-implemented]") >= 20
     # the README's example starts with the line make check prints (and check(...) too: one header)
     example = re.search(r"```text\n\s*(.+)\n", (edition / "README.md").read_text(encoding="utf-8")).group(1)
@@ -523,16 +527,18 @@ def test_submit_writes_the_zip_with_the_files_listed(edition, tmp_path):
         f"notebooks/{n}.ipynb" for n in ("01_rotation_formulas", "02_joint_angles", "03_static_offset", "04_questions")}
     assert names == expected
     for name in expected - {"manifest.json"}:
-        assert f"    {name} (" in run.stdout  # listed
+        assert t("submit.file").split("{kib")[0].format(name=name) in run.stdout  # listed
     assert manifest["student_id"] == "b12345678" and manifest["created"]
     assert manifest["public_checks"]["passed"] == manifest["public_checks"]["total"] > 20
     assert manifest["notebooks"]["01_rotation_formulas"]["ran"]  # its ✏️ cells as given run: nothing depends on them
     assert not manifest["notebooks"]["04_questions"]["ran"] and manifest["notebooks"]["04_questions"]["errors"]
-    assert "warning: 04_questions: raised in 1 cell(s)(" in run.stdout and "作答格還是原樣" in run.stdout
+    raised = say("submit.warning", text=say("submit.stopped", name="04_questions", state=say("submit.raised", n=1)))
+    warned = [line for line in run.stdout.splitlines() if line.startswith(raised)]
+    assert warned and messages.pattern("submit.untouched", whole=False).search(run.stdout)  # ✏️ cells as given
     # cells as JupyterLab numbers them (from 1), under the title of their exercise
     nb04 = nbformat.read(broken, as_version=4)
     first = next(k for k, c in enumerate(nb04.cells) if "exercise" in c.metadata.get("tags", []) and c.cell_type == "code")
-    assert re.search(rf"warning: 04_questions: raised in 1 cell\(s\)\(✏️ [^:]+:第 {first + 1} 格\)", run.stdout), run.stdout
+    assert "✏️" in warned[0] and say("submit.cells", numbers=first + 1) in warned[0], run.stdout
     # the answers typed in 01's .py are in the zip, the .ipynb was brought in line first and kept as it was
     assert sum("在 .py 裡寫的答案" in c.source for c in packed_01.cells) == text.count(box)
     assert "同步筆記本:notebooks/01_rotation_formulas.py 比 notebooks/01_rotation_formulas.ipynb 新" in run.stdout
@@ -576,7 +582,8 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
         assert run(setup)[0] == "ok"
         assert run("from lib.rotations import JointAngOffset")[0] == "ok"
         status, out = run('check("JointAngOffset")')
-        assert status == "ok" and "0/3 public checks pass" in out and "[not-implemented]" in out
+        assert status == "ok" and say("selfcheck.header", name="JointAngOffset", passed=0, total=3) in out
+        assert "[not-implemented]" in out
         assert run("JointAngOffset(np.eye(3), np.eye(3)[None])")[0] == "error"
         # the student writes the function and saves the file
         module = work / "lib" / "rotations.py"
@@ -587,7 +594,7 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
         status, out = run("print(JointAngOffset(np.eye(3), np.eye(3)[None]).shape)")
         assert status == "ok" and "(1, 3, 3)" in out  # the name imported before the edit runs the new code
         status, out = run('check("JointAngOffset")')
-        assert "3/3 public checks pass" in out
+        assert say("selfcheck.header", name="JointAngOffset", passed=3, total=3) in out
     finally:
         kc.stop_channels()
         km.shutdown_kernel(now=True)

@@ -1,5 +1,5 @@
 # Student edition of the HMA HW2 workbook (the README says the same without make, for Windows).
-# make student fills in each {{ id }} from the edition's message catalogue (lib/given/messages/).
+# make student fills in the echo lines (make.* messages) from the message catalogue of the course's language (lib/given/messages/).
 #   make lab      JupyterLab at the workbook's folder, notebook 01 open (creates .venv on first use)
 #   make check    the public checks of every function, with a diagnosis per failure
 #   make submit   sync each notebook with its .py, check, run the four notebooks, pack build/hw2-<STUDENT_ID>.zip
