@@ -17,6 +17,7 @@ import lib.segments as segments
 from lib.given import catalogue, course, selfcheck
 from lib.given.rotation_tools import SEQUENCES
 from lib.rotations import Ang2Rot
+from tests.mistakes_more import MORE_OWN_MISTAKES
 from tests.mistakes_own import OWN_MISTAKES
 from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
 
@@ -365,8 +366,8 @@ def _replaced(monkeypatch, path, function, source):
     monkeypatch.setattr(module, function, namespace[function])
 
 
-@pytest.mark.parametrize("true, checked, replaced, path, source", OWN_MISTAKES,
-                         ids=[f"{p[1]}-{k}" for k, p in enumerate(OWN_MISTAKES)])
+@pytest.mark.parametrize("true, checked, replaced, path, source", OWN_MISTAKES + MORE_OWN_MISTAKES,
+                         ids=[f"{p[1]}-{k}" for k, p in enumerate(OWN_MISTAKES + MORE_OWN_MISTAKES)])
 def test_mistakes_written_as_code_get_a_true_diagnosis_and_no_false_one(true, checked, replaced, path, source,
                                                                          monkeypatch):
     """Student-style code with one realistic mistake (tests/mistakes_own.py): a modelled mistake that the model

@@ -141,10 +141,11 @@ class Builder:
         return [Call([theta, s], kwargs, f"{label}'{s}'", "matrices",
                      data={"expected": Ang2Rot(theta, s, degrees=degrees)}) for s in sequences]
 
-    def fix_a2m(self, theta, sequences, label=""):
+    def fix_a2m(self, theta, sequences, label="", degrees=True):
         # a [3, 3] input is three frames (the warning says so)
-        return [Call([theta, s], {}, f"{label}'{s}'", "matrices", data={"expected": quiet(RotAngConvFix, theta, s)})
-                for s in sequences]
+        kwargs = {} if degrees else {"degrees": False}
+        return [Call([theta, s], dict(kwargs), f"{label}'{s}'", "matrices",
+                     data={"expected": quiet(RotAngConvFix, theta, s, degrees=degrees)}) for s in sequences]
 
     # -- Rot2Ang and the matrices -> angles directions
     def m2a(self, R, sequences, label="", judge="angles", fixed=False, **kwargs):
@@ -449,6 +450,28 @@ def _convert_twice(b, rng, hidden, h, check_id):
             Call([ResultOf(0), "zxy"], {}, f"{label} -> angles -> matrices", "matrices", data={"expected": R})]
 
 
+@builds("convert-radians")
+def _convert_radians(b, rng, hidden, h, check_id):
+    """degrees=False in both directions: matrices -> angles (radians) and angles (radians) -> matrices."""
+    to_angles, to_matrices = (["xzy", "zyz"], ["yzx", "xyx"]) if hidden else (["zxy"], ["yxy"])
+    return (b.m2a(random_rotations(rng, 20), to_angles, f"{h}matrices -> radians, ", degrees=False)
+            + b.a2m(rng.uniform(-np.pi, np.pi, (20, 3)), to_matrices, f"{h}radians -> matrices, ", degrees=False))
+
+
+# RotAngConvFix's two directions are two checks: each reverses the sequence and the columns in its own lines, so a
+# mistake in one direction's lines is diagnosed on its own
+@builds("fix-m2a-radians")
+def _fix_m2a_radians(b, rng, hidden, h, check_id):
+    return b.m2a(random_rotations(rng, 20), ["xzy", "zyz"] if hidden else ["zxy", "yxy"], h, fixed=True,
+                 degrees=False)
+
+
+@builds("fix-a2m-radians")
+def _fix_a2m_radians(b, rng, hidden, h, check_id):
+    return b.fix_a2m(rng.uniform(-np.pi, np.pi, (20, 3)), ["yzx", "xyx"] if hidden else ["zxy", "yxy"], h,
+                     degrees=False)
+
+
 @builds("fix-a2m")
 def _fix_a2m(b, rng, hidden, h, check_id):
     return b.fix_a2m(rng.uniform(-180, 180, (40, 3)), SEQUENCES, h)
@@ -507,8 +530,11 @@ def _largest(b, rng, hidden, h, check_id):
     for k in range(3 if hidden else 1):
         before, after, within = b.curves(rng)
         # all frames first: there the largest difference is positive (see Builder.curves)
+        # the window leaves the largest difference of all frames out (a window not used is seen); the other frames
+        # hold it (a window used the wrong way round is told from one not used)
         calls += [b.largest_call(before, after, None, f"{h}curve {k + 1}, all frames"),
-                  b.largest_call(before, after, within, f"{h}curve {k + 1}, within the window")]
+                  b.largest_call(before, after, within, f"{h}curve {k + 1}, within the window"),
+                  b.largest_call(before, after, ~within, f"{h}curve {k + 1}, within the other frames")]
     return calls
 
 

@@ -101,8 +101,10 @@ def _product(radians: np.ndarray, axes: list[int], flags) -> np.ndarray:
     """``R_a(t1) R_b(t2) ...`` of angles ``[n, len(axes)]`` (radians) with the product's mistakes."""
     factors = []
     for k, axis in enumerate(axes):
-        flipped = f"elemental-sign-{k + 1}" in flags or ("elemental-sign-y" in flags and axis == 1)
-        factors.append(_elemental(axis, radians[:, k], -1.0 if flipped else 1.0))
+        flipped = (f"elemental-sign-{k + 1}" in flags or ("elemental-sign-y" in flags and axis == 1)
+                   or "elemental-sign-all" in flags)
+        column = k - 1 if f"repeated-angle-{k + 1}" in flags else k  # a copy-paste: the previous factor's angle
+        factors.append(_elemental(axis, radians[:, column], -1.0 if flipped else 1.0))
     if "fixed-vs-euler" in flags:  # the factors multiplied the other way round: R_c R_b R_a
         factors = factors[::-1]
     R = np.broadcast_to(np.eye(3), (radians.shape[0], 3, 3)).copy()
@@ -122,7 +124,11 @@ def _ang2rot(flags, theta, sequence, degrees=True):
         t = t[:, ::-1]
     convert = (degrees or "degrees-ignored" in flags) and "radians" not in flags
     gaps = np.isnan(t).any(axis=1)
-    R = _product(np.deg2rad(t) if convert else t, [AXES.index(a) for a in sequence.lower()], flags)
+    if convert and "degrees-inverted" in flags:  # np.rad2deg for np.deg2rad
+        t = np.rad2deg(t)
+    elif convert:
+        t = np.deg2rad(np.deg2rad(t) if "degrees-twice" in flags else t)
+    R = _product(t, [AXES.index(a) for a in sequence.lower()], flags)
     R[gaps] = np.nan
     out = _finish(R, single, flags)
     return np.moveaxis(out, 0, -1) if "matlab-layout" in flags else out  # [3, 3, nframes] (a [3, 3] transposed)
@@ -140,6 +146,40 @@ def _finish(out, single: bool, flags):
     return out
 
 
+def _lock_state(R, theta, i, j, k, proper):
+    """The frames at gimbal lock (the reference's test), the lock sign ``s`` (only ``t1 + s t3`` is determined
+    there) and which of the two locks each frame is at (``True``: t2 = +90° Cardan, 0° proper)."""
+    n = 3 - i - j
+    locked = np.hypot(R[:, j, k], R[:, n, k]) <= LOCK_TOL
+    first = np.cos(theta[:, 1]) > 0 if proper else np.sin(theta[:, 1]) > 0
+    t2 = np.where(first, 0.0, np.pi) if proper else np.where(first, np.pi / 2, -np.pi / 2)
+    E = _elemental(j, t2)  # R_j(t2) maps e_c to s e_i
+    return locked, np.sign(np.round(E[:, i, k])), first
+
+
+#: Rot2Ang's mistakes at gimbal lock only (the other frames right): what each does to (t1, t3) on the locked frames
+LOCK_MISTAKES = ("lock-sign-t1", "lock-sign-t1-case1", "lock-sign-t1-case2", "lock-cos-sign", "lock-t3-sign",
+                 "lock-t3-case1", "lock-t3-case2")
+
+
+def _at_lock(theta, flags, locked, s, first):
+    for flag in LOCK_MISTAKES:
+        if flag not in flags:
+            continue
+        case = {"case1": first, "case2": ~first}.get(flag.rsplit("-", 1)[-1], np.ones_like(first))
+        where = locked & case
+        if flag.startswith("lock-sign-t1"):  # s1 = -eps R(n, j) at lock: t1 negated there
+            theta[where, 0] = -theta[where, 0]
+        elif flag == "lock-cos-sign":  # c1 = -R(j, j) at lock: t1 -> 180 - t1
+            theta[where, 0] = np.pi - theta[where, 0]
+        else:  # t1 = 0 and the rotation put in t3 with the wrong sign (on every locked frame, or one lock only)
+            t1 = theta[:, 0].copy()
+            theta[locked, 0] = 0.0
+            theta[locked, 2] = (s * t1)[locked]
+            theta[where, 2] = -theta[where, 2]
+    return theta
+
+
 def _rot2ang(flags, Rot, sequence, solution=1, degrees=True):
     R = np.asarray(Rot, dtype=float)
     single = R.ndim == 2
@@ -151,28 +191,45 @@ def _rot2ang(flags, Rot, sequence, solution=1, degrees=True):
         theta = _rot2ang(set(flags) - {"fixed-vs-euler", "squeeze", "keeps-stack"}, R, seq[::-1], solution,
                          degrees)
         return _finish(np.asarray(theta)[:, ::-1], single, flags)
+    i, j, k = (AXES.index(a) for a in seq)
+    proper = i == k
     branch = solution
-    if "solution-branch" in flags:
+    if "solution-branch" in flags or ("solution-branch-proper" in flags and proper) or (
+            "solution-branch-cardan" in flags and not proper):
         branch = 3 - solution
     elif "solution-ignored" in flags:
         branch = 1
     theta = np.deg2rad(_quiet(Rot2Ang, R, seq, solution=branch))  # radians, the reference's
-    i, j, k = (AXES.index(a) for a in seq)
-    proper = i == k
+    if solution == 2:  # solution 2 with some angles still of solution 1
+        kept = {"solution2-t2-only": [0, 2], "solution2-t1-kept": [0], "solution2-t3-kept": [2],
+                "solution2-t2-kept-proper" if proper else "solution2-t2-kept": [1]}
+        for flag, columns in kept.items():
+            if flag in flags:
+                theta[:, columns] = np.deg2rad(_quiet(Rot2Ang, R, seq, solution=1))[:, columns]
     n = 3 - i - j
+    # the frames at gimbal lock, where t1 and t3 come from the lock's own lines (t3 = 0), not the general formulas
+    free = ~(np.hypot(R[:, j, k], R[:, n, k]) <= LOCK_TOL)
+    for col in range(3):
+        if f"transposed-t{col + 1}" in flags:  # one formula's elements read as R(j, i)
+            where = slice(None) if col == 1 else free
+            theta[where, col] = np.deg2rad(_quiet(Rot2Ang, np.swapaxes(R, -1, -2), seq, solution=branch))[where, col]
     eps = _eps(i, j, n) if proper else _eps(i, j, k)
     example = -1 if proper else 1  # the handout's yxy and zxy
-    if f"epsilon-of-example{'-proper' if proper else ''}" in flags and eps != example:
-        # the sign of the handout's example (zxy for Cardan, yxy for proper Euler) used for every sequence
+    if eps != example:
+        # the sign of the handout's example (zxy for Cardan, yxy for proper Euler) used for every sequence, in all
+        # of the formulas or in one (t1, t2 or t3)
         if proper:
-            theta[:, 0], theta[:, 2] = np.pi - theta[:, 0], np.pi - theta[:, 2]
+            for col in (0, 2):
+                if {"epsilon-of-example-proper", f"epsilon-of-example-proper-t{col + 1}"} & set(flags):
+                    theta[:, col] = np.pi - theta[:, col]
         else:
-            theta = -theta
+            for col in range(3):
+                if {"epsilon-of-example", f"epsilon-of-example-t{col + 1}"} & set(flags):
+                    theta[:, col] = -theta[:, col]
     if f"element-of-example{'-proper' if proper else ''}" in flags:
         # t2 from the element the handout's example uses (zxy's R(3,2), yxy's R(2,2)), for every sequence
-        s = 1.0 if branch == 1 else -1.0
         if proper:
-            theta[:, 1] = s * np.arccos(np.clip(R[:, 1, 1], -1.0, 1.0))
+            theta[:, 1] = (1.0 if branch == 1 else -1.0) * np.arccos(np.clip(R[:, 1, 1], -1.0, 1.0))
         else:
             a = np.arcsin(np.clip(R[:, 2, 1], -1.0, 1.0))
             theta[:, 1] = a if branch == 1 else np.where(a >= 0, np.pi - a, -np.pi - a)
@@ -186,16 +243,24 @@ def _rot2ang(flags, Rot, sequence, solution=1, degrees=True):
             locked = np.hypot(R[:, j, k], R[:, k, k]) <= LOCK_TOL
         theta[locked, 0] = np.arctan2(s * y1, s * x1)[locked]
         theta[locked, 2] = np.arctan2(s * y3, s * x3)[locked]
+    if set(LOCK_MISTAKES) & set(flags):
+        theta = _at_lock(theta, flags, *_lock_state(R, theta, i, j, k, proper))
     for col in (0, 2):
         if f"quadrant-t{col + 1}" in flags:  # atan(y / x) for atan2(y, x): the angle folded into (-90, 90)
             theta[:, col] = np.arctan(np.tan(theta[:, col]))
+        if f"atan2-swapped-t{col + 1}" in flags:  # atan2(x, y) for atan2(y, x): 90 deg - t (the lock's lines right)
+            theta[free, col] = np.pi / 2 - theta[free, col]
     for col in range(3):
         if f"lost-sign-{col + 1}" in flags:
             theta[:, col] = -theta[:, col]
     convert = (degrees or "degrees-ignored" in flags) and "radians" not in flags
-    theta = np.rad2deg(theta) if convert else theta
-    if "t2-radians" in flags and convert:
-        theta[:, 1] = np.deg2rad(theta[:, 1])
+    if convert and "degrees-inverted" in flags:  # np.deg2rad for np.rad2deg (pi / 180 for 180 / pi)
+        theta = np.deg2rad(theta)
+    elif convert:
+        theta = np.rad2deg(np.rad2deg(theta) if "degrees-twice" in flags else theta)
+    for col in range(3):
+        if f"t{col + 1}-radians" in flags and convert:
+            theta[:, col] = np.deg2rad(theta[:, col])
     if "column-order" in flags:
         theta = theta[:, ::-1]
     return _finish(theta, single, flags)
@@ -229,6 +294,8 @@ def _lost_signs(out, flags):
 
 def _convert(flags, Input, sequence, degrees=True):
     own, callee = _split(flags)
+    if "degrees-ignored" in own:  # degrees= not passed on to Rot2Ang / Ang2Rot
+        degrees = True
     if _is_matrix_input(Input, own):
         out = _lost_signs(_rot2ang(callee.get("Rot2Ang", set()), Input, sequence, degrees=degrees), own)
     else:
@@ -239,14 +306,20 @@ def _convert(flags, Input, sequence, degrees=True):
 def _convfix(flags, Input, sequence, degrees=True):
     own, callee = _split(flags)
     seq = sequence.lower()
+    if "degrees-ignored" in own:  # degrees= not passed on to Rot2Ang / Ang2Rot
+        degrees = True
     euler = seq if {"fixed-vs-euler", "sequence-not-reversed"} & own else seq[::-1]
-    flip = not ({"fixed-vs-euler", "columns-not-reversed"} & own)
+    flip = not ({"fixed-vs-euler", "columns-not-reversed", "frames-reversed"} & own)
+
+    def reverse(a):  # the columns reversed, or (``[::-1]`` for ``[..., ::-1]``) the frames
+        return a[::-1] if "frames-reversed" in own and a.ndim > 1 else a[..., ::-1] if flip else a
+
     if _is_matrix_input(Input, own):
         out = np.asarray(_rot2ang(callee.get("Rot2Ang", set()), Input, euler, degrees=degrees))
-        out = _lost_signs(out[..., ::-1] if flip else out, own)
+        out = _lost_signs(reverse(out), own)
     else:
         theta = np.asarray(Input, dtype=float)
-        out = _ang2rot(callee.get("Ang2Rot", set()), theta[..., ::-1] if flip else theta, euler, degrees=degrees)
+        out = _ang2rot(callee.get("Ang2Rot", set()), reverse(theta), euler, degrees=degrees)
     return np.squeeze(out) if "squeeze" in own else out
 
 
@@ -283,6 +356,10 @@ def _relative(flags, A, B):
         return B @ At
     if "global-relative-2" in flags:
         return A @ Bt
+    if "both-transposed" in flags:
+        return At @ Bt
+    if "product-transposed" in flags:  # (A B)ᵀ
+        return Bt @ At
     return At @ B
 
 
@@ -320,6 +397,8 @@ def _static(flags, Rg2):
         elif "gram-schmidt" in own:
             Q, T = np.linalg.qr(M)
             out[joint] = Q * np.sign(np.diag(T))
+        elif "column-normalised" in own:  # each column scaled to length 1, nothing more
+            out[joint] = M / np.linalg.norm(M, axis=0, keepdims=True)
         elif not np.isfinite(M).all():
             out[joint] = M
         else:
@@ -331,13 +410,19 @@ def _largest(flags, before, after, within=None):
     b, a = np.asarray(before, dtype=float), np.asarray(after, dtype=float)
     use_window = within is not None and "outside-window" not in flags
     mask = np.asarray(within, dtype=bool) if use_window else np.ones(b.shape, dtype=bool)
+    if "window-inverted" in flags and use_window:  # np.where(within, nan, size): the frames outside it
+        mask = ~mask
     if "magnitudes" in flags or "magnitudes-value" in flags:
         size = np.abs(a) - np.abs(b)
     elif "max-not-abs" in flags:
         size = a - b
     else:
         size = np.abs(a - b)
-    frame = int(np.nanargmax(np.where(mask, size, np.nan)))  # the frame of the whole trial
+    masked = np.where(mask, size, np.nan)
+    if "argmax-nan" in flags:  # np.argmax for np.nanargmax: the first NaN wins
+        frame = int(np.argmax(masked))
+    else:
+        frame = int(np.nanargmax(masked))  # the frame of the whole trial
     value = abs(a[frame]) - abs(b[frame]) if "magnitudes-value" in flags else a[frame] - b[frame]
     if "absolute-difference" in flags:
         value = abs(value)
@@ -348,6 +433,11 @@ def _largest(flags, before, after, within=None):
         k = int(np.count_nonzero(mask[:frame]))
     if "one-based" in flags:
         k += 1
+    if "window-index-both" in flags and use_window:  # the window's index, and the difference read there
+        k = int(np.count_nonzero(mask[:frame]))
+        value = a[k] - b[k]
+    if "outputs-swapped" in flags:
+        return float(value), k
     return k, float(value)
 
 
@@ -357,7 +447,36 @@ def _unit(v, flags, axis):
     if f"no-unit-{axis}" in flags:
         return v
     with np.errstate(invalid="ignore", divide="ignore"):
+        if "norm-of-stack" in flags:  # np.linalg.norm(v): one number, the norm of every frame at once
+            return v / np.linalg.norm(v)
+        if "norm-over-frames" in flags:  # np.linalg.norm(v, axis=0): per coordinate, over the frames
+            return v / np.linalg.norm(v, axis=0, keepdims=True)
         return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _midpoint(p, q, flags, first: str, second: str):
+    """``(p + q) / 2`` with its mistakes: one of the two markers for the midpoint, or the half left out."""
+    if f"{first}-for-midpoint" in flags:
+        return p
+    if f"{second}-for-midpoint" in flags:
+        return q
+    return p + q if "midpoint-no-half" in flags else (p + q) / 2
+
+
+def _minus_midpoint(a, p, q, flags, first, second):
+    """``a - (p + q) / 2`` with its mistakes; the precedence slips ``a - p + q / 2`` and ``a - (p + q / 2)``."""
+    if "midpoint-precedence" in flags:
+        return a - p + q / 2
+    if "midpoint-precedence-2" in flags:
+        return a - (p + q / 2)
+    return a - _midpoint(p, q, flags, first, second)
+
+
+def _midpoint_minus(p, q, a, flags, first, second):
+    """``(p + q) / 2 - a`` with its mistakes; the precedence slip ``p + q / 2 - a``."""
+    if {"midpoint-precedence", "midpoint-precedence-2"} & set(flags):
+        return p + q / 2 - a
+    return _midpoint(p, q, flags, first, second) - a
 
 
 def _cross(a, b, flags, axis):
@@ -378,12 +497,17 @@ def _frame_result(flags, x, y, z, origin, names, markers):
     if "column-order" in flags:  # the axes as rows... of the other order: x and z swapped
         columns = [z, y, x]
     R = np.stack(columns, axis=-1)
+    if "stacked-first" in flags:  # np.stack([x, y, z]) (axis=0): [3, nframes, 3]
+        R = np.stack(columns)
     if "transposed" in flags:  # the axes as rows
         R = np.swapaxes(R, -1, -2)
-    gaps = np.zeros(R.shape[0], dtype=bool)
+    gaps = np.zeros(len(markers[0]), dtype=bool)
     for m in markers:
         gaps |= np.isnan(m).any(axis=1)
-    R[gaps] = np.nan
+    if "stacked-first" in flags:
+        R[:, gaps] = np.nan
+    else:
+        R[gaps] = np.nan
     V = np.array(origin, dtype=float)
     V[gaps] = np.nan
     return R, V, {}
@@ -420,17 +544,16 @@ def _shank(flags, Pcoord, side):
     S = side_prefix(side)
     tt, sha, lma, mma = _get(Pcoord, [f"{S}TT", f"{S}SHA", f"{S}LMA", f"{S}MMA"])
     x = _side_sign(S, flags) * _unit(_cross(sha - mma, lma - mma, flags, "x"), flags, "x")
-    z = _unit(_cross(x, tt - (lma + mma) / 2, flags, "z"), flags, "z")
+    z = _unit(_cross(x, _minus_midpoint(tt, lma, mma, flags, "lma", "mma"), flags, "z"), flags, "z")
     y = _cross(z, x, flags, "y")
-    origin = (lma + mma) / 2 if "origin-wrong" in flags else tt
+    origin = _midpoint(lma, mma, flags, "lma", "mma") if "origin-wrong" in flags else tt
     return _frame_result(flags, x, y, z, origin, [], [tt, sha, lma, mma])
 
 
 def _foot(flags, Pcoord, side):
     S = side_prefix(side)
     hee, foo, toe = _get(Pcoord, [f"{S}HEE", f"{S}FOO", f"{S}TOE"])
-    front = toe if "toe-for-midpoint" in flags else (foo + toe) / 2
-    x = _unit(front - hee, flags, "x")
+    x = _unit(_midpoint_minus(foo, toe, hee, flags, "foo", "toe"), flags, "x")
     y = _side_sign(S, flags) * _unit(_cross(x, foo - toe, flags, "y"), flags, "y")
     z = _cross(x, y, flags, "z")
     origin = toe if "origin-wrong" in flags else hee
@@ -445,6 +568,8 @@ def _g2l(flags, Rg2l, Vg2l, P):
         return np.einsum("fji,fj->fi", R, P) - V
     if "origin-2" in flags:
         return np.einsum("fji,fj->fi", R, P + V)
+    if "no-origin" in flags:
+        return np.einsum("fji,fj->fi", R, P)
     return np.einsum("fji,fj->fi", R, P - V)
 
 
@@ -456,6 +581,8 @@ def _l2g(flags, Rg2l, Vg2l, P):
         return np.einsum("fij,fj->fi", R, P + V)
     if "origin-2" in flags:
         return np.einsum("fij,fj->fi", R, P) - V
+    if "no-origin" in flags:
+        return np.einsum("fij,fj->fi", R, P)
     return np.einsum("fij,fj->fi", R, P) + V
 
 
@@ -474,38 +601,54 @@ def _formula(flags, sequence, points):
 
 #: function -> (its rewrite, its mistakes as groups: two mistakes are paired only from different groups)
 _SEGMENT_GROUPS = (("side-sign", "side-sign-reversed"), ("cross-swapped-x", "cross-swapped-y", "cross-swapped-z"),
-                   ("no-unit-x", "no-unit-y", "no-unit-z"), ("transposed", "column-order"), ("origin-wrong",))
+                   ("no-unit-x", "no-unit-y", "no-unit-z", "norm-of-stack", "norm-over-frames"),
+                   ("transposed", "column-order", "stacked-first"), ("origin-wrong",))
+_ELEMENTAL = ("elemental-sign-1", "elemental-sign-2", "elemental-sign-3", "elemental-sign-y", "elemental-sign-all")
 MODEL = {
     "RotFormula": (_formula, (("fixed-vs-euler",), ("column-order",), ("transposed",), ("degrees-inside",),
-                              ("elemental-sign-1", "elemental-sign-2", "elemental-sign-3", "elemental-sign-y"))),
-    "Ang2Rot": (_ang2rot, (("radians", "degrees-ignored"), ("transposed", "matlab-layout"),
-                           ("fixed-vs-euler",), ("column-order",),
-                           ("elemental-sign-1", "elemental-sign-2", "elemental-sign-3", "elemental-sign-y"))),
-    "Rot2Ang": (_rot2ang, (("radians", "t2-radians", "degrees-ignored"), ("transposed",), ("fixed-vs-euler",),
-                           ("column-order",), ("quadrant-t1",), ("quadrant-t3",),
-                           ("lost-sign-1", "lost-sign-2", "lost-sign-3"), ("epsilon-of-example",),
-                           ("epsilon-of-example-proper",),
+                              _ELEMENTAL)),
+    "Ang2Rot": (_ang2rot, (("radians", "degrees-ignored", "degrees-twice", "degrees-inverted"),
+                           ("transposed", "matlab-layout"), ("fixed-vs-euler",), ("column-order",), _ELEMENTAL,
+                           ("repeated-angle-2", "repeated-angle-3"))),
+    "Rot2Ang": (_rot2ang, (("radians", "t1-radians", "t2-radians", "t3-radians", "degrees-ignored", "degrees-twice",
+                            "degrees-inverted"),
+                           ("transposed", "transposed-t1", "transposed-t2", "transposed-t3"), ("fixed-vs-euler",),
+                           ("column-order",), ("quadrant-t1", "atan2-swapped-t1"), ("quadrant-t3", "atan2-swapped-t3"),
+                           ("lost-sign-1", "lost-sign-2", "lost-sign-3"),
+                           ("epsilon-of-example", "epsilon-of-example-t1", "epsilon-of-example-t2",
+                            "epsilon-of-example-t3"),
+                           ("epsilon-of-example-proper", "epsilon-of-example-proper-t1", "epsilon-of-example-proper-t3"),
                            ("element-of-example",), ("element-of-example-proper",),
-                           ("solution-branch", "solution-ignored"),
-                           ("no-lock-convention",))),
-    "RotAngConvert": (_convert, (("three-frames",), ("squeeze",), ("lost-sign-1", "lost-sign-2", "lost-sign-3"))),
-    "RotAngConvFix": (_convfix, (("fixed-vs-euler", "columns-not-reversed", "sequence-not-reversed"),
-                                 ("three-frames",), ("squeeze",), ("lost-sign-1", "lost-sign-2", "lost-sign-3"))),
+                           ("solution-branch", "solution-ignored", "solution2-t2-only", "solution2-t1-kept",
+                            "solution2-t3-kept"),
+                           ("solution-branch-cardan", "solution2-t2-kept"),  # the Cardan sequences' lines only
+                           ("solution-branch-proper", "solution2-t2-kept-proper"),  # the proper Euler ones' only
+                           ("no-lock-convention",) + LOCK_MISTAKES)),
+    "RotAngConvert": (_convert, (("three-frames",), ("squeeze",), ("lost-sign-1", "lost-sign-2", "lost-sign-3"),
+                                 ("degrees-ignored",))),
+    "RotAngConvFix": (_convfix, (("fixed-vs-euler", "columns-not-reversed", "sequence-not-reversed",
+                                  "frames-reversed"),
+                                 ("three-frames",), ("squeeze",), ("lost-sign-1", "lost-sign-2", "lost-sign-3"),
+                                 ("degrees-ignored",))),
     "JointAngOffset": (_offset, (("offset-order", "method-ignored"), ("missing-transpose",), ("rd-transposed",),
                                  ("similarity",), ("output-transposed",))),
-    "joint_rotations": (_joints, (("missing-transpose", "transposed", "global-relative", "global-relative-2"),
+    "joint_rotations": (_joints, (("missing-transpose", "transposed", "global-relative", "global-relative-2",
+                                   "both-transposed", "product-transposed"),
                                   PAIR_MISTAKES)),
     "static_joint_rotations": (_static, (("first-frame", "last-frame", "mean-of-angles", "no-projection",
-                                          "qr-projection", "gram-schmidt"), ("nan-included",))),
+                                          "qr-projection", "gram-schmidt", "column-normalised"), ("nan-included",))),
     "largest_difference": (_largest, (("absolute-difference", "difference-sign"), ("one-based",),
-                                      ("window-index", "outside-window"),
-                                      ("magnitudes", "magnitudes-value", "max-not-abs"))),
+                                      ("window-index", "outside-window", "window-inverted", "window-index-both"),
+                                      ("magnitudes", "magnitudes-value", "max-not-abs"), ("argmax-nan",),
+                                      ("outputs-swapped",))),
     "CoordPelvis": (_pelvis, _SEGMENT_GROUPS + (("other-side-marker",),)),
     "CoordThigh": (_thigh, _SEGMENT_GROUPS + (("medial-for-lateral",),)),
-    "CoordShank": (_shank, _SEGMENT_GROUPS),
-    "CoordFoot": (_foot, _SEGMENT_GROUPS + (("toe-for-midpoint",),)),
-    "CoordG2L": (_g2l, (("transposed", "origin", "origin-2"),)),
-    "CoordL2G": (_l2g, (("transposed", "origin", "origin-2"),)),
+    "CoordShank": (_shank, _SEGMENT_GROUPS + (("midpoint-precedence", "midpoint-precedence-2", "midpoint-no-half",
+                                               "lma-for-midpoint", "mma-for-midpoint"),)),
+    "CoordFoot": (_foot, _SEGMENT_GROUPS + (("midpoint-precedence", "midpoint-no-half", "toe-for-midpoint",
+                                             "foo-for-midpoint"),)),
+    "CoordG2L": (_g2l, (("transposed", "origin", "origin-2", "no-origin"),)),
+    "CoordL2G": (_l2g, (("transposed", "origin", "origin-2", "no-origin"),)),
 }
 #: Where a function calls another graded function: that function's mistakes, modelled inside it.
 CALLEES = {"RotAngConvert": ("Ang2Rot", "Rot2Ang"), "RotAngConvFix": ("Ang2Rot", "Rot2Ang"),

@@ -80,6 +80,19 @@ TAGS = {
     "radians": "角度的單位錯了:該是度的地方用了弧度(或反過來)。",
     "t2-radians": "t1、t3 是度,t2 卻是弧度:只有 t2 少了一次換算。",
     "degrees-ignored": "`degrees=False` 被忽略了:角度仍被當成度。",
+    "degrees-twice": "角度換算了兩次:度與弧度之間的換算做了兩遍。",
+    "degrees-inverted": "度與弧度的換算方向反了:該乘 π/180 的地方乘了 180/π(或反過來)。",
+    "t1-radians": "t2、t3 是度,t1 卻是弧度:只有 t1 少了一次換算。",
+    "t3-radians": "t1、t2 是度,t3 卻是弧度:只有 t3 少了一次換算。",
+    "solution-branch-proper": "經典尤拉 (proper Euler) 順序的兩組解對調了:`solution=1` 給的是 sin t2 < 0 的解"
+                              "(`solution=2` 給的是解 1);Cardan 順序的都對。",
+    "solution-branch-cardan": "Cardan 順序的兩組解對調了:`solution=1` 給的是 cos t2 < 0 的解"
+                              "(`solution=2` 給的是解 1);經典尤拉順序的都對。",
+    "solution2-t2-only": "`solution=2` 只有 t2 換成了另一組解,t1 與 t3 還是解 1 的。",
+    "solution2-t2-kept": "Cardan 順序的 `solution=2`:t1、t3 是解 2 的,t2 卻還是解 1 的(arcsin 只給得出解 1 的 t2)。",
+    "solution2-t2-kept-proper": "經典尤拉順序的 `solution=2`:t1、t3 是解 2 的,t2 卻還是解 1 的(t2 的正負號沒有隨解改變)。",
+    "solution2-t1-kept": "`solution=2` 的 t1 還是解 1 的(t2、t3 是解 2 的)。",
+    "solution2-t3-kept": "`solution=2` 的 t3 還是解 1 的(t1、t2 是解 2 的)。",
     "solution-branch": "兩組解對調了:`solution=1` 回傳的是解 2(或 `solution=2` 回傳的是解 1)。",
     "solution-ignored": "`solution=2` 被忽略了:回傳的還是解 1。",
     "method-ignored": "`method=2` 被忽略了:回傳的是 Rc1。",
@@ -90,16 +103,26 @@ TAGS = {
     "squeeze": "只有一幀時,結果的「幀」那一維不見了(例如 `[1, 3, 3]` 變成 `[3, 3]`)。",
     "keeps-stack": "一組輸入(`[3]` 或一個 `[3, 3]`)給出了 `[1, …]` 的堆疊,不是一組結果。",
     "column-order": "三個角(或符號)的欄位順序反了:第 k 欄放的是第 4 − k 次旋轉的角度。",
+    "stacked-first": "結果的形狀是 `[3, nframes, 3]`:三個軸疊在第一個維度(`np.stack` 預設的 axis=0),"
+                     "第一個維度不是時間。",
     # products and signs
     "fixed-vs-euler": "三個基本矩陣相乘的順序反了:算出的是 Rc·Rb·Ra(固定角),不是 Ra·Rb·Rc(尤拉角)。",
     "elemental-sign-1": "第 1 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t1)。",
     "elemental-sign-2": "第 2 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t2)。",
     "elemental-sign-3": "第 3 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t3)。",
     "elemental-sign-y": "R_y 的 sin 正負號放反了:每個旋轉順序裡的 R_y 都是(其他軸的都對)。",
+    "elemental-sign-all": "每一個基本旋轉矩陣的 sin 正負號都放反了(等於每個角都轉了 −t)。",
+    "repeated-angle-2": "第 2 個基本旋轉矩陣用的是 t1,不是 t2:同一個角用了兩次。",
+    "repeated-angle-3": "第 3 個基本旋轉矩陣用的是 t2,不是 t3:同一個角用了兩次。",
     "degrees-inside": "公式裡的符號被當成了度(多了 π/180):RotFormula 的 t1、t2、… 是弧度。",
     # inverse formulas
     "quadrant-t1": "t1 都落在 (−90°, 90°) 之內:它失去了象限,像是 arctan(y/x) 算出來的。",
     "quadrant-t3": "t3 都落在 (−90°, 90°) 之內:它失去了象限,像是 arctan(y/x) 算出來的。",
+    "atan2-swapped-t1": "t1 的 atan2 兩個引數的順序對調了:算出的是 90° − t1。",
+    "atan2-swapped-t3": "t3 的 atan2 兩個引數的順序對調了:算出的是 90° − t3。",
+    "transposed-t1": "t1 的公式裡的元素讀成了 R(j,i)(列與行對調);t2、t3 的公式是對的。",
+    "transposed-t2": "t2 的公式裡的元素讀成了 R(j,i)(列與行對調);t1、t3 的公式是對的。",
+    "transposed-t3": "t3 的公式裡的元素讀成了 R(j,i)(列與行對調);t1、t2 的公式是對的。",
     "lost-sign-1": "t1 的正負號反了:它的公式多了(或少了)一個負號。",
     "lost-sign-2": "t2 的正負號反了:它的公式多了(或少了)一個負號。",
     "lost-sign-3": "t3 的正負號反了:它的公式多了(或少了)一個負號。",
@@ -107,12 +130,34 @@ TAGS = {
                           "zxy 的正負號被用在每一個 Cardan 順序上。",
     "epsilon-of-example-proper": "在軸的排列方向和講義例子 yxy 相反的經典尤拉順序上,t1 與 t3 差了 180°:"
                                  "yxy 的正負號被用在每一個經典尤拉順序上。",
+    "epsilon-of-example-t1": "在軸的排列方向和講義例子 zxy 相反的 Cardan 順序上,t1 的正負號反了:"
+                             "t1 的公式用了 zxy 的正負號(t2、t3 的是對的)。",
+    "epsilon-of-example-t2": "在軸的排列方向和講義例子 zxy 相反的 Cardan 順序上,t2 的正負號反了:"
+                             "t2 的公式用了 zxy 的正負號(t1、t3 的是對的)。",
+    "epsilon-of-example-t3": "在軸的排列方向和講義例子 zxy 相反的 Cardan 順序上,t3 的正負號反了:"
+                             "t3 的公式用了 zxy 的正負號(t1、t2 的是對的)。",
+    "epsilon-of-example-proper-t1": "在軸的排列方向和講義例子 yxy 相反的經典尤拉順序上,t1 差了 180°:"
+                                    "t1 的公式用了 yxy 的正負號(t3 的是對的)。",
+    "epsilon-of-example-proper-t3": "在軸的排列方向和講義例子 yxy 相反的經典尤拉順序上,t3 差了 180°:"
+                                    "t3 的公式用了 yxy 的正負號(t1 的是對的)。",
     "element-of-example": "t2 在 zxy 以外的 Cardan 順序上不對:它是由講義例子 zxy 的元素 R(3,2) 算出來的,"
                           "不是這個順序只含 t2 的那個元素。",
     "element-of-example-proper": "t2 在 yxy 以外的經典尤拉順序上不對:它是由講義例子 yxy 的元素 R(2,2) 算出來的,"
                                  "不是這個順序只含 t2 的那個元素。",
     "no-lock-convention": "在萬向鎖上的幀(分子分母都是 0),t1 與 t3 是由 atan2(0, 0) 算出來的:重建出的矩陣不對,"
                           "其他幀都對。",
+    "lock-sign-t1": "在萬向鎖 (gimbal lock) 的幀上,t1 的正負號反了(那裡 t3 = 0,繞鎖住軸的整個旋轉在 t1 裡);"
+                    "其他幀都對。",
+    "lock-sign-t1-case1": "在 t2 = +90°(經典尤拉:t2 = 0°)的萬向鎖幀上,t1 的正負號反了;"
+                          "另一種鎖住的幀與其他幀都對。",
+    "lock-sign-t1-case2": "在 t2 = −90°(經典尤拉:t2 = 180°)的萬向鎖幀上,t1 的正負號反了;"
+                          "另一種鎖住的幀與其他幀都對。",
+    "lock-cos-sign": "在萬向鎖的幀上,t1 成了 180° − t1:鎖住時算 t1 的 atan2 裡,cos 那一項的正負號反了;其他幀都對。",
+    "lock-t3-sign": "在萬向鎖的幀上,繞鎖住軸的旋轉放進了 t3(t1 = 0),但 t3 的正負號反了;其他幀都對。",
+    "lock-t3-case1": "在萬向鎖的幀上,繞鎖住軸的旋轉放進了 t3(t1 = 0),但在 t2 = +90°(經典尤拉:0°)"
+                     "的那些幀上 t3 的正負號反了。",
+    "lock-t3-case2": "在萬向鎖的幀上,繞鎖住軸的旋轉放進了 t3(t1 = 0),但在 t2 = −90°(經典尤拉:180°)"
+                     "的那些幀上 t3 的正負號反了。",
     # loops
     "skipped-frame": "最後一幀沒有算(還是 0),其他幀都對:迴圈少跑了最後一次。",
     "skipped-first-frame": "第一幀沒有算(還是 0),其他幀都對:迴圈從 1 開始。",
@@ -122,6 +167,7 @@ TAGS = {
     # conversions
     "columns-not-reversed": "固定角:旋轉順序倒過來了,角度的欄位卻沒有倒過來。",
     "sequence-not-reversed": "固定角:角度的欄位倒過來了,旋轉順序卻沒有倒過來。",
+    "frames-reversed": "固定角:倒過來的是幀的順序(第一個維度),不是三個角的欄位。",
     # the offset
     "offset-order": "Rc1 與 Rc2 對調了:`method=1` 算成了 Rd·Rsᵀ(或 `method=2` 算成了 Rsᵀ·Rd)。",
     "missing-transpose": "少了一個轉置:乘的是 Rs,不是 Rsᵀ。",
@@ -130,6 +176,8 @@ TAGS = {
     # joints
     "global-relative": "你的關節矩陣是 R_g2d·R_g2pᵀ:在全局座標下表示的相對旋轉,不是遠端在近端座標下的方向。",
     "global-relative-2": "你的關節矩陣是 R_g2p·R_g2dᵀ:在全局座標下表示的相對旋轉(方向也反了)。",
+    "both-transposed": "你的關節矩陣是 R_g2pᵀ·R_g2dᵀ:遠端的 R_g2d 多了一個轉置。",
+    "product-transposed": "你的關節矩陣是 R_g2dᵀ·R_g2pᵀ,也就是 (R_g2p·R_g2d)ᵀ。",
     # static
     "first-frame": "Rs 只用了第一個有效幀,沒有用到其他有效的幀。",
     "last-frame": "Rs 只用了最後一個有效幀,沒有用到其他有效的幀。",
@@ -137,6 +185,7 @@ TAGS = {
     "no-projection": "Rs 是各幀矩陣逐元素的平均,本身不是旋轉矩陣(不正交)。",
     "qr-projection": "平均後的矩陣用 `np.linalg.qr` 的 Q 正交化:Q 的行可能變號,而且它不是最接近平均的旋轉矩陣。",
     "gram-schmidt": "平均後的矩陣用 Gram–Schmidt(QR)正交化:結果是旋轉矩陣,但不是最接近平均的那一個。",
+    "column-normalised": "平均後的矩陣只把每一行 (column) 縮放成長度 1:三行彼此不正交,不是旋轉矩陣。",
     "nan-included": "有 NaN 的幀也被平均進去了。",
     # the largest difference
     "absolute-difference": "幀是對的,但回傳的差是絕對值:差沒有帶正負號(after − before)。",
@@ -146,6 +195,11 @@ TAGS = {
     "outside-window": "你找到的幀在 `within` 之外:`within` 沒有用上。",
     "magnitudes": "你找的是 |after| − |before| 最大的幀,不是 |after − before| 最大的幀。",
     "magnitudes-value": "你找的是 |after| − |before| 最大的幀,回傳的也是 |after| − |before|,不是帶正負號的 after − before。",
+    "window-inverted": "你找的是 `within` 之外的幀:`within` 的 True 與 False 用反了。",
+    "window-index-both": "幀號是 `within` 篩選之後的陣列裡的位置,差也是在整個試驗的那個幀號上取的。",
+    "argmax-nan": "你的幀是第一個 NaN 的位置:`np.argmax` 遇到 NaN(缺漏的幀,或被設成 NaN 的 `within` 之外的幀)"
+                  "就回傳它。",
+    "outputs-swapped": "回傳的兩個值順序反了:先是差,再是幀號。",
     "max-not-abs": "你找的是 after − before 最大(最正)的幀,不是 |after − before| 最大的幀。",
     # segments
     "side-sign": "右側對、左側錯:公式裡隨 `side` 改變的正負號,在左側沒有改變。",
@@ -156,12 +210,21 @@ TAGS = {
     "no-unit-x": "x 軸沒有單位化(長度不是 1)。",
     "no-unit-y": "y 軸沒有單位化(長度不是 1)。",
     "no-unit-z": "z 軸沒有單位化(長度不是 1)。",
+    "norm-of-stack": "單位化時除的是整個堆疊的長度(`np.linalg.norm` 沒有指定 axis):每一幀的軸長度都不是 1。",
+    "norm-over-frames": "單位化時的長度是沿著幀 (axis=0) 算的,不是每一幀各自的向量長度:軸的長度不是 1。",
+    "midpoint-precedence": "中點的運算優先順序錯了:只有第二個點被除以 2。",
+    "midpoint-precedence-2": "中點的運算優先順序錯了:算成了 a − (p + q / 2),只有第二個點被除以 2。",
+    "midpoint-no-half": "「中點」少了除以 2:用的是兩個點的和。",
+    "lma-for-midpoint": "z 軸的外積用了 LMA,不是 LMA 與 MMA 的中點。",
+    "mma-for-midpoint": "z 軸的外積用了 MMA,不是 LMA 與 MMA 的中點。",
+    "foo-for-midpoint": "x 軸指向 FOO,不是 FOO 與 TOE 的中點。",
     "origin-wrong": "原點不是這個肢段定義的那一顆標記點。",
     "other-side-marker": "用到了另一側的標記點。",
     "medial-for-lateral": "x 軸的外積用了內側 (MFC) 的上髁,不是外側 (LFC) 的。",
     "toe-for-midpoint": "x 軸指向 TOE,不是 FOO 與 TOE 的中點。",
     "origin": "旋轉的部分是對的,但平移不對:先減 V 再旋轉(全局→局部)、先旋轉再加 V(局部→全局)的順序錯了。",
     "origin-2": "旋轉的部分是對的,但 V 的正負號錯了。",
+    "no-origin": "旋轉的部分是對的,但平移不見了:V 沒有用上。",
 }
 
 #: The diagnoses that are observations of the result itself, not reproductions of a mistake
@@ -194,6 +257,13 @@ SENTENCES = {
     ("CoordL2G", "origin"): "旋轉的部分是對的,但平移不對:你的結果是 R·(P + V)(先加 V 再旋轉)。",
     ("CoordL2G", "origin-2"): "旋轉的部分是對的,但平移不對:你的結果是 R·P − V。",
     ("RotAngConvert", "squeeze"): "只有一幀時,結果的「幀」那一維不見了(`[1, 3, 3]` 給出 `[3]`、`[1, 3]` 給出 `[3, 3]`)。",
+    ("RotAngConvert", "degrees-ignored"): "`degrees=False` 被忽略了:它用到的 Rot2Ang / Ang2Rot 收到的還是度。",
+    ("RotAngConvFix", "degrees-ignored"): "`degrees=False` 被忽略了:它用到的 Rot2Ang / Ang2Rot 收到的還是度。",
+    ("CoordShank", "midpoint-precedence"): "z 軸外積裡的中點運算優先順序錯了:算成了 STT − SLMA + SMMA / 2,"
+                                           "只有 SMMA 被除以 2。",
+    ("CoordShank", "midpoint-precedence-2"): "z 軸外積裡的中點運算優先順序錯了:算成了 STT − (SLMA + SMMA / 2),"
+                                             "只有 SMMA 被除以 2。",
+    ("CoordFoot", "midpoint-precedence"): "x 軸的中點運算優先順序錯了:算成了 SFOO + STOE / 2 − SHEE,只有 STOE 被除以 2。",
     ("RotAngConvFix", "squeeze"): "只有一幀時,結果的「幀」那一維不見了(`[1, 3, 3]` 給出 `[3]`、`[1, 3]` 給出 `[3, 3]`)。",
 }
 

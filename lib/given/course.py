@@ -91,9 +91,12 @@ CHECKS = (
     CheckSpec("convert-one", "RotAngConvert", "習題二", "one frame: [1, 3, 3] gives [1, 3]; [1, 3] gives [1, 3, 3]"),
     CheckSpec("convert-twice", "RotAngConvert", "習題二",
               "handout (i): convert twice gives rRt2s back (synthetic subject)"),
+    CheckSpec("convert-radians", "RotAngConvert", "習題二", "degrees=False: radians in and out (both directions)"),
     CheckSpec("fix-a2m", "RotAngConvFix", "習題二", "12 sequences, fixed angles -> R_c(t3) R_b(t2) R_a(t1)"),
     CheckSpec("fix-m2a", "RotAngConvFix", "習題二", "12 sequences, matrices -> fixed angles (rebuilt)"),
     CheckSpec("fix-three", "RotAngConvFix", "習題二", "three frames of fixed angles [3, 3] are angles"),
+    CheckSpec("fix-m2a-radians", "RotAngConvFix", "習題二", "degrees=False: matrices -> fixed angles in radians"),
+    CheckSpec("fix-a2m-radians", "RotAngConvFix", "習題二", "degrees=False: fixed angles in radians -> matrices"),
     CheckSpec("joints-course", "joint_rotations", "習題二", "synthetic subject: hip, knee, ankle of side R (R_p2d)"),
     CheckSpec("joints-gaps", "joint_rotations", "習題二", "a NaN frame of the thigh gives NaN hip and knee frames, "
               "the ankle untouched", advisory=True),
