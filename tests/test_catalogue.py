@@ -11,13 +11,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import lib.rotations as rotations
-from lib.given import messages
 import lib.joints as joints
+import lib.rotations as rotations
 import lib.segments as segments
-from lib.given import catalogue, course, selfcheck
+from lib.given import catalogue, course, messages, selfcheck
 from lib.given.rotation_tools import SEQUENCES
 from lib.rotations import Ang2Rot
+from tests.mistakes_more import MORE_OWN_MISTAKES
+from tests.mistakes_own import OWN_MISTAKES
+from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
 
 #: How the check lines name a difference and its units, in the edition's language (lib/given/messages)
 DIFFERENCE = messages.t("judge.difference").split("{")[0].strip()  # "max difference", "最大差異"
@@ -28,8 +30,7 @@ UNITS = (messages.t("unit.mm"), messages.t("unit.deg"),
 def says_its_unit(why: str) -> bool:
     """Every difference a check line states is followed by its unit before the next clause."""
     return all(any(unit in re.split("[;;]", part)[0] for unit in UNITS) for part in why.split(DIFFERENCE)[1:])
-from tests.mistakes_own import OWN_MISTAKES
-from tests.planted import MORE_MISTAKES, MORE_SAYS, PLANTED, SAYS
+
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # tools/ is a folder of scripts, not a package
@@ -385,8 +386,8 @@ def _replaced(monkeypatch, path, function, source):
     monkeypatch.setattr(module, function, namespace[function])
 
 
-@pytest.mark.parametrize("true, checked, replaced, path, source", OWN_MISTAKES,
-                         ids=[f"{p[1]}-{k}" for k, p in enumerate(OWN_MISTAKES)])
+@pytest.mark.parametrize("true, checked, replaced, path, source", OWN_MISTAKES + MORE_OWN_MISTAKES,
+                         ids=[f"{p[1]}-{k}" for k, p in enumerate(OWN_MISTAKES + MORE_OWN_MISTAKES)])
 def test_mistakes_written_as_code_get_a_true_diagnosis_and_no_false_one(true, checked, replaced, path, source,
                                                                          monkeypatch):
     """Student-style code with one realistic mistake (tests/mistakes_own.py): a modelled mistake that the model
