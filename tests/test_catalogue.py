@@ -88,8 +88,8 @@ def test_the_stored_public_checks_are_what_check_cases_builds(built):
         assert len(s.calls) == len(b.calls), s.id
         for k, (cs, cb) in enumerate(zip(s.calls, b.calls)):
             assert (cs.label, cs.judge, cs.output, cs.error_tag) == (cb.label, cb.judge, cb.output, cb.error_tag)
-            fs = _flat([cs.args, cs.kwargs, cs.data, _digest_parts(cs.mistakes)], {})
-            fb = _flat([cb.args, cb.kwargs, cb.data, _digest_parts(cb.mistakes)], {})
+            fs = _flat([cs.args, cs.kwargs, cs.data, _digest_parts(cs.digests())], {})
+            fb = _flat([cb.args, cb.kwargs, cb.data, _digest_parts(cb.digests())], {})
             assert fs.keys() == fb.keys(), (s.id, k)
             for key in fs:
                 value_s, value_b = fs[key], fb[key]

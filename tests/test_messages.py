@@ -151,11 +151,13 @@ def test_the_glossed_rule_itself():
 @pytest.fixture
 def zh(monkeypatch):
     monkeypatch.setenv(messages.ENV, "zh-TW")
+    monkeypatch.setattr(selfcheck, "_checks_by_function", None)  # loaded (in its language) afresh
 
 
 @pytest.fixture
 def en(monkeypatch):
     monkeypatch.setenv(messages.ENV, "en")
+    monkeypatch.setattr(selfcheck, "_checks_by_function", None)  # loaded (in its language) afresh
 
 
 def _failing_joint_offset(monkeypatch):

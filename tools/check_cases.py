@@ -612,14 +612,11 @@ def build(hidden: bool = False, course=None, secret: str | None = None) -> list[
                 call.args = [ResultOf(a.call + len(calls)) if isinstance(a, ResultOf) else a for a in call.args]
                 call.hidden = True
             calls += extra
-        for k, call in enumerate(calls):  # the modelled mistakes: now for the public calls, when needed for hidden
-            if call.judge is None or any(isinstance(a, ResultOf) for a in call.args):
+        for k, call in enumerate(calls):  # the modelled mistakes, computed when first needed (Call.digests): a
+            if call.judge is None or any(isinstance(a, ResultOf) for a in call.args):  # failing call, or saving
                 continue
             seed = zlib.crc32(f"{spec.id}/{k}".encode())
-            if call.hidden:
-                call.model = (lambda f=spec.function, c=call, sd=seed: model_digests(f, c, sd))
-            else:
-                call.mistakes = model_digests(spec.function, call, seed)
+            call.model = (lambda f=spec.function, c=call, sd=seed: model_digests(f, c, sd))
         checks.append(Check(spec.id, spec.function, spec.exercise, course.points_of(spec.id), spec.what, calls))
     return checks
 

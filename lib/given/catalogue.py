@@ -319,8 +319,8 @@ class Call:
     ``args`` / ``kwargs`` hold plain values, arrays, mappings of marker names to
     arrays, or :class:`ResultOf`.  ``data`` holds ``expected`` and the judge's
     extras; ``mistakes`` what is kept of the modelled mistakes' results on this call
-    (:class:`lib.given.mistakes.Digests`; the grader's hidden calls compute theirs
-    when needed, through ``model``).  ``judge`` None: the result only feeds a later
+    (:class:`lib.given.mistakes.Digests`; a freshly built call computes them when
+    first needed, through ``model``: :meth:`digests`).  ``judge`` None: the result only feeds a later
     call.  ``error_tag``: the diagnosis when the call raises (e.g. a NaN frame that
     makes the function raise).
     """
@@ -334,10 +334,10 @@ class Call:
     mistakes: Digests | None = None
     error_tag: str | None = None
     hidden: bool = False  # a hidden call: nothing the submission says about it reaches the student
-    model: object = field(default=None, repr=False, compare=False)  # () -> Digests | None, for a hidden call
+    model: object = field(default=None, repr=False, compare=False)  # () -> Digests | None, until first needed
 
     def digests(self) -> Digests | None:
-        """The modelled mistakes of this call (computed once, when a hidden call first needs them)."""
+        """The modelled mistakes of this call (computed once, when first needed: a call that failed, or saving)."""
         if self.mistakes is None and self.model is not None:
             self.mistakes, self.model = self.model(), None
         return self.mistakes
@@ -416,7 +416,7 @@ def save_checks(checks: list[Check], stem: Path) -> None:
                 "kwargs": {n: _encode(v, f"{prefix}/{n}", arrays) for n, v in call.kwargs.items()},
                 "data": {n: _encode(v if isinstance(v, np.ndarray) else np.asarray(v), f"{prefix}/{n}", arrays)
                          for n, v in call.data.items()},
-                "mistakes": _encode_digests(call.mistakes, prefix, arrays, names),
+                "mistakes": _encode_digests(call.digests(), prefix, arrays, names),
             })
         entries.append({"id": check.id, "function": check.function, "exercise": check.exercise,
                         "what": t(f"check.{check.id}", "en", check.what), "calls": calls})  # points: course.toml's
