@@ -81,6 +81,14 @@ def _projection(values: np.ndarray, wrong: np.ndarray, seed: int) -> tuple[np.nd
     return (W * v).sum(axis=(1, 2)), TOLERANCE * float(np.abs(W).sum(axis=(1, 2)).max()) + 1e-12
 
 
+def _fingerprint(c: np.ndarray) -> tuple[float, float]:
+    """A weighted sum of ``c`` (NaN and ±inf as fixed numbers) and how far it may move when every value moves
+    by 1e-9: two results :func:`numpy.allclose` (atol 1e-9, NaN equal) calls equal have sums this close."""
+    w = np.random.default_rng(c.size).uniform(0.5, 1.0, c.size)
+    v = np.nan_to_num(np.asarray(c, dtype=float).ravel(), nan=7.0e5, posinf=9.0e5, neginf=-9.0e5)
+    return float(w @ v), 1e-9 * float(w.sum()) * (1 + 1e-6) + 1e-12 * float(np.abs(w * v).sum())  # + rounding
+
+
 def make(results: dict, expected_shape: tuple, wrong_frames, judge: str, seed: int,
          single: bool = False) -> Digests | None:
     """:class:`Digests` of ``results`` (tag -> normalised result, each already unlike the reference's).
@@ -90,17 +98,20 @@ def make(results: dict, expected_shape: tuple, wrong_frames, judge: str, seed: i
     (wrong in no frame) is left out, so a mistake missing from a call's digests is one that passes it.
     """
     entries = []  # [tags, canonical, shape]
+    sums: dict[tuple, list] = {}  # (shape, canonical shape) -> [(weighted sum, entry)]: a necessary test first
     for tag, result in results.items():
         shape = tuple(np.shape(result[0] if judge == "frames" else result["values"] if judge == "formula"
                                else result))
         c = canonical(result, judge, single and shape == tuple(expected_shape))
-        for entry in entries:
-            if entry[2] == shape and entry[1].shape == c.shape and np.allclose(entry[1], c, rtol=0, atol=1e-9,
-                                                                               equal_nan=True):
+        total, tol = _fingerprint(c)
+        group = sums.setdefault((shape, c.shape), [])
+        for other, entry in group:  # values within 1e-9 of each other have sums within tol: compared in full
+            if abs(other - total) <= tol and np.allclose(entry[1], c, rtol=0, atol=1e-9, equal_nan=True):
                 entry[0].append(tag)
                 break
         else:
             entries.append([[tag], c, shape])
+            group.append((total, entries[-1]))
     if not entries:
         return None
     kept, masks, projs = [], [], []
