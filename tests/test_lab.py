@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from lib.given import messages
 from tests.browser import browser, jupyter_lab, needs_chromium
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -130,4 +131,5 @@ def test_make_lab_as_root_says_so_and_starts(folder, student_edition):
     run = subprocess.run(["make", "-n", "lab"], cwd=where, capture_output=True, text=True, timeout=60)
     root = os.geteuid() == 0
     assert run.returncode == 0, run.stderr
-    assert ("--allow-root" in run.stdout) == root and ("running as root" in run.stdout) == root
+    said = "running as root" if folder == "workbook" else messages.t("make.root")  # the edition: its language
+    assert ("--allow-root" in run.stdout) == root and (said in run.stdout) == root

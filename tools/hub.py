@@ -65,15 +65,22 @@ def _run(command: list, what: str, cwd: Path | None = None) -> None:
 def _install_once(folder: Path, inputs: list[Path], install, ready=lambda: True) -> None:
     """Fill ``folder`` with ``install()`` unless its stamp says it was filled from these very ``inputs``.
 
-    The stamp is the SHA-256 of the inputs' bytes; ``ready()`` adds a check of what was installed."""
+    The stamp is the SHA-256 of the inputs' bytes; ``ready()`` adds a check of what was installed.  Under an
+    exclusive lock (``.<name>.lock`` beside it): two processes that need it at once (two hubs, two test
+    workers) install it once, the second waits and finds it stamped."""
+    import fcntl
+
     stamp = folder / ".installed"
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in inputs)).hexdigest()
-    if stamp.is_file() and stamp.read_text() == digest and ready():
-        return
-    shutil.rmtree(folder, ignore_errors=True)
-    folder.mkdir(parents=True)
-    install()
-    stamp.write_text(digest)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    with open(folder.parent / f".{folder.name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if stamp.is_file() and stamp.read_text() == digest and ready():
+            return
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir(parents=True)
+        install()
+        stamp.write_text(digest)
 
 
 def ensure_venv(folder: Path, edition: Path) -> Path:
