@@ -20,6 +20,7 @@ and points as their values, angles as the cosine and sine of each (so 179.9° an
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,10 +82,18 @@ def _projection(values: np.ndarray, wrong: np.ndarray, seed: int) -> tuple[np.nd
     return (W * v).sum(axis=(1, 2)), TOLERANCE * float(np.abs(W).sum(axis=(1, 2)).max()) + 1e-12
 
 
+@functools.lru_cache(maxsize=64)
+def _fingerprint_weights(size: int) -> np.ndarray:
+    """The fixed weights of :func:`_fingerprint` for ``size`` values (drawn once per size, read-only)."""
+    w = np.random.default_rng(size).uniform(0.5, 1.0, size)
+    w.flags.writeable = False
+    return w
+
+
 def _fingerprint(c: np.ndarray) -> tuple[float, float]:
     """A weighted sum of ``c`` (NaN and ±inf as fixed numbers) and how far it may move when every value moves
     by 1e-9: two results :func:`numpy.allclose` (atol 1e-9, NaN equal) calls equal have sums this close."""
-    w = np.random.default_rng(c.size).uniform(0.5, 1.0, c.size)
+    w = _fingerprint_weights(c.size)
     v = np.nan_to_num(np.asarray(c, dtype=float).ravel(), nan=7.0e5, posinf=9.0e5, neginf=-9.0e5)
     return float(w @ v), 1e-9 * float(w.sum()) * (1 + 1e-6) + 1e-12 * float(np.abs(w * v).sum())  # + rounding
 
