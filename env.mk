@@ -8,8 +8,12 @@ PIP    := $(BIN)/python -m pip --disable-pip-version-check
 .PHONY: env
 env: $(STAMP)
 
-$(STAMP): requirements.txt constraints.txt pyproject.toml
+# rfc3987-syntax (an extra of jsonschema that jupyter-events asks for) compiles 38 lark grammars whenever
+# jsonschema is imported: 1.4 s in every process that imports nbformat (each notebook run, jupytext, the
+# grader).  Nothing here validates IRI formats, so the two are removed after the install.
+$(STAMP): requirements.txt constraints.txt pyproject.toml env.mk
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet -r requirements.txt -c constraints.txt
+	$(PIP) uninstall --quiet --yes rfc3987-syntax lark
 	$(PIP) install --quiet --no-deps -e .
 	@touch $@

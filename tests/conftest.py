@@ -26,6 +26,7 @@ def rng() -> np.random.Generator:
 
 # --------------------------------------------------------------------------- the instructor's (not in the edition)
 
+import os  # noqa: E402
 import resource  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -34,6 +35,9 @@ from pathlib import Path  # noqa: E402
 from tests import tiers  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+# the modelled mistakes' digests (tools/digest_cache.py): one folder for every grader the tests start, copies of
+# the workbook in temporary folders too (the key holds the code, so a copy with other code has other keys)
+os.environ.setdefault("HMA_DIGEST_CACHE", str(ROOT / "build" / "cache" / "digests"))
 
 
 @pytest.fixture(scope="session")

@@ -53,3 +53,15 @@ def test_constraints_cover_requirements():
     lock = {norm(k): v for k, v in lock.items()}
     for name, spec in pins.items():
         assert lock.get(norm(name)) == spec, f"{name}: requirements {spec}, constraints {lock.get(norm(name))}"
+
+
+def test_the_environment_imports_nbformat_without_compiling_grammars():
+    """env.mk removes rfc3987-syntax (jsonschema's IRI grammars, 1.4 s in every process importing nbformat)."""
+    import importlib.util
+    import subprocess
+    import sys
+
+    assert importlib.util.find_spec("rfc3987_syntax") is None, "run make env: env.mk removes rfc3987-syntax"
+    loaded = subprocess.run([sys.executable, "-c", "import sys, nbformat; print('lark' in sys.modules)"],
+                            capture_output=True, text=True, check=True).stdout.strip()
+    assert loaded == "False"

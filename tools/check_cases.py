@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import course_secret
+import digest_cache
 import error_model
 import synthetic_subject
 from lib.given import catalogue, mistakes
@@ -612,11 +613,12 @@ def build(hidden: bool = False, course=None, secret: str | None = None) -> list[
                 call.args = [ResultOf(a.call + len(calls)) if isinstance(a, ResultOf) else a for a in call.args]
                 call.hidden = True
             calls += extra
-        for k, call in enumerate(calls):  # the modelled mistakes, computed when first needed (Call.digests): a
+        for k, call in enumerate(calls):  # the modelled mistakes, when first needed (Call.digests; digest_cache): a
             if call.judge is None or any(isinstance(a, ResultOf) for a in call.args):  # failing call, or saving
                 continue
             seed = zlib.crc32(f"{spec.id}/{k}".encode())
-            call.model = (lambda f=spec.function, c=call, sd=seed: model_digests(f, c, sd))
+            call.model = (lambda f=spec.function, c=call, sd=seed:
+                          digest_cache.cached(f, c, sd, lambda: model_digests(f, c, sd)))
         checks.append(Check(spec.id, spec.function, spec.exercise, course.points_of(spec.id), spec.what, calls))
     return checks
 

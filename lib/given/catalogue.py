@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import json
 import re
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -305,6 +306,9 @@ def known_tag(tag: str) -> bool:
 # --------------------------------------------------------------------------- the data
 
 
+_MODEL_LOCK = threading.Lock()  # the grader's threads share the checks: each call's model runs once
+
+
 @dataclass(frozen=True)
 class ResultOf:
     """An argument that is the (normalised) result of an earlier call of the same check."""
@@ -337,9 +341,12 @@ class Call:
     model: object = field(default=None, repr=False, compare=False)  # () -> Digests | None, until first needed
 
     def digests(self) -> Digests | None:
-        """The modelled mistakes of this call (computed once, when first needed: a call that failed, or saving)."""
-        if self.mistakes is None and self.model is not None:
-            self.mistakes, self.model = self.model(), None
+        """The modelled mistakes of this call (computed once, when first needed: a call that failed, or saving;
+        once per process, however many threads ask at once)."""
+        if self.model is not None:
+            with _MODEL_LOCK:
+                if self.mistakes is None and self.model is not None:
+                    self.mistakes, self.model = self.model(), None
         return self.mistakes
 
 
@@ -1002,6 +1009,8 @@ def diagnose_together(runs: list[CheckRun]) -> list[Outcome]:
     leaves every passing call right, each check that failed on a value names it: more calls, fewer mistakes
     that explain them all.  Otherwise each check keeps its own diagnosis."""
     outcomes = [run.outcome() for run in runs]
+    if all(o.passed for o in outcomes):  # nothing to explain: no modelled mistake is computed
+        return outcomes
     together = mistakes.consistent([e for run in runs for e in run.evidence()])
     if together:
         for run, o in zip(runs, outcomes):
