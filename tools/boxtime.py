@@ -366,4 +366,7 @@ class Stopwatch:
 
     def over(self, limit: float) -> bool:
         """Whether the box has used ``limit`` seconds of its time, or :data:`WALL_FACTOR` times that of wall."""
-        return self.wall() >= WALL_FACTOR * limit or self.elapsed() >= limit
+        wall = self.wall()
+        if wall * (os.cpu_count() or 1) < limit:  # its CPU since the start is at most wall x cores: not yet
+            return False
+        return wall >= WALL_FACTOR * limit or self.elapsed() >= limit

@@ -21,6 +21,7 @@ the edition's tests and the hidden checks: both must pass.
 from __future__ import annotations
 
 import ast
+import functools
 import re
 import textwrap
 from collections import defaultdict
@@ -43,12 +44,19 @@ NOT_GRADED = ("Not graded: error messages and warnings (their wording or class),
               "and anything not listed here.")
 
 
-def graded_section(function: str, indent: str = "    ") -> str:
-    """The ``Graded`` section of ``function``'s docstring (numpydoc layout, ``indent`` before each line)."""
-    spec = course.current()
+@functools.lru_cache(maxsize=1)
+def _judges() -> dict:
+    """check id -> the judges of its public calls (the public check data read once per process)."""
     judges = defaultdict(set)
     for check in load_checks():
         judges[check.id] |= {call.judge for call in check.calls if call.judge}
+    return judges
+
+
+def graded_section(function: str, indent: str = "    ") -> str:
+    """The ``Graded`` section of ``function``'s docstring (numpydoc layout, ``indent`` before each line)."""
+    spec = course.current()
+    judges = _judges()
     lines = ["Graded", "------",
              "Each check below is run by ``make check`` (public part) and at grading (public and hidden parts):"]
     used = set()

@@ -43,6 +43,7 @@ import os
 import re
 import shutil
 import subprocess
+import threading
 from pathlib import Path
 
 import jupytext
@@ -302,10 +303,18 @@ def keep_given_prose(nb: nbformat.NotebookNode, ran: nbformat.NotebookNode) -> l
     return emptied
 
 
-@functools.lru_cache(maxsize=1)
+_SOURCES_LOCK = threading.Lock()  # the grader's threads ask at once: made once
+
+
 def student_sources() -> tuple:
     """(path in ``lib/``, source) of every module of the student edition's ``lib``, ``given/`` included
     (made once per process); a module marked ``__instructor_only__ = True`` is left out."""
+    with _SOURCES_LOCK:
+        return _student_sources()
+
+
+@functools.lru_cache(maxsize=1)
+def _student_sources() -> tuple:
     lib = ROOT / "lib"
     sources = ((m, m.read_text(encoding="utf-8")) for m in sorted(lib.rglob("*.py")) if "__pycache__" not in m.parts)
     return tuple((m.relative_to(lib).as_posix(), stub_module(contract.with_graded_sections(text)))
