@@ -334,6 +334,9 @@ class Index:
         order = np.argsort(flat)
         self.sorted, self.owner = flat[order], np.concatenate(owner)[order]
         self.position = np.concatenate(position)[order]
+        # the same as Python lists: the run's walk below reads single elements (10x faster than numpy scalars)
+        self.lists = [a.tolist() for a in self.arrays]
+        self.owner_list, self.position_list = self.owner.tolist(), self.position.tolist()
         self.tuple_names = list(answers.tuples)
         self.tuples = [np.array(t) for t in answers.tuples.values()]
         self.tuple_spreads = [np.array(answers.spreads[name]) for name in self.tuple_names]
@@ -348,27 +351,38 @@ class Index:
             return
         lo = np.searchsorted(self.sorted, tokens.values - tokens.half, side="left")
         hi = np.searchsorted(self.sorted, tokens.values + tokens.half, side="right")
+        values, half = tokens.values.tolist(), tokens.half.tolist()
+        # running sums of each number's most information (its digits, capped) and of the decimals: a run whose
+        # bound is short of RUN_DIGITS cannot be one, and is not weighed (exact: information() is at most this)
+        bound = np.concatenate([[0.0], np.cumsum(np.minimum(tokens.digits, DIGITS_CAP))]).tolist()
+        decimals = np.concatenate([[0], np.cumsum(tokens.decimal)]).tolist()
+        sums = (bound, decimals)
         k = 0
         while k < n - 2:
-            found = self._run_at(tokens, k, lo[k], hi[k]) if 0 < hi[k] - lo[k] <= CANDIDATES else None
+            found = self._run_at(tokens, values, half, sums, k, lo[k], hi[k]) if 0 < hi[k] - lo[k] <= CANDIDATES \
+                else None
             if found:
                 yield found
                 k = found[1] + 1
             else:
                 k += 1
 
-    def _run_at(self, tokens: Tokens, k: int, lo: int, hi: int):
-        n = len(tokens.values)
+    def _run_at(self, tokens: Tokens, values: list, half: list, sums: tuple, k: int, lo: int, hi: int):
+        n = len(values)
+        bound, decimals = sums
         best = None
         for c in range(lo, hi):
-            a, i = self.owner[c], self.position[c]
-            array = self.arrays[a]
+            a, i = self.owner_list[c], self.position_list[c]
+            array = self.lists[a]
+            size = len(array)
             for step in self.steps[a]:
                 length = 1
-                while (k + length < n and i + length * step < array.size
-                       and abs(array[i + length * step] - tokens.values[k + length]) <= tokens.half[k + length]):
+                while (k + length < n and i + length * step < size
+                       and abs(array[i + length * step] - values[k + length]) <= half[k + length]):
                     length += 1
                 if length < 3 or (best is not None and length <= best[1] - best[0] + 1):
+                    continue
+                if bound[k + length] - bound[k] < RUN_DIGITS - 1e-6 or decimals[k + length] - decimals[k] < 2:
                     continue
                 run = slice(k, k + length)
                 if tokens.information(run, self.spreads[a]) >= RUN_DIGITS - 1e-6 and \
