@@ -80,12 +80,25 @@ def _save(page, student: str, name: str, content: str) -> None:
 
 
 def _run_all_and_save(page, saved: Path) -> nbformat.NotebookNode:
-    """Run ▸ Run All Cells, wait for the kernel to finish, save (Ctrl+S); the notebook as saved on disk."""
+    """Run ▸ Run All Cells, wait for the kernel to finish, save (Ctrl+S); the notebook as saved on disk, once
+    every code cell in it has run (the indicator can read idle at 100 % before the run has begun: seen once, a
+    notebook saved with no output)."""
     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
     page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
-    # done: the kernel idle again and the indicator's progress (executed of requested cells) at 100 %
-    page.locator(".jp-Notebook-ExecutionIndicator[data-status=idle] [role=progressbar][aria-valuenow='100']") \
-        .wait_for(timeout=240000)
+    deadline = time.monotonic() + 300
+    while True:
+        # done: the kernel idle again and the indicator's progress (executed of requested cells) at 100 %
+        page.locator(".jp-Notebook-ExecutionIndicator[data-status=idle] [role=progressbar][aria-valuenow='100']") \
+            .wait_for(timeout=240000)
+        nb = _save_open_notebook(page, saved)
+        if all(c.execution_count for c in nb.cells if c.cell_type == "code" and c.source.strip()):
+            return nb
+        assert time.monotonic() < deadline, f"{saved}: saved with cells that never ran"
+        time.sleep(1)
+
+
+def _save_open_notebook(page, saved: Path) -> nbformat.NotebookNode:
+    """Ctrl+S in the notebook; the notebook as saved on disk."""
     before = saved.stat().st_mtime_ns
     page.locator(".jp-Notebook").first.click(position={"x": 5, "y": 5})
     page.keyboard.press("Control+s")
