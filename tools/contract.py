@@ -50,7 +50,7 @@ def _judges() -> dict:
     judges = defaultdict(set)
     for check in load_checks():
         judges[check.id] |= {call.judge for call in check.calls if call.judge}
-    return judges
+    return dict(judges)  # kept for the process: read with .get, never filled in by a lookup
 
 
 def graded_section(function: str, indent: str = "    ") -> str:
@@ -65,7 +65,7 @@ def graded_section(function: str, indent: str = "    ") -> str:
         note = ("0 points: a workbook convention, reported only" if check.advisory
                 else f"{points} point" + ("" if points == "1" else "s"))
         lines.append(f"- ``{check.id}`` ({note}): {check.what}")
-        used |= judges[check.id]
+        used |= judges.get(check.id, set())
     order = [j for j in COMPARED if j in used]  # the branch's sentence after the angles'
     lines += ["Compared: " + "; ".join(COMPARED[j] for j in order) + ".", NOT_GRADED]
     wrapped = [w for line in lines for w in textwrap.wrap(line, 110 - len(indent), subsequent_indent="  ")]

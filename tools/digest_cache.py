@@ -58,7 +58,7 @@ def code_version() -> str:
 
 def _feed(h, value) -> None:
     """Add ``value`` (plain values, arrays, mappings, sequences) to ``h`` without ambiguity."""
-    if isinstance(value, np.ndarray) or isinstance(value, np.generic):
+    if isinstance(value, (np.ndarray, np.generic)):
         a = np.ascontiguousarray(value)
         h.update(f"a{a.dtype.str}{a.shape}".encode())
         h.update(a.tobytes())
