@@ -40,6 +40,15 @@ def test_the_scan_finds_the_answers_in_the_instructors_notebooks(answers):
     assert any(path == "04_questions.ipynb" and "(問答題三)" in answer for path, answer in found)
 
 
+def test_the_many_candidates_shortcut_finds_what_the_plain_walk_finds(answers, monkeypatch):
+    """Index._survivors (numpy, for a token with many candidates) drops only candidates the plain walk would drop:
+    the instructor's notebooks (answers printed in every form) give the same findings either way."""
+    fast, _ = answer_scan.scan(ROOT / "notebooks", answers)
+    monkeypatch.setattr(answer_scan.Index, "VECTOR_FROM", 10**9)
+    plain, _ = answer_scan.scan(ROOT / "notebooks", answers)
+    assert len(fast) > 20 and [str(f) for f in fast] == [str(f) for f in plain]
+
+
 def _frame_text(values, fmt="{:.1f}") -> str:
     return ", ".join(fmt.format(v) for v in values)
 

@@ -181,10 +181,19 @@ def test_every_figure_says_what_it_shows(site):
     assert any("knee flexion left" in a for a in re.findall(r'alt="([^"]*)"', html(site, "02_joint_angles")))
 
 
+#: the impacts this project does not allow
+SERIOUS = ("serious", "critical")
+
+
 def accessibility_violations(folder: Path) -> list:
-    """axe-core (axe-playwright-python) with every rule on, experimental and AAA included, on every page of a
-    site at 1280 px in the light theme and at 390 px in the dark one (the system's choice): the serious and
-    critical violations."""
+    """axe-core (axe-playwright-python) with every rule that can report a serious or critical violation on,
+    experimental and AAA included, on every page of a site at 1280 px in the light theme and at 390 px in the dark
+    one (the system's choice): the serious and critical violations.
+
+    A rule that declares its impact gives every violation it finds that impact (axe-core's ``finalizeRuleResult``
+    overwrites its checks' impacts with the rule's), so a rule declared ``minor`` or ``moderate`` (e.g.
+    ``hidden-content``, a third of page 01's time, and ``region``) can never report what is asserted here: those
+    are not run.  A rule with no declared impact is run."""
     from axe_playwright_python.sync_playwright import Axe
 
     axe, found, rules = Axe(), [], None
@@ -197,14 +206,16 @@ def accessibility_violations(folder: Path) -> list:
                 page.wait_for_load_state("load")
                 page.wait_for_timeout(500)
                 if rules is None:
-                    axe.run(page)  # puts axe in the page
-                    rules = {r: {"enabled": True} for r in page.evaluate("axe.getRules().map(r => r.ruleId)")}
+                    axe.run(page, options={"runOnly": {"type": "rule", "values": ["document-title"]}})  # puts axe in
+                    declared = page.evaluate("axe._audit.rules.map(r => [r.id, r.impact || null])")
+                    rules = {r: {"enabled": impact in (None, *SERIOUS)} for r, impact in declared}
+                    assert page.evaluate("axe.getRules().length") == len(rules)  # every rule, each on or off
+                    assert sum(on["enabled"] for on in rules.values()) > 70, rules  # experimental ones included
                 for v in axe.run(page, options={"rules": rules}).response["violations"]:
-                    if v["impact"] in ("serious", "critical"):
+                    if v["impact"] in SERIOUS:
                         found.append((name, width, scheme, v["id"], v["impact"],
                                       [n["html"][:120] for n in v["nodes"][:2]]))
             context.close()
-    assert len(rules) > 100  # every rule, experimental included
     return found
 
 

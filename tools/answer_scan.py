@@ -315,6 +315,9 @@ def _significant(mantissa: str) -> int:
 class Index:
     """The answers' values, sorted, for finding which answer values a printed number can be."""
 
+    #: above this many candidates for one token, :meth:`_survivors` tests them all at once with numpy first
+    VECTOR_FROM = 32
+
     def __init__(self, answers: Answers):
         self.names, self.arrays, self.steps, self.spreads = [], [], [], []
         flat, owner, position = [], [], []
@@ -337,6 +340,13 @@ class Index:
         # the same as Python lists: the run's walk below reads single elements (10x faster than numpy scalars)
         self.lists = [a.tolist() for a in self.arrays]
         self.owner_list, self.position_list = self.owner.tolist(), self.position.tolist()
+        # for many candidates at once (_survivors): every array end to end, where each starts, its size and steps
+        self.ends = np.concatenate([a.astype(float) for a in self.arrays] + [np.zeros(0)])
+        sizes = [a.size for a in self.arrays]
+        self.sizes = np.array(sizes, dtype=np.int64)
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64) if sizes else np.zeros(0, int)
+        self.step_values = sorted({step for steps in self.steps for step in steps})
+        self.has_step = {step: np.array([step in steps for steps in self.steps]) for step in self.step_values}
         self.tuple_names = list(answers.tuples)
         self.tuples = [np.array(t) for t in answers.tuples.values()]
         self.tuple_spreads = [np.array(answers.spreads[name]) for name in self.tuple_names]
@@ -354,13 +364,18 @@ class Index:
         values, half = tokens.values.tolist(), tokens.half.tolist()
         # running sums of each number's most information (its digits, capped) and of the decimals: a run whose
         # bound is short of RUN_DIGITS cannot be one, and is not weighed (exact: information() is at most this)
-        bound = np.concatenate([[0.0], np.cumsum(np.minimum(tokens.digits, DIGITS_CAP))]).tolist()
-        decimals = np.concatenate([[0], np.cumsum(tokens.decimal)]).tolist()
-        sums = (bound, decimals)
+        bound = np.concatenate([[0.0], np.cumsum(np.minimum(tokens.digits, DIGITS_CAP))])
+        decimals = np.concatenate([[0], np.cumsum(tokens.decimal)])
+        # the shortest run from each token that these sums allow (one less than found: never longer than exact)
+        starts = np.arange(n)
+        shortest = np.maximum.reduce([np.full(n, 3),
+                                      np.searchsorted(bound, bound[:-1] + RUN_DIGITS - 1e-6) - starts - 1,
+                                      np.searchsorted(decimals, decimals[:-1] + 2) - starts - 1]).tolist()
+        sums = (bound.tolist(), decimals.tolist(), shortest)
         k = 0
         while k < n - 2:
-            found = self._run_at(tokens, values, half, sums, k, lo[k], hi[k]) if 0 < hi[k] - lo[k] <= CANDIDATES \
-                else None
+            found = self._run_at(tokens, values, half, sums, k, lo[k], hi[k]) \
+                if 0 < hi[k] - lo[k] <= CANDIDATES and k + shortest[k] <= n else None
             if found:
                 yield found
                 k = found[1] + 1
@@ -369,13 +384,17 @@ class Index:
 
     def _run_at(self, tokens: Tokens, values: list, half: list, sums: tuple, k: int, lo: int, hi: int):
         n = len(values)
-        bound, decimals = sums
-        best = None
-        for c in range(lo, hi):
+        bound, decimals, shortest = sums
+        best, need = None, shortest[k]
+        for c in (range(lo, hi) if hi - lo <= self.VECTOR_FROM else self._survivors(values, half, k, need, lo, hi)):
             a, i = self.owner_list[c], self.position_list[c]
             array = self.lists[a]
             size = len(array)
             for step in self.steps[a]:
+                # a run kept here is at least `need` long: its last number needed is checked first
+                last = i + (need - 1) * step
+                if k + need > n or last >= size or abs(array[last] - values[k + need - 1]) > half[k + need - 1]:
+                    continue
                 length = 1
                 while (k + length < n and i + length * step < size
                        and abs(array[i + length * step] - values[k + length]) <= half[k + length]):
@@ -388,7 +407,24 @@ class Index:
                 if tokens.information(run, self.spreads[a]) >= RUN_DIGITS - 1e-6 and \
                         tokens.decimal[run].sum() >= 2:
                     best = (k, k + length - 1, self.names[a])
+                    need = max(need, length + 1)  # only a longer run replaces it
         return best
+
+    def _survivors(self, values: list, half: list, k: int, need: int, lo: int, hi: int) -> list[int]:
+        """The candidates ``lo..hi`` of token ``k`` whose array, along one of its steps, holds the ``need``-th number
+        from ``k`` where a run from ``k`` would have it (:meth:`_run_at`'s first test, for all at once)."""
+        if k + need > len(values):
+            return []
+        owner, position = self.owner[lo:hi], self.position[lo:hi]
+        keep = np.zeros(hi - lo, dtype=bool)
+        for step in self.step_values:
+            at = position + (need - 1) * step
+            inside = self.has_step[step][owner] & (at < self.sizes[owner])
+            near = np.zeros_like(keep)
+            near[inside] = np.abs(self.ends[self.offsets[owner[inside]] + at[inside]] - values[k + need - 1]) \
+                <= half[k + need - 1]
+            keep |= near
+        return (lo + np.flatnonzero(keep)).tolist()
 
     def tuple_matches(self, tokens: Tokens):
         """(first token, last token, answer name) of every answer tuple printed as consecutive numbers."""

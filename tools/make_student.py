@@ -10,7 +10,7 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   ``solution`` cells and ``# BEGIN SOLUTION`` regions, ``tools/exercises.py``)
   become the student's: prompts and scaffolding stay, answers become ✏️ answer
   boxes and starter cells, ``instructor-only`` cells go.  Each notebook is then
-  executed twice.  With the reference ``lib``: it must run without an error
+  executed twice (a run whose inputs are unchanged since a build is read back: ``tools/notebook_cache.py``).  With the reference ``lib``: it must run without an error
   (no scaffolding depends on an answer), and the outputs of its
   ``illustration`` cells (figures and players that give nothing away) and of its
   ``prose`` cells (sentences formatted from the trial's results, ``lib.given.prose``)
@@ -51,10 +51,10 @@ import nbformat
 
 from lib.given import course, messages
 from lib.given.catalogue import DATA_DIR
-from lib.given.nbrun import execute
 import answer_scan
 import contract
 import course_docs
+import notebook_cache
 from exercises import FIGURE_WORDS, UNSHOWN, ExerciseError, student_cells
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -221,12 +221,13 @@ def stable_ids(nb: nbformat.NotebookNode) -> None:
         cell["id"] = digest if seen[digest] == 1 else f"{digest}-{seen[digest]}"
 
 
-def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
+def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> bool:
     """Run ``nb`` with the reference ``lib``; keep the outputs of its ``illustration`` and ``prose`` cells only.
 
-    Refuses (SystemExit) a notebook that raises: its scaffolding would depend on an answer.
+    Refuses (SystemExit) a notebook that raises: its scaffolding would depend on an answer.  Returns whether the
+    run was read back (:mod:`notebook_cache`).
     """
-    ran = execute(nbformat.from_dict(nb), workdir, allow_errors=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    ran, reused = notebook_cache.run(nb, workdir, ROOT)
     for k, (cell, done) in enumerate(zip(nb.cells, ran.cells)):
         if cell.cell_type != "code":
             continue
@@ -239,6 +240,7 @@ def keep_illustrations(nb: nbformat.NotebookNode, workdir: Path) -> None:
             for out in cell.outputs:
                 if out.get("output_type") == "execute_result":
                     out["execution_count"] = None  # nbformat: an execute_result keeps the key (null)
+    return reused
 
 
 def note_unshown_figures(nb: nbformat.NotebookNode) -> None:
@@ -258,11 +260,11 @@ def note_unshown_figures(nb: nbformat.NotebookNode) -> None:
             cell.source = cell.source.rstrip() + "\n\n" + UNSHOWN
 
 
-def run_student_lib(nb: nbformat.NotebookNode, workdir: Path, student_root: Path) -> nbformat.NotebookNode:
-    """``nb`` executed against the student ``lib`` (its exercises unfinished): a copy with its outputs."""
-    # the student lib shadows the installed one
-    return execute(nbformat.from_dict(nb), workdir, allow_errors=True,
-                   env={**os.environ, "PYTHONPATH": str(student_root)})
+def run_student_lib(nb: nbformat.NotebookNode, workdir: Path,
+                    student_root: Path) -> tuple[nbformat.NotebookNode, bool]:
+    """``nb`` executed against the student ``lib`` (its exercises unfinished): a copy with its outputs, and whether
+    that run was read back (:mod:`notebook_cache`)."""
+    return notebook_cache.run(nb, workdir, student_root)  # the student lib shadows the installed one
 
 
 def tag_failing_cells(nb: nbformat.NotebookNode, ran: nbformat.NotebookNode) -> str | None:
@@ -423,8 +425,8 @@ def build(out: Path) -> None:
         for cell in nb.cells:
             if cell.cell_type == "code":
                 cell.outputs, cell.execution_count = [], None
-        keep_illustrations(nb, out / "notebooks")
-        ran = run_student_lib(nb, out / "notebooks", out)
+        reused = keep_illustrations(nb, out / "notebooks")
+        ran, again = run_student_lib(nb, out / "notebooks", out)
         first_error = tag_failing_cells(nb, ran)
         emptied = keep_given_prose(nb, ran)
         note_unshown_figures(nb)
@@ -436,7 +438,8 @@ def build(out: Path) -> None:
         jupytext.write(nb, out / "notebooks" / source.name, fmt="py:percent")
         tagged = sum("raises-exception" in c.metadata.get("tags", []) for c in nb.cells)
         print(f"student {source.stem}: {len(nb.cells)} cells, {tagged} tagged raises-exception "
-              f"(first error: {first_error}); {len(emptied)} prose cell(s) left for the student's run")
+              f"(first error: {first_error}); {len(emptied)} prose cell(s) left for the student's run"
+              f"{'; its runs unchanged, read back' if reused and again else ''}")
     stale = sorted(set(course.current().written) - written)
     if stale:
         raise SystemExit(f"course.toml [written] names no ✏️ exercise of the notebooks: {', '.join(stale)}")
