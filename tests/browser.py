@@ -43,6 +43,14 @@ def browser():
             b.close()
 
 
+def open_laid_out(page, url: str, timeout: float = 60000) -> None:
+    """Open ``url`` in ``page`` and wait until it is laid out: loaded, MathJax's first typesetting done and
+    book.js's marks made after it (book.js then sets ``data-laid-out`` on the page's root)."""
+    page.goto(url)
+    page.wait_for_load_state("load")
+    page.wait_for_function("document.documentElement.getAttribute('data-laid-out') === '1'", timeout=timeout)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

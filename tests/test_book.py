@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.browser import browser, needs_chromium
+from tests.browser import browser, needs_chromium, open_laid_out
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
@@ -202,9 +202,7 @@ def accessibility_violations(folder: Path) -> list:
             context = b.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
             page = context.new_page()
             for name in PAGES:
-                page.goto((folder / f"{name}.html").as_uri())
-                page.wait_for_load_state("load")
-                page.wait_for_timeout(500)
+                open_laid_out(page, (folder / f"{name}.html").as_uri())
                 if rules is None:
                     axe.run(page, options={"runOnly": {"type": "rule", "values": ["document-title"]}})  # puts axe in
                     declared = page.evaluate("axe._audit.rules.map(r => [r.id, r.impact || null])")
@@ -251,8 +249,7 @@ def test_figures_and_players_are_shown_at_a_readable_size(site):
     with browser() as b:
         page = b.new_page(viewport={"width": 1280, "height": 900})
         for name in ("01_rotation_formulas", "02_joint_angles", "03_static_offset"):
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_timeout(800)
+            open_laid_out(page, (site / f"{name}.html").as_uri())
             scales = page.evaluate("""() => [...document.querySelectorAll('.cell_output img, .animation img')]
                 .map(i => ({player: !!i.closest('.animation'), shown: i.clientWidth, natural: i.naturalWidth}))""")
             assert scales, name

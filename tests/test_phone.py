@@ -11,7 +11,7 @@ import io
 import numpy as np
 import pytest
 
-from tests.browser import browser, needs_chromium
+from tests.browser import browser, needs_chromium, open_laid_out
 from tests.test_book import PAGES, requests_of
 
 PHONE = {"viewport": {"width": 390, "height": 844}, "has_touch": True, "is_mobile": True}
@@ -165,9 +165,7 @@ def test_a_phone_navigates_and_reads_every_page(edition, request):
         seen, errors = requests_of(page), []
         page.on("pageerror", lambda e: errors.append(str(e)))
         for k, name in enumerate(names):
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_load_state("load")
-            page.wait_for_timeout(1500)  # MathJax and book.js
+            open_laid_out(page, (site / f"{name}.html").as_uri())
             problems += _figures(page, name) + _math(page, name)
             if not shaded and page.evaluate(WIDE_MATH):
                 _shade_shows_what_is_hidden(page)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import re
 
-from tests.browser import browser, needs_chromium
+from tests.browser import browser, needs_chromium, open_laid_out
 from tests.test_book import FIRST, NOTEBOOKS, PAGES, accessibility_violations, html
 
 
@@ -15,9 +15,7 @@ def each_page(site, names, width: int):
     with browser() as b:
         page = b.new_page(viewport={"width": width, "height": 900})
         for name in names:
-            page.goto((site / f"{name}.html").as_uri())
-            page.wait_for_load_state("load")
-            page.wait_for_timeout(1500)
+            open_laid_out(page, (site / f"{name}.html").as_uri())
             yield name, page
 
 

@@ -729,7 +729,8 @@ candidates = {}
 for info in pkgutil.iter_modules(lib.given.__path__):
     module = importlib.import_module(f"lib.given.{info.name}")
     for name, f in vars(module).items():
-        if inspect.isfunction(f) and f.__module__ == module.__name__:
+        # not a module's command line (main(argv): it parses its argument as options and returns no result)
+        if inspect.isfunction(f) and f.__module__ == module.__name__ and name != "main":
             candidates[f"{module.__name__}.{name}"] = f
 for path in course.FILES:
     module = importlib.import_module(path[:-3].replace("/", "."))

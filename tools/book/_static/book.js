@@ -42,9 +42,12 @@
       });
     });
   }
+  function laidOut() { document.documentElement.setAttribute("data-laid-out", "1"); }  // for the browser tests
   window.addEventListener("load", function () {
     mark();
-    if (window.MathJax && MathJax.startup && MathJax.startup.promise) { MathJax.startup.promise.then(mark); }
+    if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+      MathJax.startup.promise.then(mark).then(laidOut);
+    } else { laidOut(); }
   });
   window.addEventListener("resize", mark);
 })();
