@@ -25,9 +25,14 @@ def lock_angles(sequence: str) -> tuple[float, ...]:
     return (0.0, 180.0) if sequence[0] == sequence[2] else (90.0, -90.0)
 
 
-def near_lock_frames(rng: np.random.Generator, sequence: str, n_each: int = 20) -> np.ndarray:
-    """Angles [m, 3] with t2 at and around gimbal lock (offsets down to 1e-12 degrees)."""
+#: how near gimbal lock (degrees) the checks rot2ang-near take Rot2Ang: what the edition's tests ask of it too
+CHECKED_NEAREST = 1e-7
+
+
+def near_lock_frames(rng: np.random.Generator, sequence: str, n_each: int = 20, nearest: float = 1e-12) -> np.ndarray:
+    """Angles [m, 3] with t2 at and around gimbal lock (offsets from 1 degree down to ``nearest``, and 0)."""
     offsets = np.array([0.0, 1e-12, -1e-12, 1e-10, 1e-9, -1e-9, 1e-7, 1e-6, -1e-4, 1e-2, 1.0])
+    offsets = offsets[(offsets == 0) | (np.abs(offsets) >= nearest)]
     rows = []
     for t2 in lock_angles(sequence):
         for off in offsets:

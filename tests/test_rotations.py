@@ -31,7 +31,7 @@ from lib.rotations import (
     RotAngConvFix,
     RotFormula,
 )
-from tests.helpers import near_lock_frames, random_rotations
+from tests.helpers import CHECKED_NEAREST, near_lock_frames, random_rotations
 
 TOL = 1e-12  # the reference's rebuild tolerance (the checks accept ATOL)
 
@@ -227,7 +227,8 @@ def test_rot2ang_solutions_are_related(seq, rng):
 @pytest.mark.checks("rot2ang-near", "rot2ang-lock")
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_rot2ang_rebuilds_at_and_near_gimbal_lock(seq, rng):
-    angles = near_lock_frames(rng, seq)
+    """As near gimbal lock as the checks go (the reference's exactness nearer still: the test after this)."""
+    angles = near_lock_frames(rng, seq, nearest=CHECKED_NEAREST)
     R = rebuild(angles, seq)
     theta = quiet_rot2ang(R, seq)
     err = np.abs(rebuild(theta, seq) - R).max(axis=(1, 2))

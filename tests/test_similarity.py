@@ -44,9 +44,10 @@ def test_the_template_alone_is_not_similarity(tools):
     similarity, _, make_student = tools
     template = make_student.stub_module((ROOT / "lib" / "rotations.py").read_text(encoding="utf-8"))
     # two students who only filled one function differently share the template, which does not count
-    a = template.replace('raise NotImplementedError("JointAngOffset is part of HW2: implement it (see its docstring)")',
-                         "return Rs.T @ Rd if method == 1 else Rd @ Rs.T")
-    b = template.replace('raise NotImplementedError("JointAngOffset is part of HW2: implement it (see its docstring)")',
+    stub = make_student.stub_line("JointAngOffset")
+    assert stub in template
+    a = template.replace(stub, "return Rs.T @ Rd if method == 1 else Rd @ Rs.T")
+    b = template.replace(stub,
                          "if method == 1:\n        return np.transpose(Rs) @ Rd\n    return Rd @ np.transpose(Rs)")
     assert similarity.similar_pairs({"a": a, "b": b}, template) == []
 

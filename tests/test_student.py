@@ -628,7 +628,10 @@ def test_a_saved_change_in_lib_is_seen_without_a_kernel_restart(edition, tmp_pat
         # the student writes the function and saves the file
         module = work / "lib" / "rotations.py"
         source = module.read_text(encoding="utf-8")
-        stub = 'raise NotImplementedError("JointAngOffset is part of HW2: implement it (see its docstring)")'
+        sys.path.insert(0, str(ROOT / "tools"))
+        import make_student
+
+        stub = make_student.stub_line("JointAngOffset")
         assert stub in source
         module.write_text(source.replace(stub, "return Rs.T @ Rd if method == 1 else Rd @ Rs.T"), encoding="utf-8")
         status, out = run("print(JointAngOffset(np.eye(3), np.eye(3)[None]).shape)")

@@ -49,7 +49,8 @@ def _later(path: Path, than: Path) -> None:
 def test_an_answer_typed_in_the_py_reaches_the_notebook_and_the_notebook_is_kept(tmp_path):
     ipynb, py = _pair(tmp_path)
     assert pairs.sync(tmp_path, log=lambda _: None) == []  # in line: nothing written, nothing kept
-    assert not (tmp_path / "build").exists()
+    assert not (tmp_path / "build" / "sync-backup").exists() and pairs.agreed(tmp_path, ipynb) == pairs.cells(
+        nbformat.read(ipynb, as_version=4))  # what they agree on, recorded
     py.write_text(py.read_text(encoding="utf-8").replace("# ✏️ 你的答案", "# 不是唯一解"), encoding="utf-8")
     _later(py, ipynb)
     said = []
@@ -74,6 +75,61 @@ def test_an_answer_typed_in_the_notebook_reaches_the_py(tmp_path):
     (change,) = pairs.sync(tmp_path, log=lambda _: None)
     assert change.target == py.resolve() and "在筆記本裡寫的" in py.read_text(encoding="utf-8")
     assert "✏️ 你的答案" in change.backup.read_text(encoding="utf-8")
+
+
+def _type_in_notebook(ipynb: Path, k: int, text: str) -> None:
+    nb = nbformat.read(ipynb, as_version=4)
+    nb.cells[k].source = text
+    nbformat.write(nb, ipynb)
+
+
+def _type_in_py(py: Path, old: str, new: str) -> None:
+    text = py.read_text(encoding="utf-8")
+    assert old in text
+    py.write_text(text.replace(old, new), encoding="utf-8")
+
+
+def test_what_changed_decides_not_the_clock(tmp_path):
+    """An answer typed in the notebook, then the .py saved again unchanged (a newer file, the same cells): the
+    answer reaches the .py; the clock would have written the old .py over it."""
+    ipynb, py = _pair(tmp_path)
+    pairs.sync(tmp_path, log=lambda _: None)
+    _type_in_notebook(ipynb, 0, "在筆記本裡寫的答案")
+    _later(py, ipynb)
+    (change,) = pairs.sync(tmp_path, log=lambda _: None)
+    assert change.target == py.resolve() and "在筆記本裡寫的答案" in py.read_text(encoding="utf-8")
+    assert nbformat.read(ipynb, as_version=4).cells[0].source == "在筆記本裡寫的答案"
+
+
+def test_answers_typed_in_both_files_are_both_kept(tmp_path):
+    """One answer typed in the .py, another cell changed in the notebook (an editor that does not pair them):
+    both reach both files; the notebook keeps its outputs; both files as they were are kept."""
+    ipynb, py = _pair(tmp_path)
+    pairs.sync(tmp_path, log=lambda _: None)
+    _type_in_py(py, "# ✏️ 你的答案", "# 在 .py 寫的答案")
+    _type_in_notebook(ipynb, 1, "print(2)")
+    said = []
+    (change,) = pairs.sync(tmp_path, log=said.append)
+    assert change.merged and "都改過了" in said[0] and "不同的格子" in said[0]
+    for nb in (nbformat.read(ipynb, as_version=4), jupytext.read(py)):
+        assert [c.source for c in nb.cells] == ["在 .py 寫的答案", "print(2)"]
+    assert nbformat.read(ipynb, as_version=4).cells[1].outputs[0]["text"] == "1\n"
+    assert sorted(p.name for p in change.backup.parent.iterdir()) == ["x.ipynb", "x.py"]
+    assert pairs.sync(tmp_path, log=said.append) == []
+
+
+def test_the_same_cell_changed_in_both_files_stops_and_names_it(tmp_path):
+    """The same answer box written differently in the two files: nothing is written, both files and the cell
+    (as JupyterLab numbers it) are named."""
+    ipynb, py = _pair(tmp_path)
+    pairs.sync(tmp_path, log=lambda _: None)
+    _type_in_py(py, "# ✏️ 你的答案", "# 版本一")
+    _type_in_notebook(ipynb, 0, "版本二")
+    before = py.read_text(encoding="utf-8"), ipynb.read_text(encoding="utf-8")
+    with pytest.raises(pairs.PairError) as caught:
+        pairs.sync(tmp_path, log=lambda _: None)
+    assert "x.py" in str(caught.value) and "x.ipynb" in str(caught.value) and "第 1 格" in str(caught.value)
+    assert (py.read_text(encoding="utf-8"), ipynb.read_text(encoding="utf-8")) == before
 
 
 def test_a_broken_notebook_is_named_and_nothing_is_written(tmp_path):

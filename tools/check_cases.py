@@ -50,6 +50,9 @@ from lib.segments import CoordFoot, CoordG2L, CoordL2G, CoordPelvis, CoordShank,
 SPEC = {c.id: c for c in lib_course.CHECKS}
 #: Frames of the synthetic subject's walk (one gait cycle; tools/synthetic_subject.py)
 SYNTHETIC_FRAMES = 60
+#: how far from gimbal lock (degrees) the near-lock checks put t2 (rot2ang-near); the edition's tests go as near
+#: (tests/helpers.py CHECKED_NEAREST)
+NEAR_LOCK_OFFSETS = 10.0 ** -np.arange(1, 8)
 
 SEGMENT_BUILDERS = {"CoordPelvis": CoordPelvis, "CoordThigh": CoordThigh, "CoordShank": CoordShank,
                     "CoordFoot": CoordFoot}
@@ -161,7 +164,7 @@ class Builder:
     def near_lock(self, rng, sequence, n=7):
         proper = sequence[0] == sequence[2]
         rows = []
-        for d in 10.0 ** -np.arange(1, 8):
+        for d in NEAR_LOCK_OFFSETS:
             for base in ((0.0, 180.0) if proper else (90.0, -90.0)):
                 t2 = base + d if base <= 0 else base - d
                 rows.append(np.column_stack([rng.uniform(-180, 180, n), np.full(n, t2), rng.uniform(-180, 180, n)]))
@@ -414,8 +417,9 @@ def _rot2ang_course(b, rng, hidden, h, check_id):
 @builds("rot2ang-gaps")
 def _rot2ang_gaps(b, rng, hidden, h, check_id):
     R = b.with_gap(random_rotations(rng, 6))
-    return [Call([R, s], {}, f"{h}'{s}', frame 2 NaN", "angles", data=angle_data(R, s), error_tag="nan-frames")
-            for s in ("zxy", "yxy")]
+    R[4, 0, 0] = np.nan  # one element of a frame (one zxy's angles do not read): the frame is a gap all the same
+    return [Call([R, s], {}, f"{h}'{s}', frame 2 NaN, frame 4 one NaN element", "angles", data=angle_data(R, s),
+                 error_tag="nan-frames") for s in ("zxy", "yxy")]
 
 
 @builds("convert-m2a")

@@ -129,6 +129,29 @@ def _marked(tree: ast.Module, name: str) -> tuple[str, ...]:
     return ()
 
 
+@functools.lru_cache(maxsize=1)
+def exercise_notebooks() -> dict[str, str]:
+    """Each function a notebook's ✏️ prompt asks to write in ``lib/`` (tagged ``in-lib``) -> that notebook's name:
+    the first notebook whose such prompt names it (`` `Rot2Ang` ``)."""
+    found = {}
+    for source in sorted((ROOT / "notebooks").glob("*.py")):
+        for cell in jupytext.read(source).cells:
+            if {"prompt", "in-lib"} <= set(cell.metadata.get("tags", [])):
+                for name in re.findall(r"`([A-Za-z_]\w*)", cell.source):
+                    found.setdefault(name, source.stem)
+    return found
+
+
+def stub_line(name: str) -> str:
+    """The statement an exercise's body becomes: it raises NotImplementedError saying, in the course's language,
+    that the function is the student's to write and in which notebook (a figure of notebook 01 that needs a
+    function of notebook 02 then says so)."""
+    notebook = exercise_notebooks().get(name)
+    message = (messages.say("stub.unfinished", name=name, notebook=notebook) if notebook
+               else messages.say("stub.unfinished_lib", name=name))
+    return f"raise NotImplementedError({message!r})"
+
+
 def stub_module(source: str) -> str:
     """Source of a lib module with its exercises stubbed and its solution-only helpers removed."""
     tree = ast.parse(source)
@@ -151,8 +174,7 @@ def stub_module(source: str) -> str:
                 raise SystemExit(f"{node.name}: an exercise needs a docstring and a body")
             body = node.body[1]
             indent = " " * body.col_offset
-            message = f"{node.name} is part of HW2: implement it (see its docstring)"
-            edits.append((body.lineno, node.end_lineno, f'{indent}raise NotImplementedError("{message}")\n'))
+            edits.append((body.lineno, node.end_lineno, f"{indent}{stub_line(node.name)}\n"))
     for node in tree.body:  # the list of what was removed goes too: its names are the solution's
         if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__solution_only__" for t in node.targets):
             edits.append((node.lineno, node.end_lineno, ""))

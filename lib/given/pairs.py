@@ -11,6 +11,17 @@ whichever file the answer was typed in, it reaches the zip, and the file it
 replaced can still be opened.  Every change is said in one zh-TW line naming
 the newer file.
 
+Which file is "newer" is decided by what changed, not only by the clock: the
+cells both files last agreed on are kept in ``build/sync-state/<name>.json``.
+When one file still holds them, the other is the one that changed.  When both
+changed (an answer typed in the ``.py`` in an editor, another in the
+``.ipynb`` in a notebook editor that does not pair them), the cells each
+changed are merged into both files, as long as no cell was changed in both
+(and no cell was added, removed or moved); otherwise nothing is written and
+:class:`PairError` names both files and the cells changed in both, so neither
+answer is lost.  Only when no agreed state is known (a pair never synced) does
+the clock decide.
+
 Without jupytext (``make check`` before the first ``make lab``: the small
 environment), the pairs cannot be compared; a ``.py`` newer than its
 ``.ipynb`` is then named, and left alone.
@@ -20,6 +31,7 @@ From a terminal: ``python -m lib.given.pairs`` (in the workbook's folder).
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import sys
@@ -31,6 +43,8 @@ from lib.given.messages import say
 
 FOLDER = "notebooks"
 BACKUP = Path("build") / "sync-backup"
+#: the cells each pair last agreed on (:func:`sync_pair`)
+STATE = Path("build") / "sync-state"
 #: seconds by which a ``.py`` must be newer than its ``.ipynb`` to be named when the cells cannot be compared
 #: (JupyterLab writes the two files of a pair one after the other)
 MARGIN = 2.0
@@ -44,9 +58,12 @@ class Change:
     source: Path
     target: Path
     backup: Path | None
+    merged: bool = False  # both files had changed (different cells): each one's changes went into both
 
     def line(self, root: Path) -> str:
         src, dst = self.source.relative_to(root).as_posix(), self.target.relative_to(root).as_posix()
+        if self.merged:
+            return say("pairs.merged", py=src, ipynb=dst, backup=self.backup.parent.relative_to(root).as_posix())
         kept = (say("pairs.kept", name=self.target.name, backup=self.backup.relative_to(root).as_posix())
                 if self.backup else say("pairs.was_missing", name=self.target.name))
         return say("pairs.synced", source=src, target=dst, source_name=self.source.name, target_name=self.target.name,
@@ -87,8 +104,51 @@ def _backup(root: Path, path: Path, stamp: str) -> Path | None:
     return kept
 
 
+def _state(root: Path, ipynb: Path) -> Path:
+    return root / STATE / f"{ipynb.stem}.json"
+
+
+def agreed(root: Path, ipynb: Path) -> list[tuple] | None:
+    """The cells the pair of ``ipynb`` last agreed on, or None (never synced, or the record is unreadable)."""
+    try:
+        data = json.loads(_state(root, ipynb).read_text(encoding="utf-8"))
+        return [(kind, source, tuple(tags)) for kind, source, tags in data["cells"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _agree(root: Path, ipynb: Path, now: list[tuple]) -> None:
+    """Record ``now`` as the cells the pair of ``ipynb`` agrees on (written whole, then renamed)."""
+    if agreed(root, ipynb) == now:
+        return
+    path = _state(root, ipynb)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_suffix(".part")
+    part.write_text(json.dumps({"cells": [list(c) for c in now]}, ensure_ascii=False), encoding="utf-8")
+    os.replace(part, path)
+
+
+def _merge(base: list[tuple], text, book) -> tuple[list[int], list[int]] | None:
+    """The cells only the ``.py`` changed and the cells changed in both, when ``base``, ``text`` and ``book`` have
+    the same cells in the same order (their kinds); None when a cell was added, removed or moved."""
+    mine, theirs = cells(text), cells(book)
+    if not (len(base) == len(mine) == len(theirs)) or any(b[0] != m[0] or b[0] != t[0]
+                                                         for b, m, t in zip(base, mine, theirs)):
+        return None
+    from_py = [k for k, (b, m, t) in enumerate(zip(base, mine, theirs)) if m != b and t == b]
+    both = [k for k, (b, m, t) in enumerate(zip(base, mine, theirs)) if m != b and t != b and m != t]
+    return from_py, both
+
+
 def sync_pair(root: Path, ipynb: Path, py: Path, stamp: str | None = None) -> Change | None:
-    """Bring one pair in line (see the module docstring); the change made, or None when they agree."""
+    """Bring one pair in line (see the module docstring); the change made, or None when they agree.
+
+    Raises
+    ------
+    PairError
+        A file cannot be read, or both files changed the same cell (or added, removed or moved cells) since
+        they last agreed: nothing is written.
+    """
     import jupytext
     import nbformat
     from jupytext.combine import combine_inputs_with_outputs
@@ -100,8 +160,31 @@ def sync_pair(root: Path, ipynb: Path, py: Path, stamp: str | None = None) -> Ch
     text = _read(py, jupytext.read) if py.exists() else None
     book = _read(ipynb, lambda p: nbformat.read(p, as_version=4)) if ipynb.exists() else None
     if text is not None and book is not None and cells(text) == cells(book):
+        _agree(root, ipynb, cells(book))
         return None
-    py_newer = book is None or (text is not None and py.stat().st_mtime_ns >= ipynb.stat().st_mtime_ns)
+    base = agreed(root, ipynb) if text is not None and book is not None else None
+    if base is not None and cells(text) != base and cells(book) != base:  # both changed since they agreed
+        merged = _merge(base, text, book)
+        if merged is None or merged[1]:
+            from lib.given.submission import where
+
+            raise PairError(say("pairs.both_changed", py=py.name, ipynb=ipynb.name,
+                                cells=where(book, merged[1]) if merged else say("pairs.cells_moved")))
+        for k in merged[0]:  # what only the .py changed, into the notebook (its outputs kept)
+            book.cells[k].source = text.cells[k].source
+            book.cells[k].metadata["tags"] = list(text.cells[k].metadata.get("tags", []))
+            if not book.cells[k].metadata["tags"]:
+                del book.cells[k].metadata["tags"]
+        kept = _backup(root, ipynb, stamp)
+        _backup(root, py, stamp)
+        nbformat.write(book, ipynb)
+        jupytext.write(book, py, fmt="py:percent", config=load_jupytext_config(str(ipynb.parent)))
+        _agree(root, ipynb, cells(book))
+        return Change(py, ipynb, kept, merged=True)
+    if base is not None:  # the file that still holds what they agreed on is the one that did not change
+        py_newer = cells(book) == base
+    else:
+        py_newer = book is None or (text is not None and py.stat().st_mtime_ns >= ipynb.stat().st_mtime_ns)
     if py_newer:
         backup = _backup(root, ipynb, stamp)
         merged = combine_inputs_with_outputs(text, book, fmt="py:percent") if book is not None else text
@@ -110,9 +193,11 @@ def sync_pair(root: Path, ipynb: Path, py: Path, stamp: str | None = None) -> Ch
             cell.metadata.pop("lines_to_next_cell", None)
         nbformat.write(merged, ipynb)
         os.utime(py)  # the text file stays the newer one, as JupyterLab's pairing expects
+        _agree(root, ipynb, cells(merged))
         return Change(py, ipynb, backup)
     backup = _backup(root, py, stamp)
     jupytext.write(book, py, fmt="py:percent", config=load_jupytext_config(str(ipynb.parent)))
+    _agree(root, ipynb, cells(book))
     return Change(ipynb, py, backup)
 
 
