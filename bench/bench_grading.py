@@ -55,8 +55,10 @@ def grade_all(folder: Path, out: Path, *extra: str) -> tuple[float, float]:
     """
     before, busy = resource.getrusage(resource.RUSAGE_CHILDREN), busy_seconds()
     start = time.perf_counter()
+    # no kept notebook run is read back (tools/notebook_cache.py): the copies of one zip here would all be one run,
+    # where a real class's notebooks all differ
     subprocess.run([sys.executable, "tools/grade.py", "--all", str(folder), "--jobs", "2", "--out", str(out), *extra],
-                   cwd=ROOT, check=True, capture_output=True)
+                   cwd=ROOT, check=True, capture_output=True, env={**os.environ, "HMA_NOTEBOOK_CACHE": "off"})
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     children = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)

@@ -37,7 +37,7 @@ course_header()
 #
 # **評分時,除了講義的要求還會檢查**(`check(...)` 與 `make check` 的公開檢查也包含這些):`Rot2Ang` 在萬向鎖上與它附近
 # 仍能重建矩陣(鎖定時取 $t_3 = 0$,第 7 節);`Rot2Ang(..., solution=2)` 回傳另一組解;`JointAngOffset(..., method=2)`;
-# 作業一的六個 `Coord*` 函式;`degrees=False` 時改用弧度。標示「0 points」的檢查是工作簿的慣例(例如含 NaN 的幀結果也是 NaN、
+# 作業一的六個 `Coord*` 函式;`degrees=False` 時改用弧度。標示「0 分」的檢查是工作簿的慣例(例如含 NaN 的幀結果也是 NaN、
 # 預設 `solution=1` 是講義的分支),會列出但不計分。
 
 # %% tags=["hide-input"]
@@ -232,7 +232,8 @@ for seq, R in formulas.items():
     numeric_formula = sp.lambdify((t1, t2, t3), R, "numpy")
     from_formula = np.stack([numeric_formula(*np.deg2rad(a)) for a in angles_deg]).astype(float)
     diff = np.abs(from_formula - Ang2Rot(angles_deg, seq)).max()
-    assert np.allclose(from_formula, Ang2Rot(angles_deg, seq), atol=1e-14, rtol=0)
+    assert np.allclose(from_formula, Ang2Rot(angles_deg, seq), atol=1e-14, rtol=0), \
+        f"'{seq}':RotFormula 的公式與 Ang2Rot 的數值差 {diff:.1e}(兩者至少有一個錯了;下面的 check 會說是哪裡)"
     worst = max(worst, diff)
 print(f"sympy formulas vs Ang2Rot, 12 sequences x 100 random angle triples: max |difference| = {worst:.1e}")
 

@@ -66,3 +66,33 @@ def test_a_run_is_read_back_a_broken_entry_run_again_and_off_is_off(tmp_path, mo
     shutil.rmtree(tmp_path / "cache")
     ran, reused = notebook_cache.run(_notebook(), root / "notebooks", root)
     assert not reused and not (tmp_path / "cache").exists()
+
+
+def test_a_graded_run_is_kept_under_every_byte_it_reads_and_only_when_it_ended_by_itself(tmp_path, monkeypatch):
+    monkeypatch.setenv("HMA_NOTEBOOK_CACHE", str(tmp_path / "cache"))
+    root = _edition(tmp_path)
+    notebook = root / "notebooks" / "01.ipynb"
+    nbformat.write(_notebook(), notebook)
+    reads = {"lib": root / "lib", "data": root / "data"}
+    key = notebook_cache.graded_key(notebook, reads, "180 sandboxed")
+    assert notebook_cache.graded(key) is None
+    ran = _notebook()
+    ran.cells[0].outputs = [nbformat.v4.new_output("stream", text="42\n")]
+    notebook_cache.keep_graded(key, ran, {"ran": True, "errors": [], "timed_out": False})
+    nb, status = notebook_cache.graded(key)
+    assert nb.cells[0].outputs[0]["text"] == "42\n" and status == {"ran": True, "errors": [], "timed_out": False}
+    others = []
+    (root / "lib" / "answer.py").write_text("VALUE = 1\n")  # another student's file
+    others.append(notebook_cache.graded_key(notebook, reads, "180 sandboxed"))
+    nbformat.write(_notebook("print(0)"), notebook)  # another notebook
+    others.append(notebook_cache.graded_key(notebook, reads, "180 sandboxed"))
+    others.append(notebook_cache.graded_key(notebook, reads, "90 sandboxed"))  # another limit
+    others.append(notebook_cache.graded_key(notebook, {**reads, "course.toml": root / "data" / "trial.txt"},
+                                            "90 sandboxed"))
+    assert len({key, *others}) == 5 and all(notebook_cache.graded(k) is None for k in others)
+    for status in ({"ran": False, "errors": [], "timed_out": True},
+                   {"ran": False, "errors": [], "timed_out": False, "failure": "the sandbox ended"}):
+        notebook_cache.keep_graded(others[0], ran, status)  # a limit reached, a sandbox failed: run again
+        assert notebook_cache.graded(others[0]) is None
+    (tmp_path / "cache" / "graded" / f"{key}.json").write_text("{broken")
+    assert notebook_cache.graded(key) is None

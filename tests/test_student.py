@@ -97,6 +97,19 @@ def test_make_student_is_quiet(edition):
     assert len(log.splitlines()) == len(list((ROOT / "notebooks").glob("*.py"))) + 3, log
 
 
+def test_make_check_takes_function_names(edition):
+    """make check Rot2Ang CoordThigh: the self-check of those two (the names are no make targets); make check:
+    of every function (make -n: what it would run, nothing installed)."""
+    def dry(*goals):
+        run = subprocess.run(["make", "-n", *goals], cwd=edition, capture_output=True, text=True, timeout=60)
+        assert run.returncode == 0, run.stderr
+        return [ln for ln in run.stdout.splitlines() if "lib.given.selfcheck" in ln]
+
+    assert [ln.split("lib.given.selfcheck")[1].split() for ln in dry("check", "Rot2Ang", "CoordThigh")] == \
+        [["Rot2Ang", "CoordThigh"]]
+    assert [ln.split("lib.given.selfcheck")[1].split() for ln in dry("check")] == [[]]
+
+
 def test_layout(edition):
     for name in ("README.md", "Makefile", "env.mk", "requirements.txt", "environment.yml", "data/walking.c3d",
                  *FILES, "lib/given/__init__.py", "tests/test_rotations.py", "notebooks/01_rotation_formulas.py",

@@ -26,7 +26,8 @@ dies), each notebook together with its kernel in another
 the student's modules, the inputs and the data, read-only, and nothing of the
 workbook, the hidden checks' answers or another student; they have no network,
 rlimits, a CPU share of their own, and a time limit per call, per notebook and
-for the whole submission, each counted in the box's own time (:mod:`boxtime`).
+for the whole submission, each counted in the box's own time (:mod:`boxtime`).  A notebook whose every input
+is byte for byte one already run (a regrade) is read back from its kept run (:mod:`notebook_cache`).
 Only data comes back (JSON lines on a pipe, arrays as ``.npy`` bytes read
 without pickle, size-capped), judged here; every text a submission controls is
 cleaned (:mod:`untrusted`) before it is printed or stored.  Reports are written
@@ -67,6 +68,7 @@ import numpy as np
 
 import boxtime
 import check_cases
+import notebook_cache
 import sandbox
 from lib.given import catalogue
 from lib.given import course as lib_course
@@ -597,13 +599,23 @@ def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandb
             statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
                               "failure": "not run: the submission's time limit ran out"}
             continue
-        box = sandbox.Box(ro={"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
-                              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME,
-                              f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot, sandboxed=sandboxed)
-        try:
-            nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left, budget)
-        finally:
-            box.close()
+        reads = {"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
+                 "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME}
+        # the same notebook with the same files and limits: its kept run (tools/notebook_cache.py), a regrade's
+        key = notebook_cache.graded_key(path, reads, f"{left} {NOTEBOOK_LIMITS} {sandboxed}") \
+            if notebook_cache.folder() is not None else None
+        kept = notebook_cache.graded(key) if key else None
+        if kept is not None:
+            nb, statuses[stem] = kept
+        else:
+            box = sandbox.Box(ro={**reads, f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot,
+                              sandboxed=sandboxed)
+            try:
+                nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left, budget)
+            finally:
+                box.close()
+            if key and nb is not None:
+                notebook_cache.keep_graded(key, nb, statuses[stem])
         if nb is not None:
             answers += _answers(nb, stem)
     return statuses, answers

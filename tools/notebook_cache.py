@@ -1,4 +1,4 @@
-"""A disk cache of the notebook runs that ``make student`` makes, keyed by everything a run reads.
+"""Disk caches of notebook runs, keyed by everything a run reads: ``make student``'s and the grader's.
 
 ``tools/make_student.py`` executes each student notebook twice (with the reference ``lib``, then with the
 stubbed one). A rebuild of an unchanged workbook (the instructor fixing a sentence of one notebook, a test that
@@ -17,6 +17,15 @@ sentences; a traceback's file names may be another build folder's (the key holds
 nothing reads.  An entry is one ``.ipynb``, written to a temporary name and renamed; a broken entry is run
 again.  The cache lives in ``build/cache/notebooks`` (``HMA_NOTEBOOK_CACHE`` moves it; ``off`` turns it off):
 instructor-side, never in the edition.
+
+The grader's (:func:`graded`, :func:`keep_graded`): a submitted notebook run in its sandbox, keyed by the
+notebook's bytes, every file of the ``lib`` its box reads (the student's files and the given code), the data,
+``course.toml``, the sandbox (``tools/sandbox.py``, the runner, the limits), the time limit, and the versions
+above.  A regrade (a roster
+fixed, marks merged, a late policy changed) or a second zip with the same notebook and the same files reads the
+run back instead of executing it again; a notebook that hit a limit or whose sandbox failed is never kept (a
+regrade runs it again).  Same inputs, same run: no submission's entry can be another's unless every byte the run
+reads is the same.  In ``graded/`` under the same folder, which no sandbox sees.
 """
 
 from __future__ import annotations
@@ -88,3 +97,51 @@ def run(nb: nbformat.NotebookNode, workdir: Path, lib_root: Path) -> tuple[nbfor
             f.write(nbformat.writes(ran))
         os.replace(f.name, entry)
     return ran, False
+
+
+def _feed_tree(h, role: str, root: Path) -> None:
+    paths = sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts) if root.is_dir() \
+        else [root]
+    h.update(f"{role} {len(paths)}\0".encode())
+    for path in paths:
+        h.update(str(path.relative_to(root if root.is_dir() else root.parent)).encode() + b"\0" + path.read_bytes()
+                 + b"\0")
+
+
+def graded_key(notebook: Path, reads: dict, settings: str) -> str:
+    """The key of a graded notebook's run: its bytes, every file or folder in ``reads`` (name -> path: what its
+    box mounts), ``settings`` (the limits, the sandbox's mode) and the versions of :func:`key`."""
+    h = hashlib.sha256(f"{VERSION} graded {sys.version} {settings}".encode())
+    # how the box is made (what it mounts, its limits) is tools/sandbox.py's: part of every run
+    for path in (ROOT / "requirements.txt", ROOT / "constraints.txt", ROOT / "lib" / "given" / "nbrun.py",
+                 ROOT / "tools" / "sandbox.py"):
+        h.update(path.read_bytes() + b"\0")
+    h.update(notebook.read_bytes() + b"\0")
+    for name in sorted(reads):
+        _feed_tree(h, name, Path(reads[name]))
+    return h.hexdigest()
+
+
+def graded(key_: str):
+    """``(notebook, status)`` of a kept run, or None (none kept, the cache off, or an unreadable entry)."""
+    where = folder()
+    entry = None if where is None else where / "graded" / f"{key_}.json"
+    if entry is None or not entry.is_file():
+        return None
+    try:
+        data = json.loads(entry.read_text(encoding="utf-8"))
+        return nbformat.reads(data["notebook"], as_version=4), dict(data["status"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def keep_graded(key_: str, nb: nbformat.NotebookNode, status: dict) -> None:
+    """Keep a run that ended by itself (no limit reached, no sandbox failure); others are not kept."""
+    where = folder()
+    if where is None or status.get("timed_out") or status.get("failure"):
+        return
+    entry = where / "graded" / f"{key_}.json"
+    entry.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile("w", encoding="utf-8", dir=entry.parent, suffix=".tmp", delete=False) as f:
+        json.dump({"notebook": nbformat.writes(nb), "status": status}, f)
+    os.replace(f.name, entry)

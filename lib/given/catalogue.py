@@ -108,7 +108,7 @@ TAGS = {
     "stacked-first": "結果的形狀是 `[3, nframes, 3]`:三個軸疊在第一個維度(`np.stack` 預設的 axis=0),"
                      "第一個維度不是時間。",
     # products and signs
-    "fixed-vs-euler": "三個基本矩陣相乘的順序反了:算出的是 Rc·Rb·Ra(固定角),不是 Ra·Rb·Rc(尤拉角)。",
+    "fixed-vs-euler": "基本矩陣相乘的順序反了:算出的是 Rc·Rb·Ra(固定角),不是 Ra·Rb·Rc(尤拉角)。",
     "elemental-sign-1": "第 1 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t1)。",
     "elemental-sign-2": "第 2 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t2)。",
     "elemental-sign-3": "第 3 個基本旋轉矩陣的 sin 正負號放反了(等於轉了 −t3)。",
@@ -633,6 +633,8 @@ def _difference(worst: float, unit: str, tol: float | None = None) -> str:
     over = "" if tol is None else "_over"
     if unit == ENTRIES:
         return say("judge.difference_entries" + over, worst=worst, tol=tol)
+    if unit == DEG and tol is not None:  # the docstrings state angle tolerances in radians: said in both
+        return say("judge.difference_over_deg", worst=worst, tol=tol, rad=float(np.deg2rad(tol)))
     return say("judge.difference" + over, worst=worst, tol=tol, unit=t(UNITS.get(unit, unit), default=unit))
 
 
