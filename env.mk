@@ -11,11 +11,11 @@ env: $(STAMP)
 # rfc3987-syntax (an extra of jsonschema that jupyter-events asks for) compiles 38 lark grammars whenever
 # jsonschema is imported: 1.4 s in every process that imports nbformat (each notebook run, jupytext, the
 # grader).  Nothing here validates IRI formats, so the two are removed after the install.
-# --no-compile: pip would compile every module of every package (about 40 % of the install's time); Python
-# compiles what is imported, once, on first use.
+# pip compiles every module here (no --no-compile): the grader's sandboxes read this environment read-only and
+# would compile each module again in every process they start.
 $(STAMP): requirements.txt constraints.txt pyproject.toml env.mk
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(PIP) install --quiet --no-compile -r requirements.txt -c constraints.txt
+	$(PIP) install --quiet -r requirements.txt -c constraints.txt
 	$(PIP) uninstall --quiet --yes rfc3987-syntax lark
 	$(PIP) install --quiet --no-deps -e .
 	@touch $@

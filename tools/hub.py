@@ -93,9 +93,7 @@ def ensure_venv(folder: Path, edition: Path) -> Path:
 
     def install() -> None:
         _run([sys.executable, "-m", "venv", str(venv)], f"a virtual environment in {venv}")
-        # --no-compile: 46 s instead of 78 s here; what the servers import is compiled once, on first use
-        pip = [str(venv / "bin" / "python"), "-m", "pip", "--disable-pip-version-check", "install", "--quiet",
-               "--no-compile"]
+        pip = [str(venv / "bin" / "python"), "-m", "pip", "--disable-pip-version-check", "install", "--quiet"]
         _run([*pip, "-r", str(inputs[0]), "-r", str(inputs[1]), "-c", str(inputs[2])],
              "the students' packages, JupyterHub and nbgitpuller (pinned by constraints.txt)")
         settings = venv / "share" / "jupyter" / "lab" / "settings"
