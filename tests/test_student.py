@@ -117,7 +117,8 @@ def test_layout(edition):
         assert (edition / name).exists(), name
     makefile = (edition / "Makefile").read_text()
     # the student's targets run the plain Python commands the README gives for Windows
-    assert "\t@$(BIN)/python -m lib.given.selfcheck\n" in makefile and "\t@$(BIN)/python -m lib.given.submission\n" in makefile
+    assert "\t@$(BIN)/python -m lib.given.selfcheck $(CHECKED)\n" in makefile and \
+        "\t@$(BIN)/python -m lib.given.submission\n" in makefile
     readme = (edition / "README.md").read_text(encoding="utf-8")
     for command in ("make check", "make submit", "check(", "python -m lib.given.selfcheck", "python -m lib.given.submission"):
         assert command in readme, command

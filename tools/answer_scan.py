@@ -64,7 +64,9 @@ CANDIDATES = 4000
 #: Files never read: the homework's own inputs and binary media
 SKIPPED_SUFFIXES = {".c3d", ".png", ".jpg", ".jpeg", ".gif", ".ico", ".woff", ".woff2", ".ttf", ".eot", ".pyc",
                     ".zip", ".pdf"}
-SKIPPED_PARTS = {".git", "__pycache__", ".venv", ".ipynb_checkpoints"}
+#: folders no edition holds when it is built and zipped: git's, Python's and Jupyter's own, and build/ (what the
+#: student's commands write there: their zip, the notebooks' sync state; ignored by the edition's .gitignore)
+SKIPPED_PARTS = {".git", "__pycache__", ".venv", ".ipynb_checkpoints", "build"}
 #: Output keys whose strings are image bytes
 BINARY_KEYS = {"image/png", "image/jpeg", "image/gif", "application/pdf"}
 
