@@ -414,9 +414,8 @@ class Index:
 
     def _survivors(self, values: list, half: list, k: int, need: int, lo: int, hi: int) -> list[int]:
         """The candidates ``lo..hi`` of token ``k`` whose array, along one of its steps, holds the ``need``-th number
-        from ``k`` where a run from ``k`` would have it (:meth:`_run_at`'s first test, for all at once)."""
-        if k + need > len(values):
-            return []
+        from ``k`` where a run from ``k`` would have it (:meth:`_run_at`'s first test, for all at once; :meth:`runs`
+        calls it only where ``k + need`` is within the tokens)."""
         owner, position = self.owner[lo:hi], self.position[lo:hi]
         keep = np.zeros(hi - lo, dtype=bool)
         for step in self.step_values:

@@ -26,13 +26,12 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+import disk_cache
 from lib.given.mistakes import Digests
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,10 +40,7 @@ VERSION = 1  # the entry's format
 
 def folder() -> Path | None:
     """Where entries live, or None when the cache is off."""
-    where = os.environ.get("HMA_DIGEST_CACHE", "")
-    if where == "off":
-        return None
-    return Path(where) if where else ROOT / "build" / "cache" / "digests"
+    return disk_cache.folder("HMA_DIGEST_CACHE", "digests")
 
 
 @functools.lru_cache(maxsize=1)
@@ -90,18 +86,13 @@ def _read(path: Path) -> Digests | None:
         return Digests(meta["tags"], meta["shapes"], z["mask"], z["proj"], meta["seed"])
 
 
-def _write(path: Path, digests: Digests | None) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            if digests is not None:
-                meta = json.dumps({"tags": digests.tags, "shapes": digests.shapes, "seed": digests.seed}).encode()
-                np.savez(fh, meta=np.frombuffer(meta, dtype=np.uint8), mask=digests.mask, proj=digests.proj)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+def _write(path: Path, digests: Digests | None) -> bool:
+    def write(fh):
+        if digests is not None:
+            meta = json.dumps({"tags": digests.tags, "shapes": digests.shapes, "seed": digests.seed}).encode()
+            np.savez(fh, meta=np.frombuffer(meta, dtype=np.uint8), mask=digests.mask, proj=digests.proj)
+
+    return disk_cache.write_atomically(path, write)
 
 
 def cached(function: str, call, seed: int, compute) -> Digests | None:
@@ -125,8 +116,5 @@ def cached(function: str, call, seed: int, compute) -> Digests | None:
             except (OSError, ValueError, KeyError):
                 break
     digests = compute()
-    try:
-        _write(base.with_suffix(".none" if digests is None else ".npz"), digests)
-    except OSError:  # a read-only or full disk: the result stands, uncached
-        pass
+    _write(base.with_suffix(".none" if digests is None else ".npz"), digests)  # a full disk: the result, uncached
     return digests

@@ -593,17 +593,18 @@ def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandb
     """Execute each submitted notebook in a sandbox of its own (the student's lib and the data, read-only):
     statuses, and the ✏️ answers."""
     statuses, answers = {}, []
+    reads = {"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
+             "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME}
+    # the same notebook with the same files and limits: its kept run (tools/notebook_cache.py), a regrade's
+    inputs = notebook_cache.graded_inputs(reads, f"{NOTEBOOK_LIMITS} {sandboxed}") \
+        if notebook_cache.folder() is not None else None
     for stem, path in sub.notebooks.items():
         left = limit if budget is None else min(limit, budget.left())
         if left <= 1:
             statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
                               "failure": "not run: the submission's time limit ran out"}
             continue
-        reads = {"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
-                 "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME}
-        # the same notebook with the same files and limits: its kept run (tools/notebook_cache.py), a regrade's
-        key = notebook_cache.graded_key(path, reads, f"{left} {NOTEBOOK_LIMITS} {sandboxed}") \
-            if notebook_cache.folder() is not None else None
+        key = notebook_cache.graded_key(inputs, path, left) if inputs is not None else None
         kept = notebook_cache.graded(key) if key else None
         if kept is not None:
             nb, statuses[stem] = kept

@@ -10,7 +10,8 @@ Usage: ``python tools/make_student.py --out build/student`` (``make student``).
   ``solution`` cells and ``# BEGIN SOLUTION`` regions, ``tools/exercises.py``)
   become the student's: prompts and scaffolding stay, answers become ✏️ answer
   boxes and starter cells, ``instructor-only`` cells go.  Each notebook is then
-  executed twice (a run whose inputs are unchanged since a build is read back: ``tools/notebook_cache.py``).  With the reference ``lib``: it must run without an error
+  executed twice (a run whose inputs are unchanged since a build is read back:
+  ``tools/notebook_cache.py``).  With the reference ``lib``: it must run without an error
   (no scaffolding depends on an answer), and the outputs of its
   ``illustration`` cells (figures and players that give nothing away) and of its
   ``prose`` cells (sentences formatted from the trial's results, ``lib.given.prose``)

@@ -34,11 +34,11 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 import nbformat
 
+import disk_cache
 from lib.given.nbrun import execute
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,34 +47,40 @@ VERSION = 1  # the entry's format
 
 def folder() -> Path | None:
     """Where entries live, or None when the cache is off."""
-    where = os.environ.get("HMA_NOTEBOOK_CACHE", "")
-    if where == "off":
-        return None
-    return Path(where) if where else ROOT / "build" / "cache" / "notebooks"
+    return disk_cache.folder("HMA_NOTEBOOK_CACHE", "notebooks")
+
+
+def _versions(h, *more: Path) -> None:
+    """Add what every run depends on: the pins, how a notebook is executed, and ``more`` files."""
+    for path in (ROOT / "requirements.txt", ROOT / "constraints.txt", ROOT / "lib" / "given" / "nbrun.py", *more):
+        h.update(path.read_bytes() + b"\0")
+
+
+def _feed(h, role: str, root: Path, paths: list[Path]) -> None:
+    """Add ``paths`` (under ``root``), each by its name there and its bytes."""
+    h.update(f"{role} {len(paths)}\0".encode())
+    for path in paths:
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+
+
+def _tree(root: Path) -> list[Path]:
+    return sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts) if root.is_dir() else []
 
 
 def _files(root: Path) -> list[Path]:
     """What a kernel importing ``root/lib`` can read of ``root``: its lib, data and top-level files."""
-    found = [p for p in root.iterdir() if p.is_file()]
-    for sub in ("lib", "data"):
-        if (root / sub).is_dir():
-            found += [p for p in (root / sub).rglob("*") if p.is_file() and "__pycache__" not in p.parts]
-    return sorted(found)
+    return sorted([p for p in root.iterdir() if p.is_file()] + _tree(root / "lib") + _tree(root / "data"))
 
 
 def key(nb: nbformat.NotebookNode, workdir: Path, lib_root: Path) -> str:
     """The key of running ``nb`` in ``workdir`` with ``lib_root/lib`` importable (see the module's docstring)."""
     h = hashlib.sha256(f"{VERSION} {sys.version}".encode())
-    for path in (ROOT / "requirements.txt", ROOT / "constraints.txt", ROOT / "lib" / "given" / "nbrun.py"):
-        h.update(path.read_bytes() + b"\0")
+    _versions(h)
     cells = [{k: v for k, v in cell.items() if k != "id"} for cell in nb.cells]  # ids are drawn anew each build
     h.update(json.dumps([nb.metadata, cells], sort_keys=True).encode() + b"\0")
-    shim = sorted(p for p in (workdir / "lib").rglob("*") if p.is_file()) if (workdir / "lib").is_dir() else []
-    for role, root, paths in (("lib", lib_root, _files(lib_root)), ("edition", workdir.parent, _files(workdir.parent)),
-                              ("shim", workdir, shim)):
-        h.update(f"{role} {len(paths)}\0".encode())
-        for path in paths:
-            h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    _feed(h, "lib", lib_root, _files(lib_root))
+    _feed(h, "edition", workdir.parent, _files(workdir.parent))
+    _feed(h, "shim", workdir, _tree(workdir / "lib"))
     return h.hexdigest()
 
 
@@ -92,33 +98,30 @@ def run(nb: nbformat.NotebookNode, workdir: Path, lib_root: Path) -> tuple[nbfor
             pass
     ran = execute(nbformat.from_dict(nb), workdir, allow_errors=True, env={**os.environ, "PYTHONPATH": str(lib_root)})
     if entry is not None:
-        entry.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile("w", encoding="utf-8", dir=entry.parent, suffix=".tmp", delete=False) as f:
-            f.write(nbformat.writes(ran))
-        os.replace(f.name, entry)
+        disk_cache.write_atomically(entry, lambda fh: fh.write(nbformat.writes(ran).encode("utf-8")))
     return ran, False
 
 
-def _feed_tree(h, role: str, root: Path) -> None:
-    paths = sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts) if root.is_dir() \
-        else [root]
-    h.update(f"{role} {len(paths)}\0".encode())
-    for path in paths:
-        h.update(str(path.relative_to(root if root.is_dir() else root.parent)).encode() + b"\0" + path.read_bytes()
-                 + b"\0")
-
-
-def graded_key(notebook: Path, reads: dict, settings: str) -> str:
-    """The key of a graded notebook's run: its bytes, every file or folder in ``reads`` (name -> path: what its
-    box mounts), ``settings`` (the limits, the sandbox's mode) and the versions of :func:`key`."""
+def graded_inputs(reads: dict, settings: str):
+    """What a submission's graded notebooks all read (a hash to extend with each notebook: :func:`graded_key`):
+    every file or folder in ``reads`` (name -> path: what its box mounts), ``settings`` (the limits, the sandbox's
+    mode), how the box is made (``tools/sandbox.py``: what it mounts, its limits) and the versions of :func:`key`."""
     h = hashlib.sha256(f"{VERSION} graded {sys.version} {settings}".encode())
-    # how the box is made (what it mounts, its limits) is tools/sandbox.py's: part of every run
-    for path in (ROOT / "requirements.txt", ROOT / "constraints.txt", ROOT / "lib" / "given" / "nbrun.py",
-                 ROOT / "tools" / "sandbox.py"):
-        h.update(path.read_bytes() + b"\0")
-    h.update(notebook.read_bytes() + b"\0")
+    _versions(h, ROOT / "tools" / "sandbox.py")
     for name in sorted(reads):
-        _feed_tree(h, name, Path(reads[name]))
+        root = Path(reads[name])
+        if root.is_dir():
+            _feed(h, name, root, _tree(root))
+        else:
+            _feed(h, name, root.parent, [root])
+    return h
+
+
+def graded_key(inputs, notebook: Path, limit: float) -> str:
+    """The key of ``notebook``'s graded run within ``limit`` seconds, given its submission's
+    :func:`graded_inputs`."""
+    h = inputs.copy()
+    h.update(f"{limit!r}\0".encode() + notebook.read_bytes() + b"\0")
     return h.hexdigest()
 
 
@@ -140,8 +143,5 @@ def keep_graded(key_: str, nb: nbformat.NotebookNode, status: dict) -> None:
     where = folder()
     if where is None or status.get("timed_out") or status.get("failure"):
         return
-    entry = where / "graded" / f"{key_}.json"
-    entry.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile("w", encoding="utf-8", dir=entry.parent, suffix=".tmp", delete=False) as f:
-        json.dump({"notebook": nbformat.writes(nb), "status": status}, f)
-    os.replace(f.name, entry)
+    text = json.dumps({"notebook": nbformat.writes(nb), "status": status})
+    disk_cache.write_atomically(where / "graded" / f"{key_}.json", lambda fh: fh.write(text.encode("utf-8")))
