@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import ipywidgets as widgets
 import numpy as np
 from IPython.display import HTML
-from matplotlib.animation import FuncAnimation
+from matplotlib._animation_data import DISPLAY_TEMPLATE, JS_INCLUDE, STYLE_INCLUDE
 
 from lib.given.plots import light_png, text_layout
 from lib.given.rotation_tools import SEQUENCES
@@ -96,12 +96,16 @@ def subject_explorer(view: SubjectView, frame: int = 0) -> widgets.VBox:
     return _explorer(view, {"frame": slider}, view.update, [[play, slider]])
 
 
-def _small_png(data_uri: str) -> str:
-    """A frame's PNG data URI again, in 256 colours (:func:`lib.given.plots.light_png`)."""
-    from PIL import Image as PILImage
-
-    picture = PILImage.open(io.BytesIO(base64.b64decode(data_uri.split(",", 1)[1])))
-    return "data:image/png;base64," + base64.b64encode(light_png(picture)).decode("ascii")
+def jshtml(frames: Sequence[bytes], interval: int) -> str:
+    """The page of matplotlib's ``to_jshtml`` (``HTMLWriter``, frames embedded, mode "once") around ``frames``
+    (PNG bytes): what ``FuncAnimation(...).to_jshtml(default_mode="once")`` writes, without its three draws
+    and two PNG encodings of each frame (the template is matplotlib's own, pinned with it)."""
+    fill = "\n" + "".join(f'  frames[{k}] = "data:image/png;base64,{base64.b64encode(png).decode("ascii")}"\n'
+                          for k, png in enumerate(frames))
+    return JS_INCLUDE + STYLE_INCLUDE + DISPLAY_TEMPLATE.format(
+        id="__player__",  # replaced by accessible()
+        Nframes=len(frames), fill_frames=fill, interval=1000 // (1000 / interval),
+        once_checked="checked", loop_checked="", reflect_checked="")
 
 
 def accessible(page: str, alts: Sequence[str], title: str) -> str:
@@ -115,9 +119,8 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
     # written byte for byte the same (the student edition's history, nbgitpuller's merges)
     stable = hashlib.sha256((title + page.replace(uid, "")).encode()).hexdigest()[:32]
     page, uid = page.replace(uid, stable), stable
+    page = page.replace("\\\n", "")  # the template's line continuations, as the frames once had
     page = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>', "", page)
-    page = re.sub(r'"(data:image/png;base64,[^"]+)"', lambda m: f'"{_small_png(m.group(1))}"',
-                  page.replace("\\\n", ""))
     for english, chinese in CONTROL_LABELS.items():
         page = page.replace(f'title="{english}" aria-label="{english}"', f'title="{chinese}" aria-label="{chinese}"')
     for english, chinese in MODES.items():
@@ -168,17 +171,18 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
     IPython.display.HTML
         The player (frames embedded as PNG, each with the view's ``alt_text`` of it).
     """
+    from PIL import Image as PILImage
+
     view.fig.set_dpi(PLAYER_DPI)
-    alts = [""] * len(values)
-    layouts = []
-
-    def draw(k):
-        view.update(*values[k])
-        alts[k] = f"{k + 1}/{len(values)}: {view.alt_text}"
+    alts, layouts, frames = [], [], []
+    for k, value in enumerate(values):  # one draw per frame: the layout is measured on the pixels kept
+        view.update(*value)
+        alts.append(f"{k + 1}/{len(values)}: {view.alt_text}")
         layouts.append(text_layout(view.fig, whole=True))
-
-    animation = FuncAnimation(view.fig, draw, frames=len(values), interval=interval, repeat=False)
-    page = animation.to_jshtml(default_mode="once")
+        canvas = view.fig.canvas
+        frames.append(light_png(PILImage.frombuffer("RGBA", canvas.get_width_height(physical=True),
+                                                    canvas.buffer_rgba(), "raw", "RGBA", 0, 1)))
+    page = jshtml(frames, interval)
     worst = {"min_text_px": min(L["min_text_px"] for L in layouts),
              "filled": [min(L["filled"][k] for L in layouts) for k in range(2)]}
     for key in ("cut", "overlaps", "on_curves", "texts"):  # over all frames, each text or pair once

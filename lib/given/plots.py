@@ -91,11 +91,11 @@ def content_extent(rgb) -> list[float]:
     """The share of an image's width and height that its content (anything not near-white) spans: ``[w, h]``.
 
     A figure a third of which is empty space has ``h`` (or ``w``) near 0.67."""
-    grey = np.asarray(rgb, dtype=float)[..., :3].mean(axis=-1)
-    rows, cols = np.nonzero(grey < 245)
+    dark = np.asarray(rgb)[..., :3].sum(axis=-1, dtype=np.uint16) < 3 * 245  # the mean of R, G, B below 245
+    rows, cols = np.flatnonzero(dark.any(axis=1)), np.flatnonzero(dark.any(axis=0))
     if rows.size == 0:
         return [0.0, 0.0]
-    return [round((cols.max() - cols.min() + 1) / grey.shape[1], 3), round((rows.max() - rows.min() + 1) / grey.shape[0], 3)]
+    return [round((cols[-1] - cols[0] + 1) / dark.shape[1], 3), round((rows[-1] - rows[0] + 1) / dark.shape[0], 3)]
 
 
 def saved_region(fig, renderer):
@@ -206,12 +206,15 @@ def show(fig, alt: str | None = None) -> None:
 
 
 def light_png(picture) -> bytes:
-    """A PIL image as a PNG of 256 colours (deterministic): line art stays sharp, a page stays light."""
+    """A PIL image as a PNG of 256 colours (deterministic): line art stays sharp, a page stays light.
+
+    zlib's level 6, not ``optimize`` (level 9): measured on the course's figures, 9 took 8 times as long for
+    8 % fewer bytes, and every notebook run (the book, the tests, ``make submit``, grading) pays it."""
     from PIL import Image as PILImage
 
     out = io.BytesIO()
     picture.convert("RGB").quantize(colors=256, method=PILImage.Quantize.MEDIANCUT,
-                                    dither=PILImage.Dither.NONE).save(out, format="png", optimize=True)
+                                    dither=PILImage.Dither.NONE).save(out, format="png", compress_level=6)
     return out.getvalue()
 
 
