@@ -74,7 +74,7 @@ def test_a_graded_run_is_kept_under_every_byte_it_reads_and_only_when_it_ended_b
     notebook = root / "notebooks" / "01.ipynb"
     nbformat.write(_notebook(), notebook)
     reads = {"lib": root / "lib", "data": root / "data"}
-    key = notebook_cache.graded_key(notebook_cache.graded_inputs(reads, "sandboxed"), notebook, 180)
+    key = notebook_cache.graded_keys(notebook_cache.graded_inputs(reads, "sandboxed"), [notebook], 180)[0]
     assert notebook_cache.graded(key) is None
     ran = _notebook()
     ran.cells[0].outputs = [nbformat.v4.new_output("stream", text="42\n")]
@@ -83,14 +83,17 @@ def test_a_graded_run_is_kept_under_every_byte_it_reads_and_only_when_it_ended_b
     assert nb.cells[0].outputs[0]["text"] == "42\n" and status == {"ran": True, "errors": [], "timed_out": False}
     others = []
     (root / "lib" / "answer.py").write_text("VALUE = 1\n")  # another student's file
-    others.append(notebook_cache.graded_key(notebook_cache.graded_inputs(reads, "sandboxed"), notebook, 180))
+    others.append(notebook_cache.graded_keys(notebook_cache.graded_inputs(reads, "sandboxed"), [notebook], 180)[0])
     nbformat.write(_notebook("print(0)"), notebook)  # another notebook
-    others.append(notebook_cache.graded_key(notebook_cache.graded_inputs(reads, "sandboxed"), notebook, 180))
-    others.append(notebook_cache.graded_key(notebook_cache.graded_inputs(reads, "sandboxed"), notebook, 90))  # limit
-    others.append(notebook_cache.graded_key(notebook_cache.graded_inputs(reads, "unsandboxed"), notebook, 90))
+    others.append(notebook_cache.graded_keys(notebook_cache.graded_inputs(reads, "sandboxed"), [notebook], 180)[0])
+    others.append(notebook_cache.graded_keys(notebook_cache.graded_inputs(reads, "sandboxed"), [notebook], 90)[0])  # limit
+    others.append(notebook_cache.graded_keys(notebook_cache.graded_inputs(reads, "unsandboxed"), [notebook], 90)[0])
     more = {**reads, "course.toml": root / "data" / "trial.txt"}  # one more file read
-    others.append(notebook_cache.graded_key(notebook_cache.graded_inputs(more, "unsandboxed"), notebook, 90))
-    assert len({key, *others}) == 6 and all(notebook_cache.graded(k) is None for k in others)
+    others.append(notebook_cache.graded_keys(notebook_cache.graded_inputs(more, "unsandboxed"), [notebook], 90)[0])
+    first = root / "notebooks" / "00.ipynb"  # a notebook run before it in the same kernel
+    nbformat.write(_notebook("x = 1"), first)
+    others += notebook_cache.graded_keys(notebook_cache.graded_inputs(more, "unsandboxed"), [first, notebook], 90)
+    assert len({key, *others}) == 8 and all(notebook_cache.graded(k) is None for k in others)
     for status in ({"ran": False, "errors": [], "timed_out": True},
                    {"ran": False, "errors": [], "timed_out": False, "failure": "the sandbox ended"}):
         notebook_cache.keep_graded(others[0], ran, status)  # a limit reached, a sandbox failed: run again

@@ -21,13 +21,13 @@ students know, and no expected answer is ever shown.
 
 All of a submission's code runs in bubblewrap sandboxes (:mod:`sandbox`): its
 functions in one (``grade_worker.py``, restarted after a call that times out or
-dies), each notebook together with its kernel in another
-(``sandbox_notebook.py``).  They see the student edition's ``lib`` (stubs) with
+dies), its notebooks with their kernel in another (``sandbox_notebook.py``: in turn in one kernel, each as if in
+a fresh one, as ``make submit`` runs them).  They see the student edition's ``lib`` (stubs) with
 the student's modules, the inputs and the data, read-only, and nothing of the
 workbook, the hidden checks' answers or another student; they have no network,
 rlimits, a CPU share of their own, and a time limit per call, per notebook and
-for the whole submission, each counted in the box's own time (:mod:`boxtime`).  A notebook whose every input
-is byte for byte one already run (a regrade) is read back from its kept run (:mod:`notebook_cache`).
+for the whole submission, each counted in the box's own time (:mod:`boxtime`).  Notebooks whose every input
+is byte for byte a run already made (a regrade) are read back from its kept run (:mod:`notebook_cache`).
 Only data comes back (JSON lines on a pipe, arrays as ``.npy`` bytes read
 without pickle, size-capped), judged here; every text a submission controls is
 cleaned (:mod:`untrusted`) before it is printed or stored.  Reports are written
@@ -91,7 +91,13 @@ TIMEOUTS = LIMITS.timeouts_per_submission  # calls that time out before the rest
 NOTEBOOK_LIMIT = LIMITS.notebook_seconds  # seconds per notebook
 NOTEBOOK_STARTUP = 30.0  # seconds for a notebook's sandbox to start its kernel, beyond its limit
 SUBMISSION_LIMIT = LIMITS.submission_seconds  # seconds for everything of one submission
-NOTEBOOK_LIMITS = sandbox.Limits(memory=6 * 2**30, cpu=int(NOTEBOOK_LIMIT) + 120)
+
+
+def notebook_limits(n: int) -> sandbox.Limits:
+    """The rlimits of a box whose kernel runs ``n`` notebooks (its CPU: ``n`` notebooks' limits, and a margin)."""
+    return sandbox.Limits(memory=6 * 2**30, cpu=n * int(NOTEBOOK_LIMIT) + 120)
+
+
 NOTEBOOK_REPLY = 48 * 2**20  # bytes of an executed notebook
 ANSWER_LIMIT, IMAGE_LIMIT = 20_000, 4 * 2**20  # characters of a ✏️ answer's text; of one figure (base64)
 ANSWER_CELLS = 100  # ✏️ cells read per notebook (the edition has a few dozen in all)
@@ -557,24 +563,43 @@ def _answers(nb, stem: str) -> list[dict]:
     return found
 
 
-def run_notebook_boxed(box: sandbox.Box, name: str, limit: float, budget: Budget | None = None) -> tuple:
-    """Run one notebook and its kernel in ``box`` (``sandbox_notebook.py``); ``(notebook or None, status)``.
+def run_notebooks_boxed(box: sandbox.Box, names: list[str], limit: float, budget: Budget | None = None) -> list:
+    """Run the notebooks ``names`` and their kernel in ``box`` (``sandbox_notebook.py``): ``(notebook or None,
+    status)`` of each, in order.
 
-    ``limit`` is seconds of the box's own time: the runner stops the kernel there itself (keeping the cells run
-    so far), and this process ends the box after ``NOTEBOOK_STARTUP`` more."""
-    proc = box.popen([sandbox.python(), box.path("grader/sandbox_notebook.py"), box.path(f"in/{name}"),
-                      box.path(), str(limit)])
-    watch = sandbox.stopwatch(proc)
+    ``limit`` is seconds of the box's own time per notebook: the runner stops the kernel there itself (keeping
+    the cells run so far; the next notebook gets a new kernel), and this process ends the box after
+    ``NOTEBOOK_STARTUP`` more, or when the submission's ``budget`` runs out; what was not run then says so."""
+    proc = box.popen([sandbox.python(), box.path("grader/sandbox_notebook.py"), box.path(), str(limit),
+                      *[box.path(f"in/{name}") for name in names]])
+    reader, results = sandbox.Reader(proc, NOTEBOOK_REPLY), []
     try:
-        line, why = sandbox.Reader(proc, NOTEBOOK_REPLY).line(limit + NOTEBOOK_STARTUP, watch)
+        for _ in names:
+            left = limit if budget is None else min(limit, budget.left())
+            if left <= 1:
+                break
+            watch = sandbox.stopwatch(proc)
+            line, why = reader.line(left + NOTEBOOK_STARTUP, watch)
+            if budget is not None:
+                budget.spend(watch)
+            if why is not None:
+                failure = {"timeout": None, "closed": "the notebook's sandbox ended without a result",
+                           "too long": f"its executed notebook is larger than {NOTEBOOK_REPLY // 2**20} MiB"}[why]
+                results.append((None, {"ran": False, "errors": [], "timed_out": why == "timeout",
+                                       **({"failure": failure} if failure else {})}))
+                break  # the box is ended: what it had not run yet is not run
+            results.append(_notebook_reply(line))
     finally:
-        if budget is not None:
-            budget.spend(watch)
         sandbox.stop(proc, grace=10.0)  # the runner, its kernel, anything they started: gone before it is read
-    if why is not None:
-        failure = {"timeout": None, "closed": "the notebook's sandbox ended without a result",
-                   "too long": f"its executed notebook is larger than {NOTEBOOK_REPLY // 2**20} MiB"}[why]
-        return None, {"ran": False, "errors": [], "timed_out": why == "timeout", **({"failure": failure} if failure else {})}
+    out_of_time = budget is not None and budget.left() <= 1
+    why = "not run: the submission's time limit ran out" if out_of_time else \
+        "not run: the notebook before it ended the sandbox (its limit or the sandbox's failure)"
+    return results + [(None, {"ran": False, "errors": [], "timed_out": out_of_time, "failure": why})
+                      for _ in names[len(results):]]
+
+
+def _notebook_reply(line: bytes) -> tuple:
+    """``(notebook, status)`` from one line of ``sandbox_notebook.py`` (the submission's: anything may be in it)."""
     try:
         reply = json.loads(line)
         nb = nbformat.reads(reply["notebook"], as_version=4)
@@ -590,33 +615,37 @@ def run_notebook_boxed(box: sandbox.Box, name: str, limit: float, budget: Budget
 
 def run_notebooks(sub: Submission, lib: Path, limit: float, slot: int = 0, sandboxed: bool = True,
                   budget: Budget | None = None) -> tuple[dict, list]:
-    """Execute each submitted notebook in a sandbox of its own (the student's lib and the data, read-only):
-    statuses, and the ✏️ answers."""
+    """Execute the submitted notebooks in one sandbox (the student's lib and the data, read-only), in turn in one
+    kernel (:func:`run_notebooks_boxed`): statuses, and the ✏️ answers."""
     statuses, answers = {}, []
+    stems = list(sub.notebooks)
     reads = {"lib": lib, "data": ROOT / "data", "course.toml": lib_course.COURSE_FILE,
              "grader/sandbox_notebook.py": NOTEBOOK_RUNNER, "grader/boxtime.py": BOXTIME}
-    # the same notebook with the same files and limits: its kept run (tools/notebook_cache.py), a regrade's
-    inputs = notebook_cache.graded_inputs(reads, f"{NOTEBOOK_LIMITS} {sandboxed}") \
-        if notebook_cache.folder() is not None else None
-    for stem, path in sub.notebooks.items():
-        left = limit if budget is None else min(limit, budget.left())
-        if left <= 1:
-            statuses[stem] = {"ran": False, "errors": [], "timed_out": True,
-                              "failure": "not run: the submission's time limit ran out"}
-            continue
-        key = notebook_cache.graded_key(inputs, path, left) if inputs is not None else None
-        kept = notebook_cache.graded(key) if key else None
-        if kept is not None:
-            nb, statuses[stem] = kept
-        else:
-            box = sandbox.Box(ro={**reads, f"in/{stem}.ipynb": path}, limits=NOTEBOOK_LIMITS, slot=slot,
-                              sandboxed=sandboxed)
-            try:
-                nb, statuses[stem] = run_notebook_boxed(box, f"{stem}.ipynb", left, budget)
-            finally:
-                box.close()
+    left = limit if budget is None else min(limit, budget.left())
+    if left <= 1:
+        return {stem: {"ran": False, "errors": [], "timed_out": True,
+                       "failure": "not run: the submission's time limit ran out"} for stem in stems}, []
+    limits = notebook_limits(len(stems))
+    # the same notebooks with the same files and limits: their kept runs (tools/notebook_cache.py), a regrade's;
+    # a notebook's key covers the notebooks run before it in its kernel
+    keys = notebook_cache.graded_keys(notebook_cache.graded_inputs(reads, f"{limits} {sandboxed}"),
+                                      [sub.notebooks[stem] for stem in stems], left) \
+        if notebook_cache.folder() is not None else [None] * len(stems)
+    kept = [notebook_cache.graded(key) if key else None for key in keys]
+    if all(k is not None for k in kept):
+        results = kept
+    else:
+        box = sandbox.Box(ro={**reads, **{f"in/{stem}.ipynb": sub.notebooks[stem] for stem in stems}},
+                          limits=limits, slot=slot, sandboxed=sandboxed)
+        try:
+            results = run_notebooks_boxed(box, [f"{stem}.ipynb" for stem in stems], left, budget)
+        finally:
+            box.close()
+        for key, (nb, status) in zip(keys, results):
             if key and nb is not None:
-                notebook_cache.keep_graded(key, nb, statuses[stem])
+                notebook_cache.keep_graded(key, nb, status)
+    for stem, (nb, status) in zip(stems, results):
+        statuses[stem] = status
         if nb is not None:
             answers += _answers(nb, stem)
     return statuses, answers

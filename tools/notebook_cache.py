@@ -103,7 +103,7 @@ def run(nb: nbformat.NotebookNode, workdir: Path, lib_root: Path) -> tuple[nbfor
 
 
 def graded_inputs(reads: dict, settings: str):
-    """What a submission's graded notebooks all read (a hash to extend with each notebook: :func:`graded_key`):
+    """What a submission's graded notebooks all read (a hash to extend with the notebooks: :func:`graded_keys`):
     every file or folder in ``reads`` (name -> path: what its box mounts), ``settings`` (the limits, the sandbox's
     mode), how the box is made (``tools/sandbox.py``: what it mounts, its limits) and the versions of :func:`key`."""
     h = hashlib.sha256(f"{VERSION} graded {sys.version} {settings}".encode())
@@ -117,12 +117,15 @@ def graded_inputs(reads: dict, settings: str):
     return h
 
 
-def graded_key(inputs, notebook: Path, limit: float) -> str:
-    """The key of ``notebook``'s graded run within ``limit`` seconds, given its submission's
-    :func:`graded_inputs`."""
-    h = inputs.copy()
-    h.update(f"{limit!r}\0".encode() + notebook.read_bytes() + b"\0")
-    return h.hexdigest()
+def graded_keys(inputs, notebooks: list[Path], limit: float) -> list[str]:
+    """The keys of the graded runs of ``notebooks``, run in turn in one kernel, each within ``limit`` seconds,
+    given their submission's :func:`graded_inputs`: each key covers its notebook and those run before it."""
+    h, keys = inputs.copy(), []
+    h.update(f"{limit!r}\0".encode())
+    for notebook in notebooks:
+        h.update(notebook.read_bytes() + b"\0")
+        keys.append(h.copy().hexdigest())
+    return keys
 
 
 def graded(key_: str):

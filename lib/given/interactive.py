@@ -28,7 +28,7 @@ import numpy as np
 from IPython.display import HTML
 from matplotlib._animation_data import DISPLAY_TEMPLATE, JS_INCLUDE, STYLE_INCLUDE
 
-from lib.given.plots import light_png, text_layout
+from lib.given.plots import draft, light_png, text_layout
 from lib.given.rotation_tools import SEQUENCES
 from lib.given.views3d import EulerFixedView, GimbalView, SubjectView
 
@@ -169,7 +169,8 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
     Returns
     -------
     IPython.display.HTML
-        The player (frames embedded as PNG, each with the view's ``alt_text`` of it).
+        The player (frames embedded as PNG, each with the view's ``alt_text`` of it); in a
+        :func:`lib.given.plots.draft` run, every frame drawn and a line saying so.
     """
     from PIL import Image as PILImage
 
@@ -179,9 +180,13 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
         view.update(*value)
         alts.append(f"{k + 1}/{len(values)}: {view.alt_text}")
         layouts.append(text_layout(view.fig, whole=True))
+        if draft():
+            continue
         canvas = view.fig.canvas
         frames.append(light_png(PILImage.frombuffer("RGBA", canvas.get_width_height(physical=True),
                                                     canvas.buffer_rgba(), "raw", "RGBA", 0, 1)))
+    if draft():
+        return HTML(f"<p>{html.escape(title)}: {len(values)} frames drawn, none kept (a draft run)</p>")
     page = jshtml(frames, interval)
     worst = {"min_text_px": min(L["min_text_px"] for L in layouts),
              "filled": [min(L["filled"][k] for L in layouts) for k in range(2)]}

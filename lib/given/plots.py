@@ -18,6 +18,7 @@ displays a figure as a 2x PNG carrying that text.
 from __future__ import annotations
 
 import io
+import os
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -178,15 +179,32 @@ def text_layout(fig, whole: bool = False) -> dict:
     return layout
 
 
+#: ``HMA_FIGURES=draft`` (set by the grader's runs, :func:`lib.given.nbrun.execute_each`, outside the ✏️ cells):
+#: :func:`show` and the players draw every figure once and keep no picture -- the drawing code runs on the
+#: student's results as always, and the PNGs nobody reads are not made.
+DRAFT = "HMA_FIGURES"
+
+
+def draft() -> bool:
+    """True in a run whose figures are drawn but not kept (:data:`DRAFT`)."""
+    return os.environ.get(DRAFT) == "draft"
+
+
 def show(fig, alt: str | None = None) -> None:
     """Display ``fig`` in the notebook as a 2x PNG (sharp on high-density screens and when zoomed), shown at
     its own size, with ``alt`` (default ``fig.alt_text``) as the image's text alternative; then close it.
 
     The alt text travels in the output's metadata (``image/png``), where the
-    course site's builder (``tools/build_book.py``) puts it on the ``<img>``.
+    course site's builder (``tools/build_book.py``) puts it on the ``<img>``.  In a :func:`draft` run the
+    figure is drawn once and nothing is displayed.
     """
     from IPython.display import Image, display
     from PIL import Image as PILImage
+
+    if draft():
+        text_layout(fig)
+        plt.close(fig)
+        return
 
     def render(**kwargs):
         buffer = io.BytesIO()

@@ -6,8 +6,8 @@ edition's folder) does, in order:
 0. brings each notebook and its ``.py`` twin in line (:mod:`lib.given.pairs`: the newer file's cells win,
    the other file is kept in ``build/sync-backup/``), so an answer typed in either file is packed;
 1. runs the public checks (``python -m lib.given.selfcheck``, in its own process);
-2. executes the notebooks of :data:`NOTEBOOKS` top to bottom, each in a fresh kernel that
-   imports this folder's ``lib``, each within :data:`NOTEBOOK_LIMIT` seconds;
+2. executes the notebooks of :data:`NOTEBOOKS` top to bottom, in turn in one kernel that imports this
+   folder's ``lib``, each as if in a fresh kernel (:func:`run_notebooks`) and within :data:`NOTEBOOK_LIMIT` seconds;
 3. writes ``build/hw2-<ID>.zip``: :data:`FILES`, the executed notebooks and
    :data:`MANIFEST` (student id, time, public score, which notebooks ran cleanly,
    the ✏️ answer cells left as given, a SHA-256 per file).
@@ -103,40 +103,51 @@ def error_cells(nb: nbformat.NotebookNode) -> list[int]:
             and any(o.get("output_type") == "error" for o in c.get("outputs", []))]
 
 
-def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env: dict | None = None) -> tuple:
-    """Execute a copy of the notebook ``path`` in a fresh kernel that imports ``lib_root/lib``.
+def run_notebooks(paths, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env: dict | None = None,
+                  draft: bool = False):
+    """Execute a copy of each notebook of ``paths`` in turn, in one kernel that imports ``lib_root/lib``, each
+    as if in a fresh kernel (:func:`lib.given.nbrun.execute_each`) and within ``limit`` seconds.  ``draft``
+    (the grader's runs): figures outside the ✏️ cells are drawn but not kept (:func:`lib.given.plots.draft`).
 
-    Returns
-    -------
+    Yields
+    ------
+    k : int
+        Each notebook's index in ``paths``, as it ends.
     nb : NotebookNode
         The executed copy (cells past a time-out keep no outputs).
     status : dict
         ``ran`` (top to bottom without an error), ``errors`` (cell indices),
-        ``timed_out``, ``seconds``.
+        ``timed_out``, ``seconds`` (and ``failure`` when the kernel died).
     """
-    from nbclient.exceptions import CellTimeoutError, DeadKernelError
+    from nbclient.exceptions import CellTimeoutError
 
-    from lib.given.nbrun import execute
+    from lib.given.nbrun import execute_each
 
-    nb = nbformat.read(path, as_version=4)
-    for cell in nb.cells:  # a fresh run: nothing of an earlier run survives
-        if cell.cell_type == "code":
-            cell.outputs, cell.execution_count = [], None
+    nbs = [nbformat.read(path, as_version=4) for path in paths]
+    for nb in nbs:
+        for cell in nb.cells:  # a fresh run: nothing of an earlier run survives
+            if cell.cell_type == "code":
+                cell.outputs, cell.execution_count = [], None
     base = os.environ if env is None else env
     # lib_root first; what the environment already puts on the path (the sandbox's packages) after it
     kernel_env = {**base, "PYTHONPATH": os.pathsep.join(filter(None, [str(lib_root), base.get("PYTHONPATH")]))}
-    start, timed_out, failure = time.monotonic(), False, None
-    try:
-        execute(nb, path.parent, allow_errors=True, env=kernel_env, limit=limit)
-    except CellTimeoutError:
-        timed_out = True
-    except DeadKernelError as exc:
-        failure = say("submit.kernel_died", error=exc)
-    errors = error_cells(nb)
-    status = {"ran": not (errors or timed_out or failure), "errors": errors, "timed_out": timed_out,
-              "seconds": round(time.monotonic() - start, 1)}
-    if failure:
-        status["failure"] = failure
+    cwd = Path(paths[0]).parent if paths else Path()
+    start = time.monotonic()
+    for k, nb, stopped in execute_each(nbs, cwd, allow_errors=True, env=kernel_env, limit=limit,
+                                       full_figures=answer_cells if draft else None):
+        errors, timed_out = error_cells(nb), isinstance(stopped, CellTimeoutError)
+        status = {"ran": not (errors or stopped), "errors": errors, "timed_out": timed_out,
+                  "seconds": round(time.monotonic() - start, 1)}
+        if stopped is not None and not timed_out:
+            status["failure"] = say("submit.kernel_died", error=stopped)
+        start = time.monotonic()
+        yield k, nb, status
+
+
+def run_notebook(path: Path, lib_root: Path, limit: float = NOTEBOOK_LIMIT, env: dict | None = None) -> tuple:
+    """Execute a copy of the notebook ``path`` in a fresh kernel that imports ``lib_root/lib``:
+    ``(nb, status)`` as :func:`run_notebooks` yields them."""
+    _, nb, status = next(run_notebooks([path], lib_root, limit, env))
     return nb, status
 
 
@@ -182,8 +193,8 @@ def pack(root: Path, student_id: str, limit: float = NOTEBOOK_LIMIT, log=print) 
     contents: dict[str, bytes] = {f: (root / f).read_bytes() for f in FILES}
     notebooks, warnings = {}, []
     log(t("submit.step_notebooks"))
-    for name in NOTEBOOKS:
-        nb, status = run_notebook(root / "notebooks" / f"{name}.ipynb", root, limit)
+    for k, nb, status in run_notebooks([root / "notebooks" / f"{name}.ipynb" for name in NOTEBOOKS], root, limit):
+        name = NOTEBOOKS[k]
         status["untouched_answers"] = untouched(nb)
         notebooks[name] = status
         contents[f"notebooks/{name}.ipynb"] = nbformat.writes(nb).encode("utf-8")
