@@ -67,11 +67,11 @@ def _label_end(ax, x, y, side):
 
 
 def _spread_end_labels(fig, labels) -> None:
-    """Move the end labels of one panel apart vertically where they would overlap (after the layout is set)."""
+    """Move the end labels of one panel apart vertically where they would overlap (``fig`` drawn once with its
+    final layout and limits: the labels' offsets move nothing else, so one draw serves every panel)."""
     labels = [a for a in labels if a is not None]
     if len(labels) < 2:
         return
-    fig.canvas.draw()
     gap = 1.15 * max(a.get_fontsize() for a in labels) * fig.dpi / 72  # pixels between two labels' centres
     ys = [a.axes.transData.transform(a.xy)[1] for a in labels]
     order = np.argsort(ys)
@@ -287,6 +287,7 @@ def plot_gait_angles(percent, angles: dict, events: dict | None = None, title: s
         fig.tight_layout(rect=(0, 0.06, 1, 1))  # the legend (sides and events) below the grid, off the curves
         fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=3, fontsize=8, handlelength=2.6,
                    frameon=False)
+        fig.canvas.draw()  # the limits and the layout, as shown
         for panel in ends:
             _spread_end_labels(fig, panel)
     sides = " and ".join(f"{SIDE_NAMES[s]} ({'solid' if SIDE_STYLES[s] == '-' else 'dashed'}, "
