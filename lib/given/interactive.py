@@ -170,7 +170,7 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
     -------
     IPython.display.HTML
         The player (frames embedded as PNG, each with the view's ``alt_text`` of it); in a
-        :func:`lib.given.plots.draft` run, every frame drawn and a line saying so.
+        :func:`lib.given.plots.draft` run, every frame computed, the first and last drawn, and a line saying so.
     """
     from PIL import Image as PILImage
 
@@ -179,14 +179,16 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
     for k, value in enumerate(values):  # one draw per frame: the layout is measured on the pixels kept
         view.update(*value)
         alts.append(f"{k + 1}/{len(values)}: {view.alt_text}")
-        layouts.append(text_layout(view.fig, whole=True))
-        if draft():
+        if draft():  # every frame computed, the first and the last drawn
+            if k in (0, len(values) - 1):
+                view.fig.canvas.draw()
             continue
+        layouts.append(text_layout(view.fig, whole=True))
         canvas = view.fig.canvas
         frames.append(light_png(PILImage.frombuffer("RGBA", canvas.get_width_height(physical=True),
                                                     canvas.buffer_rgba(), "raw", "RGBA", 0, 1)))
     if draft():
-        return HTML(f"<p>{html.escape(title)}: {len(values)} frames drawn, none kept (a draft run)</p>")
+        return HTML(f"<p>{html.escape(title)}: {len(values)} frames computed, none kept (a draft run)</p>")
     page = jshtml(frames, interval)
     worst = {"min_text_px": min(L["min_text_px"] for L in layouts),
              "filled": [min(L["filled"][k] for L in layouts) for k in range(2)]}

@@ -47,11 +47,15 @@ def clean(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nb
 
 
-#: Run (silently, out of the history) when a kernel starts: what a fresh kernel has, for :data:`RESET`.
+#: Run (silently, out of the history) when a kernel starts: what a fresh kernel has, for :data:`RESET`; and
+#: autoreload made a no-op (a batch run: no file changes while it runs; each cell stat-ed every module, 1 s of 10).
 FRESH = """\
 def _hma_fresh(ip=get_ipython()):
     import os, sys, warnings
     import numpy
+    from IPython.extensions import autoreload
+    # no file changes while a batch run runs: %autoreload's stat of every module before each cell is moot
+    autoreload.ModuleReloader.check = lambda self, *args, **kwargs: None
     ip._hma_fresh = {"cwd": os.getcwd(), "path": list(sys.path), "environ": dict(os.environ),
                      "filters": list(warnings.filters), "numpy": (numpy.geterr(), numpy.get_printoptions()),
                      "extensions": set(ip.extension_manager.loaded)}

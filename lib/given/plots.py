@@ -180,8 +180,8 @@ def text_layout(fig, whole: bool = False) -> dict:
 
 
 #: ``HMA_FIGURES=draft`` (set by the grader's runs, :func:`lib.given.nbrun.execute_each`, outside the ✏️ cells):
-#: :func:`show` and the players draw every figure once and keep no picture -- the drawing code runs on the
-#: student's results as always, and the PNGs nobody reads are not made.
+#: :func:`show` draws every figure once and keeps no picture, a player computes every frame and draws the first
+#: and the last -- the drawing code runs on the student's results as always; the PNGs nobody reads are not made.
 DRAFT = "HMA_FIGURES"
 
 
@@ -202,7 +202,7 @@ def show(fig, alt: str | None = None) -> None:
     from PIL import Image as PILImage
 
     if draft():
-        text_layout(fig)
+        fig.canvas.draw()
         plt.close(fig)
         return
 
