@@ -1,6 +1,6 @@
 """Speed of grading a class: ``grade-all`` without notebooks (300 one-file submissions), and with notebooks.
 
-Usage: ``python bench/bench_grading.py [--n 300] [--with-notebooks 3]`` (``make bench``).
+Usage: ``python bench/bench_grading.py [--n 300] [--with-notebooks 10]`` (``make bench``).
 
 The class is the reference ``lib/rotations.py`` and copies with each planted
 mistake of ``tests/planted.py`` (so failing checks and their diagnoses are
@@ -11,7 +11,8 @@ printed per submission.  The goals: <= 1 s of CPU
 per submission without notebooks, 300 submissions in under 3 minutes on 2
 cores.  The sandbox's overhead: the same small class graded with and without
 bubblewrap (``--unsandboxed``), the difference per submission.  With notebooks:
-whole ``make submit`` zips of the solution, time per submission.  A hostile
+whole ``make submit`` zips of the solution (their four notebooks run in one kernel per submission, figures
+outside the ✏️ cells drawn and not kept), time per submission and 300 at that pace (goal: 20 minutes).  A hostile
 class (``--hostile``): the same 300 with 10 % hostile (6 each that spin at
 import, whose functions sleep forever, of 30 MiB, that leave 48 ``setsid``
 spinners beside their sleeping calls, that fork-storm at import); the goal is
@@ -160,7 +161,7 @@ def zips(folder: Path, n: int, tmp: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=300, help="one-file submissions, graded without notebooks")
-    parser.add_argument("--with-notebooks", type=int, default=3, help="make-submit zips, graded with notebooks")
+    parser.add_argument("--with-notebooks", type=int, default=10, help="make-submit zips, graded with notebooks")
     parser.add_argument("--lms", type=int, default=300,
                         help="a Canvas download of this many packed submissions, with a roster and marks")
     parser.add_argument("--overhead", type=int, default=40, help="one-file submissions, with and without sandbox")
@@ -205,7 +206,8 @@ def main() -> None:
             zips(tmp / "zips", args.with_notebooks, tmp)
             cpu, wall = grade_all(tmp / "zips", tmp / "out-zips")
             print(f"grade-all, {args.with_notebooks} make-submit zips with their 4 notebooks, 2 jobs: "
-                  f"{wall / args.with_notebooks:.1f} s wall and {cpu / args.with_notebooks:.1f} s CPU per submission")
+                  f"{wall / args.with_notebooks:.1f} s wall and {cpu / args.with_notebooks:.1f} s CPU per submission; "
+                  f"300 at that pace: {300 * wall / args.with_notebooks / 60:.0f} min (goal <= 20)")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

@@ -405,8 +405,11 @@ def test_an_unprivileged_ta_grades_after_root_did(tmp_path):
     import pwd
 
     entry = pwd.getpwnam(user)
+    # the Python that the grader starts (its sandboxes' and workers'), started by a process that is the TA: a
+    # first exec straight from root's setpriv can still pass a private folder (/root, mode 700) that no later one does
     probe = subprocess.run(["setpriv", f"--reuid={entry.pw_uid}", f"--regid={entry.pw_gid}", "--clear-groups",
-                            sys.executable, "-c", "import numpy"], capture_output=True, text=True, timeout=60)
+                            sys.executable, "-c", "import subprocess, sys; subprocess.run([sys.executable, '-c', "
+                            "'import numpy'], check=True)"], capture_output=True, text=True, timeout=60)
     if probe.returncode != 0:
         if os.environ.get("REQUIRE_UNPRIVILEGED") == "1":
             raise AssertionError(f"{user} cannot run this environment's Python: {probe.stderr[-300:]}")
