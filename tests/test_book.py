@@ -185,7 +185,7 @@ def test_every_figure_says_what_it_shows(site):
 SERIOUS = ("serious", "critical")
 
 
-def accessibility_violations(folder: Path) -> list:
+def accessibility_violations(folder: Path, pages=PAGES) -> list:
     """axe-core (axe-playwright-python) with every rule that can report a serious or critical violation on,
     experimental and AAA included, on every page of a site at 1280 px in the light theme and at 390 px in the dark
     one (the system's choice): the serious and critical violations.
@@ -201,7 +201,7 @@ def accessibility_violations(folder: Path) -> list:
         for width, scheme in ((1280, "light"), (390, "dark")):
             context = b.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
             page = context.new_page()
-            for name in PAGES:
+            for name in pages:
                 open_laid_out(page, (folder / f"{name}.html").as_uri())
                 if rules is None:
                     axe.run(page, options={"runOnly": {"type": "rule", "values": ["document-title"]}})  # puts axe in
@@ -209,7 +209,9 @@ def accessibility_violations(folder: Path) -> list:
                     rules = {r: {"enabled": impact in (None, *SERIOUS)} for r, impact in declared}
                     assert page.evaluate("axe.getRules().length") == len(rules)  # every rule, each on or off
                     assert sum(on["enabled"] for on in rules.values()) > 70, rules  # experimental ones included
-                for v in axe.run(page, options={"rules": rules}).response["violations"]:
+                # resultTypes: the passing nodes get no selectors computed (axe's API, "Performance"); violations
+                # come back whole
+                for v in axe.run(page, options={"rules": rules, "resultTypes": ["violations"]}).response["violations"]:
                     if v["impact"] in SERIOUS:
                         found.append((name, width, scheme, v["id"], v["impact"],
                                       [n["html"][:120] for n in v["nodes"][:2]]))

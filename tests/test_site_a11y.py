@@ -25,6 +25,22 @@ def test_no_serious_accessibility_violation_on_the_workbook_site(site):
     assert accessibility_violations(site) == []
 
 
+@needs_chromium
+def test_the_accessibility_run_finds_what_is_planted(site, tmp_path):
+    """The run above, on one page of the site with three violations planted: each is found at both widths (the
+    rules it turns off and its result types hide none of them)."""
+    import shutil
+
+    copy = tmp_path / "site"
+    shutil.copytree(site, copy)
+    page = copy / "index.html"  # the lightest page: what is found does not depend on the page
+    page.write_text(page.read_text(encoding="utf-8").replace(
+        "</main>", '<img src="nothing.png"><button></button><a href="#top"><img src="n.png"></a></main>', 1),
+        encoding="utf-8")
+    found = {(width, rule) for _, width, _, rule, _, _ in accessibility_violations(copy, pages=["index"])}
+    assert {(w, r) for w in (1280, 390) for r in ("image-alt", "button-name", "link-name")} <= found, found
+
+
 FOCUS_STOP = """() => { const e = document.activeElement, r = e.getBoundingClientRect();
     return {tag: e.tagName, name: (e.getAttribute('aria-label') || e.textContent.trim()).slice(0, 30),
             x: r.left, y: r.top, w: r.width, h: r.height}; }"""
