@@ -100,6 +100,9 @@ def test_the_packed_solution_gets_full_marks_with_coord_checks(solution_zip, tmp
     answers = {a["id"]: a for a in report["answers"]}
     assert answers["ex-04-q1a"]["source"].startswith("**不是唯一解。**") and not answers["ex-04-q1a"]["blank"]
     assert sum(a["blank"] for a in report["answers"]) == len(report["answers"]) - 1
+    # the grader's runs keep the figures of the ✏️ cells (a draft run: the others are drawn, not kept)
+    pictured = {a["id"] for a in report["answers"] if any(o["type"] == "image" for o in a["outputs"])}
+    assert {a for a in pictured if a.startswith("ex-01-")} and {a for a in pictured if a.startswith("ex-03-")}, pictured
     feedback = (tmp_path / "feedback" / "b12345678.md").read_text(encoding="utf-8")
     coord = POINTS["exercises"]["作業一座標系統"]
     assert f"**總分:{total}/{total}**" in feedback and f"| 作業一座標系統 | {coord}/{coord} |" in feedback
