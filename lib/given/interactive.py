@@ -51,6 +51,9 @@ def _explorer(view, controls: dict, draw, layout: list) -> widgets.VBox:
 
     def redraw(_=None):
         draw(**{name: w.value for name, w in controls.items()})
+        if draft():  # drawn, no picture kept (lib.given.plots.DRAFT)
+            view.fig.canvas.draw()
+            return
         png = io.BytesIO()
         view.fig.savefig(png, format="png")
         image.value = png.getvalue()

@@ -181,7 +181,8 @@ def text_layout(fig, whole: bool = False) -> dict:
 
 #: ``HMA_FIGURES=draft`` (set by the grader's runs, :func:`lib.given.nbrun.execute_each`, outside the ✏️ cells):
 #: :func:`show` draws every figure once and keeps no picture, a player computes every frame and draws the first
-#: and the last -- the drawing code runs on the student's results as always; the PNGs nobody reads are not made.
+#: and the last, a slider's picture is drawn and not encoded -- the drawing code runs on the student's results as
+#: always; the PNGs nobody reads are not made.
 DRAFT = "HMA_FIGURES"
 
 
