@@ -122,7 +122,6 @@ def accessible(page: str, alts: Sequence[str], title: str) -> str:
     # written byte for byte the same (the student edition's history, nbgitpuller's merges)
     stable = hashlib.sha256((title + page.replace(uid, "")).encode()).hexdigest()[:32]
     page, uid = page.replace(uid, stable), stable
-    page = page.replace("\\\n", "")  # the template's line continuations, as the frames once had
     page = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*"\s*/?>', "", page)
     for english, chinese in CONTROL_LABELS.items():
         page = page.replace(f'title="{english}" aria-label="{english}"', f'title="{chinese}" aria-label="{chinese}"')
@@ -178,11 +177,11 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
     from PIL import Image as PILImage
 
     view.fig.set_dpi(PLAYER_DPI)
-    alts, layouts, frames = [], [], []
+    alts, layouts, frames, drafting = [], [], [], draft()
     for k, value in enumerate(values):  # one draw per frame: the layout is measured on the pixels kept
         view.update(*value)
         alts.append(f"{k + 1}/{len(values)}: {view.alt_text}")
-        if draft():  # every frame computed, the first and the last drawn
+        if drafting:  # every frame computed, the first and the last drawn
             if k in (0, len(values) - 1):
                 view.fig.canvas.draw()
             continue
@@ -190,7 +189,7 @@ def player(view, values: Sequence[tuple], interval: int = 200, title: str = "") 
         canvas = view.fig.canvas
         frames.append(light_png(PILImage.frombuffer("RGBA", canvas.get_width_height(physical=True),
                                                     canvas.buffer_rgba(), "raw", "RGBA", 0, 1)))
-    if draft():
+    if drafting:
         return HTML(f"<p>{html.escape(title)}: {len(values)} frames computed, none kept (a draft run)</p>")
     page = jshtml(frames, interval)
     worst = {"min_text_px": min(L["min_text_px"] for L in layouts),

@@ -109,6 +109,13 @@ def _client(nb, cwd: Path, allow_errors: bool, deadline: list) -> NotebookClient
     )
 
 
+def _kernel(env: dict | None) -> dict:
+    """How the kernel is started: ``env`` (default: this process's), its own output to /dev/null -- its stderr is
+    noise here (its TCP warning, a ZMQ traceback when a timed-out kernel is killed): what a cell prints reaches
+    the notebook through the kernel's messages, not this stream."""
+    return {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, **({} if env is None else {"env": env})}
+
+
 def _silent(client: NotebookClient, code: str) -> bool:
     """Run ``code`` in the client's kernel, out of the history and with no output; True when it raised nothing."""
     reply = client.wait_for_reply(client.kc.execute(code, silent=True, store_history=False))
@@ -132,12 +139,11 @@ def execute_each(nbs, cwd: Path, allow_errors: bool = False, env: dict | None = 
     """
     if full_figures is not None:
         env = {**(os.environ if env is None else env), DRAFT: "draft"}
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, **({} if env is None else {"env": env})}
     pending = list(enumerate(nbs))
     while pending:
         deadline = [None]
         client = _client(pending[0][1], cwd, allow_errors, deadline)
-        with client.setup_kernel(**quiet):
+        with client.setup_kernel(**_kernel(env)):
             info = client.wait_for_reply(client.kc.kernel_info())
             if not _silent(client, FRESH):
                 raise RuntimeError("the kernel could not record its fresh state")
@@ -184,18 +190,5 @@ def execute(nb: nbformat.NotebookNode, cwd: Path, allow_errors: bool = False, en
         ``nbclient.exceptions.CellTimeoutError`` raised (the kernel is shut down).
     """
     clean(nb)
-    deadline = None if limit is None else time.monotonic() + limit
-    client = NotebookClient(
-        nb,
-        kernel_name=KERNEL,
-        timeout=TIMEOUT,
-        timeout_func=None if deadline is None else lambda cell: max(1, int(deadline - time.monotonic())),
-        record_timing=False,
-        allow_errors=allow_errors,
-        resources={"metadata": {"path": str(cwd)}},
-    )
-    # the kernel's own stderr is noise here (its TCP warning, a ZMQ traceback when a timed-out kernel is
-    # killed): what a cell prints reaches the notebook through the kernel's messages, not this stream
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-    client.execute(**quiet, **({} if env is None else {"env": env}))
+    _client(nb, cwd, allow_errors, [None if limit is None else time.monotonic() + limit]).execute(**_kernel(env))
     return clean(nb)
