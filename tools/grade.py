@@ -662,8 +662,9 @@ def _flags(sub: Submission, report: Report, loaded: list = (), identity: str | N
             flags.append(f"notebooks missing: {', '.join(missing)}")
         for stem, status in report.notebooks.items():
             if not status.get("ran"):
+                cells = ", ".join(str(k + 1) for k in status.get("errors", []))  # as JupyterLab numbers them
                 why = "stopped at the time limit" if status.get("timed_out") else status.get("failure") or \
-                    f"raised in cell(s) {', '.join(map(str, status.get('errors', [])))}"
+                    f"raised in cell(s) {cells}, numbered from 1"
                 flags.append(f"{stem} did not run top to bottom ({why})")
         if sub.manifest is None:
             flags.append("no manifest.json: not packed by make submit")

@@ -57,14 +57,14 @@ def feedback(report, name: str, extra: list | None = None) -> str:
     if report.notes:
         lines += ["", "## 工作簿慣例的檢查(0 分,不計分)", ""] + _check_lines(report.notes)
     if report.notebooks:
-        lines += ["", "## 筆記本(評分時以全新的 kernel 由上到下執行)", ""]
+        lines += ["", "## 筆記本(評分時依序在同一個 kernel 裡由上到下執行,每本都像在全新的 kernel 裡)", ""]
         for stem, status in report.notebooks.items():
             if status.get("ran"):
                 lines.append(f"- {stem}:✅ 由上到下執行完畢")
             elif status.get("timed_out"):
                 lines.append(f"- {stem}:❌ 超過時間限制,被中止")
             else:
-                cells = ", ".join(map(str, status.get("errors", [])))
+                cells = "、".join(str(k + 1) for k in status.get("errors", []))  # numbered as JupyterLab does
                 lines.append(f"- {stem}:❌ " + (f"第 {cells} 格出錯" if cells else status.get("failure", "無法執行")))
         blank = [a for a in report.answers if a.get("blank")]
         written = len(report.answers) - len(blank)
